@@ -1,0 +1,189 @@
+//! The one error type of the core: small, `Copy`, structured.
+
+use core::fmt;
+
+/// What a parameter must satisfy; carried by [`CoreError::InvalidParameter`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Requirement {
+    /// In the closed interval `[min, max]`.
+    Between(f64, f64),
+    /// Finite and strictly positive.
+    Positive,
+    /// Finite and zero or positive.
+    NonNegative,
+    /// Finite.
+    Finite,
+    /// In the open interval (0, 1).
+    OpenUnitInterval,
+    /// Strictly greater than one.
+    GreaterThanOne,
+    /// An integer of at least two.
+    AtLeastTwo,
+    /// At most the compile-time capacity given.
+    AtMost(usize),
+    /// Strictly less than the parameter named.
+    LessThan(&'static str),
+    /// Strictly greater than the parameter named.
+    GreaterThan(&'static str),
+}
+
+impl fmt::Display for Requirement {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Requirement::Between(a, b) => write!(f, "must lie in [{a}, {b}]"),
+            Requirement::Positive => write!(f, "must be finite and > 0"),
+            Requirement::NonNegative => write!(f, "must be finite and >= 0"),
+            Requirement::Finite => write!(f, "must be finite"),
+            Requirement::OpenUnitInterval => write!(f, "must lie in the open interval (0, 1)"),
+            Requirement::GreaterThanOne => write!(f, "must be > 1"),
+            Requirement::AtLeastTwo => write!(f, "must be an integer >= 2"),
+            Requirement::AtMost(n) => write!(f, "must be at most {n}"),
+            Requirement::LessThan(other) => write!(f, "must be < {other}"),
+            Requirement::GreaterThan(other) => write!(f, "must be > {other}"),
+        }
+    }
+}
+
+/// Everything that can go wrong in the core, at construction or in a control step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum CoreError {
+    /// A constructor was given a parameter that breaks its rule.
+    InvalidParameter {
+        /// The parameter's name as the paper writes it (`k`, `tau`, `p1`, `l_a`, …).
+        name: &'static str,
+        /// Its index for vector parameters (`k[i]`, zero-based), if any.
+        index: Option<usize>,
+        /// The value given.
+        value: f64,
+        /// The rule it breaks.
+        requirement: Requirement,
+    },
+    /// Two pieces that must agree in size do not (e.g. basis inputs vs plant order).
+    DimensionMismatch {
+        /// What was being sized.
+        what: &'static str,
+        /// The size required.
+        expected: usize,
+        /// The size given.
+        found: usize,
+    },
+    /// The tracking error left (or touched) its funnel: the transformation is undefined.
+    FunnelViolated {
+        /// Time of the violation.
+        t: f64,
+        /// The tracking error $e = \xi_1 - \xi_d$.
+        error: f64,
+        /// Lower bound at `t`.
+        lower: f64,
+        /// Upper bound at `t`.
+        upper: f64,
+    },
+    /// An input or an internal quantity was NaN or infinite.
+    NonFinite {
+        /// Time at which it was seen.
+        t: f64,
+        /// Which quantity.
+        quantity: Quantity,
+        /// Its index within that quantity.
+        index: usize,
+    },
+}
+
+/// Which quantity a [`CoreError::NonFinite`] is about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Quantity {
+    /// The measured plant state $\xi$.
+    PlantState,
+    /// The controller's internal state (filters, observer, weights).
+    ControllerState,
+    /// The reference $\xi_d$ or $\dot\xi_d$.
+    Reference,
+    /// The control $\mu$ computed.
+    Control,
+}
+
+impl fmt::Display for Quantity {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Quantity::PlantState => "plant state",
+            Quantity::ControllerState => "controller state",
+            Quantity::Reference => "reference",
+            Quantity::Control => "control",
+        })
+    }
+}
+
+impl fmt::Display for CoreError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            CoreError::InvalidParameter {
+                name,
+                index,
+                value,
+                requirement,
+            } => match index {
+                Some(i) => write!(f, "parameter {name}[{i}] = {value}: {requirement}"),
+                None => write!(f, "parameter {name} = {value}: {requirement}"),
+            },
+            CoreError::DimensionMismatch {
+                what,
+                expected,
+                found,
+            } => write!(f, "{what}: expected {expected}, found {found}"),
+            CoreError::FunnelViolated {
+                t,
+                error,
+                lower,
+                upper,
+            } => write!(
+                f,
+                "funnel violated at t = {t}: e = {error} is not inside ({lower}, {upper})"
+            ),
+            CoreError::NonFinite { t, quantity, index } => {
+                write!(f, "non-finite {quantity} at t = {t}, index {index}")
+            }
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for CoreError {}
+
+/// Checks that `value` is finite and positive; the common rule of gains.
+pub(crate) fn positive<F: crate::Real>(
+    name: &'static str,
+    index: Option<usize>,
+    value: F,
+) -> Result<F, CoreError> {
+    if value.is_finite() && value > F::zero() {
+        Ok(value)
+    } else {
+        Err(CoreError::InvalidParameter {
+            name,
+            index,
+            value: value.as_f64(),
+            requirement: Requirement::Positive,
+        })
+    }
+}
+
+/// Checks that `value` is finite.
+pub(crate) fn finite<F: crate::Real>(
+    name: &'static str,
+    index: Option<usize>,
+    value: F,
+) -> Result<F, CoreError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(CoreError::InvalidParameter {
+            name,
+            index,
+            value: value.as_f64(),
+            requirement: Requirement::Finite,
+        })
+    }
+}

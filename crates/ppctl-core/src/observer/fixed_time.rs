@@ -1,0 +1,189 @@
+//! The fixed-time disturbance observer (2.17) with the fuzzy adaptive law (2.19).
+//!
+//! $$\sigma = w - \xi_n,\qquad \hat f = -c_1\operatorname{sig}^{p_1}(\sigma) - c_2\operatorname{sig}^{q_1}(\sigma) - \tfrac12\sigma + \hat\theta^T\varphi(\xi)$$
+//! $$\dot w = \hat f + m\mu,\qquad \dot{\hat\theta} = -\sigma\varphi(\xi) - \gamma\hat\theta$$
+//!
+//! so that $\dot\sigma = \hat f - \bar f$ (2.18): $\sigma$ is the estimation error of $\bar f$.
+
+use crate::error::positive;
+use crate::fuzzy::GaussianBasis;
+use crate::sig::sig_pair;
+use crate::{CoreError, Real, Requirement};
+
+/// The terms of one observer evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FixedTimeEstimate<F> {
+    /// $\sigma = w - \xi_n$.
+    pub sigma: F,
+    /// $\hat f$, the estimate of $\bar f$.
+    pub fhat: F,
+    /// $\hat\theta^T\varphi(\xi)$.
+    pub theta_phi: F,
+}
+
+/// The fixed-time observer (2.17)–(2.19). State: `[w, θ̂_1, …, θ̂_R]`.
+///
+/// | symbol | field | equation |
+/// |---|---|---|
+/// | $c_1, c_2$ | `c1`, `c2` | (2.17) |
+/// | $p_1 = w_1/w_2 \in (0,1)$ | `p1` | (2.17) |
+/// | $q_1 = w_3/w_4 > 1$ | `q1` | (2.17) |
+/// | $\gamma$ | `gamma` | (2.19) |
+/// | $\varphi$ | `basis` | (2.16), (4.4) |
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixedTimeObserver<F> {
+    c1: F,
+    c2: F,
+    p1: F,
+    q1: F,
+    gamma: F,
+    basis: GaussianBasis<F>,
+}
+
+impl<F: Real> FixedTimeObserver<F> {
+    /// Validates $c_1, c_2, \gamma > 0$, $p_1 \in (0, 1)$, $q_1 > 1$.
+    ///
+    /// The paper asks $p_1, q_1$ to be ratios of odd integers so that $\sigma^{p_1}$ is real;
+    /// [`sig`](crate::sig::sig) makes any real exponent well defined, so that is not required.
+    pub fn new(
+        c1: F,
+        c2: F,
+        p1: F,
+        q1: F,
+        gamma: F,
+        basis: GaussianBasis<F>,
+    ) -> Result<Self, CoreError> {
+        positive("c1", None, c1)?;
+        positive("c2", None, c2)?;
+        positive("gamma", None, gamma)?;
+        if !(p1 > F::zero() && p1 < F::one()) {
+            return Err(CoreError::InvalidParameter {
+                name: "p1",
+                index: None,
+                value: p1.as_f64(),
+                requirement: Requirement::OpenUnitInterval,
+            });
+        }
+        if !(q1 > F::one() && q1.is_finite()) {
+            return Err(CoreError::InvalidParameter {
+                name: "q1",
+                index: None,
+                value: q1.as_f64(),
+                requirement: Requirement::GreaterThanOne,
+            });
+        }
+        Ok(Self {
+            c1,
+            c2,
+            p1,
+            q1,
+            gamma,
+            basis,
+        })
+    }
+
+    /// Length of the observer's state: $1 + R$.
+    pub fn state_len(&self) -> usize {
+        1 + self.basis.num_rules()
+    }
+
+    /// The fuzzy basis.
+    pub fn basis(&self) -> &GaussianBasis<F> {
+        &self.basis
+    }
+
+    /// Writes the initial state $[w_0, 0, \dots, 0]$.
+    pub fn initial_state(&self, w0: F, state: &mut [F]) {
+        state[0] = w0;
+        state[1..].fill(F::zero());
+    }
+
+    /// $\sigma$, $\hat f$ and $\hat\theta^T\varphi$; leaves $\varphi(\xi)$ in `rate[1..]` for [`rates`](Self::rates).
+    #[inline]
+    pub fn estimate(&self, x: &[F], state: &[F], rate: &mut [F]) -> FixedTimeEstimate<F> {
+        let xn = x[x.len() - 1];
+        let sigma = state[0] - xn;
+        let theta_phi = self.basis.eval_dot(x, &state[1..], &mut rate[1..]);
+        let (sp, sq) = sig_pair(sigma, self.p1, self.q1);
+        let half = F::lit(0.5);
+        FixedTimeEstimate {
+            sigma,
+            fhat: -self.c1 * sp - self.c2 * sq - half * sigma + theta_phi,
+            theta_phi,
+        }
+    }
+
+    /// $\dot w = \hat f + m\mu$ into `rate[0]`, $\dot{\hat\theta} = -\sigma\varphi - \gamma\hat\theta$ into `rate[1..]`.
+    #[inline]
+    pub fn rates(&self, est: &FixedTimeEstimate<F>, m_mu: F, state: &[F], rate: &mut [F]) {
+        rate[0] = est.fhat + m_mu;
+        for (r, &th) in rate[1..].iter_mut().zip(&state[1..]) {
+            *r = -est.sigma * *r - self.gamma * th;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fuzzy::RuleBase;
+
+    fn paper() -> FixedTimeObserver<f64> {
+        FixedTimeObserver::new(
+            5.0,
+            5.0,
+            47.0 / 51.0,
+            55.0 / 51.0,
+            0.5,
+            GaussianBasis::paper(2, RuleBase::Paired).unwrap(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn rejects_bad_exponents() {
+        let b = GaussianBasis::paper(2, RuleBase::Paired).unwrap();
+        assert!(FixedTimeObserver::new(5.0, 5.0, 1.0, 1.1, 0.5, b).is_err());
+        assert!(FixedTimeObserver::new(5.0, 5.0, 0.5, 1.0, 0.5, b).is_err());
+        assert!(FixedTimeObserver::new(5.0, 0.0, 0.5, 1.5, 0.5, b).is_err());
+        let err = FixedTimeObserver::new(5.0, 5.0, 1.2, 1.5, 0.5, b).unwrap_err();
+        assert!(matches!(
+            err,
+            CoreError::InvalidParameter { name: "p1", .. }
+        ));
+    }
+
+    /// (2.18): with ξ_n driven by f̄ + mμ and w by (2.17), σ̇ = f̂ − f̄. For a constant f̄ the
+    /// observer settles: σ stops moving (to a small offset set by the leakage γ) and f̂ → f̄.
+    #[test]
+    fn sigma_converges_for_a_constant_disturbance() {
+        let obs = paper();
+        let mut state = [0.0; 12];
+        let mut rate = [0.0; 12];
+        obs.initial_state(0.0, &mut state);
+        // A control that cancels f̄ keeps ξ (and so φ) still; the observer does not know that.
+        let (fbar, m_mu) = (3.0, -3.0);
+        let mut x = [0.4, -0.7];
+        let dt = 1e-4;
+        let mut est = FixedTimeEstimate::default();
+        let mut sigma_at_29s = f64::NAN;
+        for i in 0..300_000 {
+            est = obs.estimate(&x, &state, &mut rate);
+            obs.rates(&est, m_mu, &state, &mut rate);
+            for (s, r) in state.iter_mut().zip(&rate) {
+                *s += dt * r;
+            }
+            x[1] += dt * (fbar + m_mu);
+            if i == 290_000 {
+                sigma_at_29s = est.sigma;
+            }
+        }
+        assert!(
+            (est.sigma - sigma_at_29s).abs() < 1e-6,
+            "σ still moving: {sigma_at_29s} → {}",
+            est.sigma
+        );
+        assert!(est.sigma.abs() < fbar / 5.0, "σ = {}", est.sigma);
+        assert!((est.fhat - fbar).abs() < 1e-4, "f̂ = {}", est.fhat);
+    }
+}

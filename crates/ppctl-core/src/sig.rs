@@ -1,0 +1,77 @@
+//! The signed power $\operatorname{sig}^a(x) = \operatorname{sign}(x)\,|x|^a$ of (2.17) and (4.3).
+//!
+//! For $a = w_1/w_2$ a ratio of odd integers this is the real odd root the paper writes as
+//! $x^{a}$; for $a = 0$ it is the sign function (Qiu's $\eta = 1/2$). `sign(0) = 0` always,
+//! so $\operatorname{sig}^0(0) = 0$ rather than $0^0 = 1$.
+
+use crate::Real;
+
+/// $\operatorname{sig}^a(x) = \operatorname{sign}(x)|x|^a$, with $\operatorname{sig}^a(0) = 0$.
+#[inline]
+pub fn sig<F: Real>(x: F, a: F) -> F {
+    if x == F::zero() {
+        F::zero()
+    } else if a == F::zero() {
+        x.signum()
+    } else {
+        x.signum() * x.abs().powf(a)
+    }
+}
+
+/// Both $\operatorname{sig}^{p}(x)$ and $\operatorname{sig}^{q}(x)$ from one $\ln|x|$: the
+/// observer (2.17) needs the pair at every step.
+#[inline]
+pub fn sig_pair<F: Real>(x: F, p: F, q: F) -> (F, F) {
+    if x == F::zero() {
+        return (F::zero(), F::zero());
+    }
+    let ln = x.abs().ln();
+    let s = x.signum();
+    (s * (p * ln).exp(), s * (q * ln).exp())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn zero_maps_to_zero_for_every_power() {
+        for a in [0.0, 0.5, 47.0 / 51.0, 1.0, 55.0 / 51.0, 3.0] {
+            assert_eq!(sig(0.0_f64, a), 0.0);
+            assert_eq!(sig_pair(0.0_f64, a, a + 1.0), (0.0, 0.0));
+        }
+    }
+
+    #[test]
+    fn power_zero_is_sign() {
+        assert_eq!(sig(-3.0_f64, 0.0), -1.0);
+        assert_eq!(sig(1e-300_f64, 0.0), 1.0);
+    }
+
+    #[test]
+    fn odd_root_of_negative() {
+        // (-8)^(1/3) as the real cube root.
+        assert!((sig(-8.0_f64, 1.0 / 3.0) + 2.0).abs() < 1e-14);
+    }
+
+    proptest! {
+        #[test]
+        fn odd(x in -1e6f64..1e6, a in 0.0f64..3.0) {
+            prop_assert_eq!(sig(-x, a), -sig(x, a));
+        }
+
+        #[test]
+        fn monotone(x in -1e3f64..1e3, dx in 1e-9f64..1e3, a in 0.0f64..3.0) {
+            prop_assert!(sig(x + dx, a) >= sig(x, a));
+        }
+
+        #[test]
+        fn pair_matches_single(x in -1e3f64..1e3, p in 0.01f64..1.0, q in 1.0f64..3.0) {
+            let (sp, sq) = sig_pair(x, p, q);
+            let tol = |v: f64| 1e-12 * (1.0 + v.abs());
+            prop_assert!((sp - sig(x, p)).abs() <= tol(sp));
+            prop_assert!((sq - sig(x, q)).abs() <= tol(sq));
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! Simulation of ppctl closed loops.

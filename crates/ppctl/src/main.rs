@@ -1,0 +1,2 @@
+//! ppctl command line.
+fn main() {}
