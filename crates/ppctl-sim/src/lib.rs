@@ -1,1 +1,19 @@
-//! Simulation of ppctl closed loops.
+//! # ppctl-sim: closed-loop simulation of prescribed-performance controllers
+//!
+//! Plants of the form (2.1), integrators over the whole closed-loop state (plant, filters,
+//! observer, weights), a runner that records named signals, and the metrics of a run.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`plant`] | the one-link manipulator (4.1), integrator chains with user $f$, a third-order example |
+//! | [`integrate`] | explicit Euler, RK4, Dormand–Prince 5(4) with dense output |
+//! | [`closed_loop`] | reference, disturbance, actuator, plant and controller as one ODE; the runner |
+//! | [`record`] | the recorded [`Trajectory`](record::Trajectory) |
+//! | [`metrics`] | max error after $t_s$, settling time, funnel margin, IAE/ISE/ITAE, chatter, … |
+//! | [`paper`] | the cases of the paper's Section 4 |
+
+mod error;
+pub mod integrate;
+pub mod record;
+
+pub use error::SimError;

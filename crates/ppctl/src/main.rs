@@ -1,2 +1,6 @@
-//! ppctl command line.
+//! `ppctl`: reproduce the paper, run scenarios, plot.
+
+mod figures;
+mod plot;
+
 fn main() {}

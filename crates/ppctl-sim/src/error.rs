@@ -1,0 +1,50 @@
+//! The simulator's error type, wrapping the core's.
+
+use ppctl_core::CoreError;
+
+/// What can stop a simulation.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// The controller refused (funnel violated, non-finite input, …).
+    #[error(transparent)]
+    Core(#[from] CoreError),
+    /// The closed-loop state became NaN or infinite.
+    #[error("non-finite state at t = {t}: {name} = {value}")]
+    NonFiniteState {
+        /// Time of the step that produced it.
+        t: f64,
+        /// Name of the state entry (`x1`, `zeta1`, `w`, `theta3`, …).
+        name: String,
+        /// The value.
+        value: f64,
+    },
+    /// The adaptive step size fell below its minimum.
+    #[error("step size {h} fell below the minimum {h_min} at t = {t}")]
+    StepSizeTooSmall {
+        /// Time reached.
+        t: f64,
+        /// Step size attempted.
+        h: f64,
+        /// The minimum allowed.
+        h_min: f64,
+    },
+    /// The adaptive integrator took more steps than allowed.
+    #[error("step limit of {max_steps} reached at t = {t}")]
+    TooManySteps {
+        /// Time reached.
+        t: f64,
+        /// The limit.
+        max_steps: usize,
+    },
+    /// A simulation setting is out of range.
+    #[error("invalid setting {name} = {value}: {reason}")]
+    InvalidSetting {
+        /// Setting name.
+        name: &'static str,
+        /// Value given.
+        value: f64,
+        /// What is allowed.
+        reason: &'static str,
+    },
+}

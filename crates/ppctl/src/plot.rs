@@ -1,0 +1,1 @@
+//! Line plots written as SVG and PNG (with an embedded font).
