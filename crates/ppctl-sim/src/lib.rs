@@ -8,12 +8,16 @@
 //! | [`plant`] | the one-link manipulator (4.1), integrator chains with user $f$, a third-order example |
 //! | [`integrate`] | explicit Euler, RK4, Dormand–Prince 5(4) with dense output |
 //! | [`closed_loop`] | reference, disturbance, actuator, plant and controller as one ODE; the runner |
+//! | [`signal`] | references $\xi_d$ with $\dot\xi_d$, disturbances $d(t,\xi)$ |
 //! | [`record`] | the recorded [`Trajectory`](record::Trajectory) |
 //! | [`metrics`] | max error after $t_s$, settling time, funnel margin, IAE/ISE/ITAE, chatter, … |
 //! | [`paper`] | the cases of the paper's Section 4 |
 
 mod error;
 pub mod integrate;
+pub mod metrics;
+pub mod plant;
 pub mod record;
+pub mod signal;
 
 pub use error::SimError;

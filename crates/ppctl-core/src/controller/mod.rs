@@ -78,6 +78,10 @@ pub trait Controller<F: Real> {
         rate: &mut [F],
     ) -> Result<ControlOutput<F>, CoreError>;
 
+    /// A name for entry `index` of the internal state, as (symbol, subscript): `("zeta", Some(1))`
+    /// for $\zeta_1$, `("w", None)` for $w$, `("theta", Some(3))` for $\hat\theta_3$.
+    fn state_label(&self, index: usize) -> (&'static str, Option<usize>);
+
     /// One sampled-data step: evaluates at `t`, then advances `state` by `dt` (forward Euler,
     /// the controller's own dynamics only). `rate` is scratch of length [`state_len`](Self::state_len).
     fn step(
@@ -141,4 +145,84 @@ pub(crate) fn check_lengths<F: Real>(
         }
     }
     Ok(())
+}
+
+/// Either controller, chosen at run time (a scenario file names one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum AnyController<F> {
+    /// (3.1)–(3.7).
+    Proposed(ProposedController<F>),
+    /// Qiu's (4.3).
+    Qiu(QiuController<F>),
+}
+
+impl<F> From<ProposedController<F>> for AnyController<F> {
+    fn from(c: ProposedController<F>) -> Self {
+        AnyController::Proposed(c)
+    }
+}
+
+impl<F> From<QiuController<F>> for AnyController<F> {
+    fn from(c: QiuController<F>) -> Self {
+        AnyController::Qiu(c)
+    }
+}
+
+impl<F: Real> Controller<F> for AnyController<F> {
+    fn order(&self) -> usize {
+        match self {
+            AnyController::Proposed(c) => c.order(),
+            AnyController::Qiu(c) => c.order(),
+        }
+    }
+    fn state_len(&self) -> usize {
+        match self {
+            AnyController::Proposed(c) => c.state_len(),
+            AnyController::Qiu(c) => c.state_len(),
+        }
+    }
+    fn funnel(&self) -> &Funnel<F> {
+        match self {
+            AnyController::Proposed(c) => c.funnel(),
+            AnyController::Qiu(c) => c.funnel(),
+        }
+    }
+    fn slope(&self) -> F {
+        match self {
+            AnyController::Proposed(c) => c.slope(),
+            AnyController::Qiu(c) => c.slope(),
+        }
+    }
+    fn state_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        match self {
+            AnyController::Proposed(c) => c.state_label(index),
+            AnyController::Qiu(c) => c.state_label(index),
+        }
+    }
+    fn initial_state(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &mut [F],
+    ) -> Result<(), CoreError> {
+        match self {
+            AnyController::Proposed(c) => c.initial_state(t, x, r, state),
+            AnyController::Qiu(c) => c.initial_state(t, x, r, state),
+        }
+    }
+    #[inline]
+    fn evaluate(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+    ) -> Result<ControlOutput<F>, CoreError> {
+        match self {
+            AnyController::Proposed(c) => c.evaluate(t, x, r, state, rate),
+            AnyController::Qiu(c) => c.evaluate(t, x, r, state, rate),
+        }
+    }
 }

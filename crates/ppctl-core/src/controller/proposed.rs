@@ -194,6 +194,17 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         self.slope
     }
 
+    fn state_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        let off = self.observer_offset();
+        if index < off {
+            ("zeta", Some(index + 1))
+        } else if index == off {
+            ("w", None)
+        } else {
+            ("theta", Some(index - off))
+        }
+    }
+
     fn initial_state(
         &self,
         t: F,

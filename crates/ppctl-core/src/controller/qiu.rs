@@ -138,6 +138,14 @@ impl<F: Real> Controller<F> for QiuController<F> {
         self.slope
     }
 
+    fn state_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        match index {
+            0 => ("zeta", Some(1)),
+            1 => ("kappa", None),
+            i => ("theta", Some(i - 1)),
+        }
+    }
+
     fn initial_state(
         &self,
         t: F,

@@ -1,0 +1,159 @@
+//! Metrics of a recorded run, computed from the samples (trapezoidal rule for integrals).
+//!
+//! | key | definition |
+//! |---|---|
+//! | `max_abs_error_after_ts` | $\max_{t \ge t_s} \lvert e(t)\rvert$ |
+//! | `settling_time` | first sample time after which $e$ stays inside the final band for good |
+//! | `min_funnel_margin` | $\min_t \min(\nu, 1-\nu)$, the normalised distance to the nearer bound (0.5 = centred) |
+//! | `min_funnel_distance` | $\min_t \min(e - h_{low}, h_{up} - e)$ |
+//! | `iae`, `ise`, `itae` | $\int\lvert e\rvert$, $\int e^2$, $\int t\lvert e\rvert$ |
+//! | `control_total_variation` | $\sum_k \lvert u_{k+1} - u_k\rvert$ (chatter) |
+//! | `control_energy` | $\int u_\mu^2$ |
+//! | `peak_abs_u` | $\max \lvert u_\mu\rvert$ |
+//! | `disturbance_rms_error` | RMS of $\hat f - \bar f$ |
+
+use crate::record::Trajectory;
+use serde::Serialize;
+
+/// The metrics of one run. `None` (JSON `null`) where a metric is undefined: no finite
+/// preset time, no samples after it, or an error that never settles.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Metrics {
+    /// $\max_{t\ge t_s}|e|$.
+    pub max_abs_error_after_ts: Option<f64>,
+    /// When $e$ enters the final band for good.
+    pub settling_time: Option<f64>,
+    /// $\min_t \min(\nu, 1 - \nu)$.
+    pub min_funnel_margin: f64,
+    /// $\min_t \min(e - h_{low}, h_{up} - e)$.
+    pub min_funnel_distance: f64,
+    /// $\int |e|\,dt$.
+    pub iae: f64,
+    /// $\int e^2\,dt$.
+    pub ise: f64,
+    /// $\int t|e|\,dt$.
+    pub itae: f64,
+    /// $\sum_k |u_{k+1} - u_k|$ over the samples.
+    pub control_total_variation: f64,
+    /// $\int u_\mu^2\,dt$.
+    pub control_energy: f64,
+    /// $\max|u_\mu|$.
+    pub peak_abs_u: f64,
+    /// $\sqrt{\mathrm{mean}(\hat f - \bar f)^2}$.
+    pub disturbance_rms_error: f64,
+}
+
+/// Why metrics could not be computed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum MetricsError {
+    /// A column the metrics need is not recorded.
+    #[error("trajectory has no column `{0}`")]
+    MissingColumn(&'static str),
+    /// Fewer than two samples.
+    #[error("trajectory has {0} samples; metrics need at least 2")]
+    TooShort(usize),
+}
+
+fn trapezoid(t: &[f64], v: impl Fn(usize) -> f64) -> f64 {
+    (1..t.len())
+        .map(|k| 0.5 * (t[k] - t[k - 1]) * (v(k) + v(k - 1)))
+        .sum()
+}
+
+/// Computes the metrics of `tr` for preset time `ts` and final band `band = (lower, upper)`.
+pub fn compute(
+    tr: &Trajectory,
+    ts: Option<f64>,
+    band: (f64, f64),
+) -> Result<Metrics, MetricsError> {
+    let col = |name: &'static str| tr.column(name).ok_or(MetricsError::MissingColumn(name));
+    let (t, e, lo, up) = (tr.t(), col("e")?, col("lower")?, col("upper")?);
+    let (u, fbar, fhat) = (col("u")?, col("fbar")?, col("fhat")?);
+    if t.len() < 2 {
+        return Err(MetricsError::TooShort(t.len()));
+    }
+    let max_abs_error_after_ts = ts.and_then(|ts| {
+        t.iter()
+            .zip(e)
+            .filter(|(&ti, _)| ti >= ts)
+            .map(|(_, &ei)| ei.abs())
+            .reduce(f64::max)
+    });
+    let inside = |k: usize| e[k] > band.0 && e[k] < band.1;
+    let settling_time = match (0..t.len()).rev().find(|&k| !inside(k)) {
+        None => Some(t[0]),
+        Some(k) if k + 1 < t.len() => Some(t[k + 1]),
+        Some(_) => None,
+    };
+    let mut min_margin = f64::INFINITY;
+    let mut min_distance = f64::INFINITY;
+    for k in 0..t.len() {
+        let d = (e[k] - lo[k]).min(up[k] - e[k]);
+        min_distance = min_distance.min(d);
+        min_margin = min_margin.min(d / (up[k] - lo[k]));
+    }
+    let sq_err: f64 = fhat.iter().zip(fbar).map(|(a, b)| (a - b).powi(2)).sum();
+    Ok(Metrics {
+        max_abs_error_after_ts,
+        settling_time,
+        min_funnel_margin: min_margin,
+        min_funnel_distance: min_distance,
+        iae: trapezoid(t, |k| e[k].abs()),
+        ise: trapezoid(t, |k| e[k] * e[k]),
+        itae: trapezoid(t, |k| t[k] * e[k].abs()),
+        control_total_variation: u.windows(2).map(|w| (w[1] - w[0]).abs()).sum(),
+        control_energy: trapezoid(t, |k| u[k] * u[k]),
+        peak_abs_u: u.iter().fold(0.0, |m, v| m.max(v.abs())),
+        disturbance_rms_error: (sq_err / t.len() as f64).sqrt(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// e = e^{-t} in a funnel ±(1.5 + t/10), u = sin(2πt), f̂ - f̄ = 0.1.
+    fn sample() -> Trajectory {
+        let mut tr = Trajectory::new(["t", "e", "lower", "upper", "u", "fbar", "fhat"]);
+        for k in 0..=1000 {
+            let t = k as f64 * 0.01;
+            let w = 1.5 + t / 10.0;
+            let u = (2.0 * std::f64::consts::PI * t).sin();
+            tr.push(&[t, (-t).exp(), -w, w, u, 1.0, 1.1]);
+        }
+        tr
+    }
+
+    #[test]
+    fn known_values() {
+        let m = compute(&sample(), Some(5.0), (-0.05, 0.05)).unwrap();
+        assert!((m.max_abs_error_after_ts.unwrap() - (-5.0f64).exp()).abs() < 1e-12);
+        // e^{-t} < 0.05 once t > ln 20 = 2.9957; first sample after that is 3.00.
+        assert!((m.settling_time.unwrap() - 3.0).abs() < 1e-9);
+        let iae_exact = 1.0 - (-10.0f64).exp();
+        assert!((m.iae - iae_exact).abs() < 1e-4);
+        assert!((m.ise - 0.5 * (1.0 - (-20.0f64).exp())).abs() < 1e-4);
+        // ∫ t e^{-t} = 1 - 11 e^{-10}.
+        assert!((m.itae - (1.0 - 11.0 * (-10.0f64).exp())).abs() < 1e-4);
+        // ∫ sin² over 10 whole periods = 5; TV of sin over 10 periods = 40.
+        assert!((m.control_energy - 5.0).abs() < 1e-3);
+        assert!((m.control_total_variation - 40.0).abs() < 1e-2);
+        assert!((m.peak_abs_u - 1.0).abs() < 1e-3);
+        assert!((m.disturbance_rms_error - 0.1).abs() < 1e-12);
+        // Nearest approach: at t = 0, e = 1 against upper 1.5.
+        assert!((m.min_funnel_distance - 0.5).abs() < 1e-12);
+        assert!((m.min_funnel_margin - 0.5 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn never_settling_and_no_ts() {
+        let m = compute(&sample(), None, (-1e-9, 1e-9)).unwrap();
+        assert_eq!(m.settling_time, None);
+        assert_eq!(m.max_abs_error_after_ts, None);
+        let tr = Trajectory::new(["t", "e"]);
+        assert_eq!(
+            compute(&tr, None, (0.0, 1.0)),
+            Err(MetricsError::MissingColumn("lower"))
+        );
+    }
+}

@@ -1,0 +1,35 @@
+//! Plants of the form (2.1): $\dot\xi_i = \xi_{i+1}$ ($i < n$), $\dot\xi_n = f(t, \xi) + u_\mu + d(t, \xi)$.
+//!
+//! A [`Plant`] supplies the order $n$ and the unknown nonlinearity $f$; the disturbance $d$
+//! and the actuator are separate pieces of the closed loop.
+//!
+//! | type | system |
+//! |---|---|
+//! | [`OneLinkManipulator`] | (4.1)–(4.2), Section 4 |
+//! | [`IntegratorChain`] | any order, $f$ supplied by the caller |
+//! | [`ThirdOrderExample`] | a built-in third-order chain with a bounded nonlinearity |
+
+mod chain;
+mod one_link;
+mod third_order;
+
+pub use chain::IntegratorChain;
+pub use one_link::OneLinkManipulator;
+pub use third_order::ThirdOrderExample;
+
+/// A chain of integrators with an unknown drift $f(t, \xi)$ in its last equation.
+pub trait Plant {
+    /// The order $n$.
+    fn order(&self) -> usize;
+    /// $f(t, \xi)$ of (2.1).
+    fn drift(&self, t: f64, x: &[f64]) -> f64;
+}
+
+impl<P: Plant + ?Sized> Plant for Box<P> {
+    fn order(&self) -> usize {
+        (**self).order()
+    }
+    fn drift(&self, t: f64, x: &[f64]) -> f64 {
+        (**self).drift(t, x)
+    }
+}

@@ -1,0 +1,121 @@
+//! Signals of the closed loop that the plant does not own: the reference $\xi_d(t)$ with
+//! $\dot\xi_d(t)$, and the external disturbance $d(t, \xi)$.
+
+use ppctl_core::controller::Reference;
+
+/// A reference trajectory and its derivative.
+pub trait ReferenceSignal {
+    /// $\xi_d(t)$ and $\dot\xi_d(t)$.
+    fn reference(&self, t: f64) -> Reference<f64>;
+}
+
+/// An external disturbance $d(t, \xi)$ entering $\dot\xi_n$.
+pub trait Disturbance {
+    /// $d(t, \xi)$.
+    fn value(&self, t: f64, x: &[f64]) -> f64;
+    /// Whether $d$ depends on $t$ only (then it can be evaluated once per distinct time).
+    fn depends_on_state(&self) -> bool {
+        true
+    }
+}
+
+/// $\xi_d = A\sin(\omega t + \phi) + c$.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sinusoid {
+    /// $A$.
+    pub amplitude: f64,
+    /// $\omega$ (rad/s).
+    pub omega: f64,
+    /// $\phi$ (rad).
+    pub phase: f64,
+    /// $c$.
+    pub offset: f64,
+}
+
+impl Sinusoid {
+    /// $A\sin(\omega t)$.
+    pub fn new(amplitude: f64, omega: f64) -> Self {
+        Self {
+            amplitude,
+            omega,
+            phase: 0.0,
+            offset: 0.0,
+        }
+    }
+
+    /// Its value at `t`.
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        self.amplitude * (self.omega * t + self.phase).sin() + self.offset
+    }
+}
+
+impl ReferenceSignal for Sinusoid {
+    #[inline]
+    fn reference(&self, t: f64) -> Reference<f64> {
+        let (s, c) = (self.omega * t + self.phase).sin_cos();
+        Reference {
+            yd: self.amplitude * s + self.offset,
+            yd_dot: self.amplitude * self.omega * c,
+        }
+    }
+}
+
+impl Disturbance for Sinusoid {
+    #[inline]
+    fn value(&self, t: f64, _x: &[f64]) -> f64 {
+        self.at(t)
+    }
+    fn depends_on_state(&self) -> bool {
+        false
+    }
+}
+
+/// No disturbance.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NoDisturbance;
+
+impl Disturbance for NoDisturbance {
+    fn value(&self, _t: f64, _x: &[f64]) -> f64 {
+        0.0
+    }
+    fn depends_on_state(&self) -> bool {
+        false
+    }
+}
+
+impl<D: Disturbance + ?Sized> Disturbance for Box<D> {
+    fn value(&self, t: f64, x: &[f64]) -> f64 {
+        (**self).value(t, x)
+    }
+    fn depends_on_state(&self) -> bool {
+        (**self).depends_on_state()
+    }
+}
+
+impl<R: ReferenceSignal + ?Sized> ReferenceSignal for Box<R> {
+    fn reference(&self, t: f64) -> Reference<f64> {
+        (**self).reference(t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sinusoid_derivative_matches_finite_difference() {
+        let s = Sinusoid {
+            amplitude: 1.5,
+            omega: 2.0,
+            phase: 0.3,
+            offset: -0.2,
+        };
+        for t in [0.0, 0.7, 3.1] {
+            let h = 1e-6;
+            let fd = (s.at(t + h) - s.at(t - h)) / (2.0 * h);
+            assert!((s.reference(t).yd_dot - fd).abs() < 1e-8);
+            assert_eq!(s.reference(t).yd, s.at(t));
+        }
+    }
+}
