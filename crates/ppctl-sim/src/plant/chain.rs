@@ -2,10 +2,13 @@
 
 use super::Plant;
 
+/// A drift $f(t, \xi)$ given as a closure.
+pub type DriftFn = Box<dyn Fn(f64, &[f64]) -> f64 + Send + Sync>;
+
 /// $\dot\xi_i = \xi_{i+1}$, $\dot\xi_n = f(t, \xi) + u_\mu + d$ with $f$ given as a closure.
 pub struct IntegratorChain {
     order: usize,
-    f: Box<dyn Fn(f64, &[f64]) -> f64 + Send + Sync>,
+    f: DriftFn,
 }
 
 impl IntegratorChain {
