@@ -13,9 +13,11 @@
 //! | [`metrics`] | max error after $t_s$, settling time, funnel margin, IAE/ISE/ITAE, chatter, … |
 //! | [`paper`] | the cases of the paper's Section 4 |
 
+pub mod closed_loop;
 mod error;
 pub mod integrate;
 pub mod metrics;
+pub mod paper;
 pub mod plant;
 pub mod record;
 pub mod signal;

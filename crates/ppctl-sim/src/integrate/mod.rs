@@ -2,11 +2,30 @@
 //! adaptive Dormand–Prince 5(4) with dense output.
 //!
 //! All of them advance an [`OdeSystem`] $\dot y = F(t, y)$ from `t0` to `t_end` and hand the
-//! state to a callback at the sample times $t_0 + k\,\Delta_s$ (exactly: fixed-step methods need
+//! state to a callback at the sample times $t_0 + k \Delta_s$ (exactly: fixed-step methods need
 //! $\Delta_s$ to be a whole number of steps, Dormand–Prince interpolates). Work buffers are
 //! allocated once, when the stepper is built; a step allocates nothing.
+//!
+//! | method | order | stepper | module |
+//! |---|---|---|---|
+//! | [`Method::Euler`] | 1 | [`Euler`] | [`euler`] |
+//! | [`Method::Rk4`] | 4 | [`Rk4`] | [`rk4`] |
+//! | [`Method::Dopri5`] | 5(4), dense output of order 4 | [`Dopri5`] | [`dopri5`] |
+//!
+//! [`integrate`] is the one driver: it validates the settings, builds the stepper, steps to
+//! `t_end` and calls back at every sample time.
 
 use crate::SimError;
+
+pub mod dopri5;
+pub mod euler;
+pub mod rk4;
+#[cfg(test)]
+mod test_problems;
+
+pub use dopri5::{Dopri5, StepOutcome};
+pub use euler::Euler;
+pub use rk4::Rk4;
 
 /// A system $\dot y = F(t, y)$ of fixed dimension.
 pub trait OdeSystem {
@@ -64,6 +83,33 @@ impl Default for Dopri5Settings {
     }
 }
 
+impl Dopri5Settings {
+    /// Checks every setting: `rtol`, `atol` finite and $> 0$; `h_min` finite and $\ge 0$;
+    /// `h_max` $> 0$ and $\ge$ `h_min` (may be infinite); `h0`, if given, finite, $> 0$ and
+    /// $\ge$ `h_min`; `max_steps` $> 0$. The [`SimError::InvalidSetting`] names the first that
+    /// fails.
+    pub fn validate(&self) -> Result<(), SimError> {
+        positive("rtol", self.rtol)?;
+        positive("atol", self.atol)?;
+        if !(self.h_min.is_finite() && self.h_min >= 0.0) {
+            return Err(invalid("h_min", self.h_min, "must be finite and >= 0"));
+        }
+        if !(self.h_max > 0.0 && self.h_max >= self.h_min) {
+            return Err(invalid("h_max", self.h_max, "must be > 0 and >= h_min"));
+        }
+        if let Some(h0) = self.h0 {
+            positive("h0", h0)?;
+            if h0 < self.h_min {
+                return Err(invalid("h0", h0, "must be >= h_min"));
+            }
+        }
+        if self.max_steps == 0 {
+            return Err(invalid("max_steps", 0.0, "must be > 0"));
+        }
+        Ok(())
+    }
+}
+
 /// Counts of one integration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct IntegrationStats {
@@ -73,4 +119,561 @@ pub struct IntegrationStats {
     pub rejected: usize,
     /// Right-hand-side evaluations.
     pub rhs_evals: usize,
+}
+
+/// A one-step method whose step size the caller chooses ([`Euler`], [`Rk4`]).
+pub trait FixedStep {
+    /// Right-hand-side evaluations per step.
+    const RHS_EVALS: usize;
+
+    /// Advances `y` in place from `t` to `t + h`, allocating nothing. On error (the right-hand
+    /// side's, returned as is) `y` is unchanged.
+    ///
+    /// # Panics
+    /// If `y` does not have the stepper's dimension.
+    fn step<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &mut [f64],
+        h: f64,
+    ) -> Result<(), SimError>;
+}
+
+/// Integrates $\dot y = F(t, y)$, $y(t_0) = y_0$, from `t0` to `t_end` with `method`, calling
+/// `on_sample(t_k, y(t_k), sys)` at $t_k = t_0 + k \Delta_s$ for $k = 0, 1, \dots$ while
+/// $t_k \le t_{end} + 10^{-9}\Delta_s$ ($\Delta_s$ = `sample_interval`; $t_0$ always).
+///
+/// - **Settings** are checked first; a bad one is [`SimError::InvalidSetting`] naming it
+///   (`t0`, `t_end`, `sample_interval`, `y0`, `dt`, or a [`Dopri5Settings`] field). Fixed-step
+///   methods need `sample_interval` (error names it) and `t_end - t0` (names `t_end`) to be
+///   whole multiples of `dt` within $10^{-9}$ relative; their times are $t_0 + i \cdot dt$ from an
+///   integer counter, so they do not drift.
+/// - **Dormand–Prince** samples by dense output (it never shortens a step to hit a sample) and
+///   its last step lands exactly on `t_end`. A failing right-hand side makes it retry with
+///   $h/4$, down to `h_min`, after which that error is returned; error control asking for a
+///   step below `h_min` is [`SimError::StepSizeTooSmall`]; more than `max_steps` attempts is
+///   [`SimError::TooManySteps`].
+/// - After every accepted step each component of $y$ must be finite, else
+///   [`SimError::NonFiniteState`] named `y[i]` (the caller renames it); so must $y_0$.
+/// - Errors of the right-hand side (fixed-step methods) and of `on_sample` abort and are
+///   returned.
+///
+/// `on_sample` gets the system so it can evaluate it to record terms; it must not change the
+/// dynamics (Dormand–Prince reuses $F(t_{n+1}, y_{n+1})$ from the step that reached it).
+/// Allocates only while setting up (state, stepper); no step allocates.
+pub fn integrate<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), SimError>>(
+    method: Method,
+    sys: &mut S,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    sample_interval: f64,
+    on_sample: O,
+) -> Result<IntegrationStats, SimError> {
+    if !t0.is_finite() {
+        return Err(invalid("t0", t0, "must be finite"));
+    }
+    if !(t_end.is_finite() && t_end > t0) {
+        return Err(invalid("t_end", t_end, "must be finite and > t0"));
+    }
+    positive("sample_interval", sample_interval)?;
+    if y0.len() != sys.dim() {
+        return Err(invalid(
+            "y0",
+            y0.len() as f64,
+            "length must equal the system's dimension",
+        ));
+    }
+    let span = Span {
+        t0,
+        t_end,
+        sample_interval,
+    };
+    match method {
+        Method::Euler { dt } => {
+            let grid = span.grid(dt)?;
+            check_finite(t0, y0)?;
+            integrate_fixed(Euler::new(y0.len()), grid, sys, span, y0, on_sample)
+        }
+        Method::Rk4 { dt } => {
+            let grid = span.grid(dt)?;
+            check_finite(t0, y0)?;
+            integrate_fixed(Rk4::new(y0.len()), grid, sys, span, y0, on_sample)
+        }
+        Method::Dopri5(settings) => {
+            let stepper = Dopri5::new(y0.len(), settings)?;
+            check_finite(t0, y0)?;
+            integrate_dopri5(stepper, sys, span, y0, on_sample).map(|(stats, _)| stats)
+        }
+    }
+}
+
+/// The validated interval and sampling of one integration.
+#[derive(Debug, Clone, Copy)]
+struct Span {
+    t0: f64,
+    t_end: f64,
+    sample_interval: f64,
+}
+
+/// Step counts of a fixed-step integration.
+#[derive(Debug, Clone, Copy)]
+struct Grid {
+    dt: f64,
+    /// Steps from `t0` to `t_end`.
+    steps: u64,
+    /// Steps per sample interval.
+    per_sample: u64,
+}
+
+/// Most steps a fixed-step run may take: beyond $2^{53}$ the step counter is not exact in `f64`.
+const MAX_FIXED_STEPS: f64 = 9.007_199_254_740_992e15;
+
+impl Span {
+    /// Checks `dt` and that it divides the sample interval and the whole span.
+    fn grid(&self, dt: f64) -> Result<Grid, SimError> {
+        positive("dt", dt)?;
+        let whole = |x: f64| {
+            let n = (x / dt).round();
+            (n >= 1.0 && (x - n * dt).abs() <= 1e-9 * x).then_some(n)
+        };
+        let per_sample = whole(self.sample_interval).ok_or(invalid(
+            "sample_interval",
+            self.sample_interval,
+            "must be a whole multiple of dt",
+        ))?;
+        let steps = whole(self.t_end - self.t0).ok_or(invalid(
+            "t_end",
+            self.t_end,
+            "t_end - t0 must be a whole multiple of dt",
+        ))?;
+        if steps > MAX_FIXED_STEPS {
+            return Err(invalid("dt", dt, "too small: more than 2^53 steps"));
+        }
+        Ok(Grid {
+            dt,
+            steps: steps as u64,
+            per_sample: per_sample as u64,
+        })
+    }
+
+    /// The `k`-th sample time $t_0 + k \Delta_s$.
+    fn sample_time(&self, k: u64) -> f64 {
+        self.t0 + k as f64 * self.sample_interval
+    }
+}
+
+/// Euler or RK4 over the grid: step $i$ goes from $t_0 + i \cdot dt$; every `per_sample` steps a
+/// sample.
+fn integrate_fixed<
+    M: FixedStep,
+    S: OdeSystem,
+    O: FnMut(f64, &[f64], &mut S) -> Result<(), SimError>,
+>(
+    mut stepper: M,
+    grid: Grid,
+    sys: &mut S,
+    span: Span,
+    y0: &[f64],
+    mut on_sample: O,
+) -> Result<IntegrationStats, SimError> {
+    let mut y = y0.to_vec();
+    let mut stats = IntegrationStats::default();
+    on_sample(span.t0, &y, sys)?;
+    for i in 0..grid.steps {
+        let t = span.t0 + i as f64 * grid.dt;
+        stepper.step(sys, t, &mut y, grid.dt)?;
+        stats.steps += 1;
+        stats.rhs_evals += M::RHS_EVALS;
+        let done = i + 1;
+        check_finite(span.t0 + done as f64 * grid.dt, &y)?;
+        if done % grid.per_sample == 0 {
+            on_sample(span.sample_time(done / grid.per_sample), &y, sys)?;
+        }
+    }
+    Ok(stats)
+}
+
+/// Dormand–Prince with dense-output sampling; returns the counts and the final time (which is
+/// `t_end` exactly).
+fn integrate_dopri5<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), SimError>>(
+    mut stepper: Dopri5,
+    sys: &mut S,
+    span: Span,
+    y0: &[f64],
+    mut on_sample: O,
+) -> Result<(IntegrationStats, f64), SimError> {
+    let Dopri5Settings {
+        h0,
+        h_max,
+        h_min,
+        max_steps,
+        ..
+    } = *stepper.settings();
+    let Span { t0, t_end, .. } = span;
+    let sample_slack = 1e-9 * span.sample_interval;
+    let mut y = y0.to_vec();
+    let mut y_sample = vec![0.0; y.len()];
+    on_sample(t0, &y, sys)?;
+    let mut next_sample: u64 = 1;
+    let mut h = match h0 {
+        Some(h0) => h0.min(h_max),
+        None => stepper.initial_step(sys, t0, &y)?.max(h_min),
+    };
+    let mut t = t0;
+    loop {
+        let stats = stepper.stats();
+        if stats.steps + stats.rejected >= max_steps {
+            return Err(SimError::TooManySteps { t, max_steps });
+        }
+        // Below h_min, or so small that t + h == t.
+        if h < h_min || 0.1 * h <= t.abs() * f64::EPSILON {
+            return Err(SimError::StepSizeTooSmall { t, h, h_min });
+        }
+        // Stretch a step that would stop just short of t_end rather than leave a sliver.
+        let last = t_end - t <= (1.01 * h).min(h_max);
+        let h_step = if last { t_end - t } else { h };
+        match stepper.step(sys, t, &mut y, h_step)? {
+            StepOutcome::Rejected { h_next } => h = h_next,
+            StepOutcome::Accepted { h_next } => {
+                let t_new = if last { t_end } else { t + h_step };
+                check_finite(t_new, &y)?;
+                loop {
+                    let tk = span.sample_time(next_sample);
+                    let due = tk <= t_new || (last && tk <= t_end + sample_slack);
+                    if !due {
+                        break;
+                    }
+                    if tk == t_new {
+                        on_sample(tk, &y, sys)?;
+                    } else {
+                        stepper.dense_output(tk, &mut y_sample);
+                        on_sample(tk, &y_sample, sys)?;
+                    }
+                    next_sample += 1;
+                }
+                t = t_new;
+                if last {
+                    return Ok((stepper.stats(), t));
+                }
+                h = h_next;
+            }
+        }
+    }
+}
+
+/// [`SimError::NonFiniteState`] for the first non-finite component of `y`, named `y[i]`.
+fn check_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
+    match y.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(SimError::NonFiniteState {
+            t,
+            name: format!("y[{i}]"),
+            value: y[i],
+        }),
+    }
+}
+
+/// [`SimError::InvalidSetting`] for `name`.
+fn invalid(name: &'static str, value: f64, reason: &'static str) -> SimError {
+    SimError::InvalidSetting {
+        name,
+        value,
+        reason,
+    }
+}
+
+/// Checks that a setting is finite and strictly positive.
+fn positive(name: &'static str, value: f64) -> Result<(), SimError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(name, value, "must be finite and > 0"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::test_problems::{self, methods_with_bounds, solve, Fault};
+    use super::*;
+
+    /// Every method once, at a modest accuracy.
+    fn methods() -> Vec<Method> {
+        methods_with_bounds().into_iter().map(|(m, _)| m).collect()
+    }
+
+    #[test]
+    fn every_method_meets_its_error_bound_on_every_problem() {
+        for (method, bound) in methods_with_bounds() {
+            for p in test_problems::smooth() {
+                let err = test_problems::final_error(&p, method);
+                eprintln!("{method:?} on {}: {err:.2e}", p.name);
+                assert!(err < bound, "{method:?} on {}: {err} >= {bound}", p.name);
+            }
+        }
+    }
+
+    #[test]
+    fn sample_times_are_exactly_t0_plus_k_interval() {
+        for method in methods() {
+            let mut p = test_problems::harmonic_oscillator().starting_at(0.3);
+            p.t_end = 1.3;
+            let s = solve(&mut p, method, 0.1).unwrap();
+            let times: Vec<f64> = s.samples.iter().map(|(t, _)| *t).collect();
+            let expected: Vec<f64> = (0..=10).map(|k| 0.3 + k as f64 * 0.1).collect();
+            assert_eq!(times, expected, "{method:?}");
+        }
+    }
+
+    #[test]
+    fn samples_stop_at_the_last_time_not_after_t_end() {
+        // 2.05 / 0.5: samples at 0, 0.5, …, 2.0, none at 2.5.
+        for method in methods() {
+            let mut p = test_problems::exponential_decay();
+            p.t_end = 2.05;
+            let s = solve(&mut p, method, 0.5).unwrap();
+            assert_eq!(s.samples.len(), 5, "{method:?}");
+            assert_eq!(s.samples.last().unwrap().0, 2.0);
+        }
+    }
+
+    #[test]
+    fn t0_is_sampled_even_when_the_interval_exceeds_the_span() {
+        for method in methods() {
+            let mut p = test_problems::exponential_decay();
+            let s = solve(&mut p, method, 10.0).unwrap();
+            assert_eq!(s.samples, vec![(0.0, vec![1.0])], "{method:?}");
+        }
+    }
+
+    #[test]
+    fn fixed_step_times_come_from_a_step_counter() {
+        // 10⁴ steps of 0.1: summing t += dt would drift by ~1e-10; t0 + i·dt does not.
+        let mut p = test_problems::time_dependent();
+        p.t_end = 1000.0;
+        solve(&mut p, Method::Euler { dt: 0.1 }, 0.5).unwrap();
+        assert_eq!(p.last_t, 9999.0 * 0.1);
+        let drifting = (0..9999).fold(0.0, |t, _| t + 0.1);
+        assert_ne!(p.last_t, drifting, "the check would not see drift");
+    }
+
+    #[test]
+    fn stats_count_steps_and_evaluations() {
+        let dt = 0.01;
+        for (method, per_step) in [(Method::Euler { dt }, 1), (Method::Rk4 { dt }, 4)] {
+            let mut p = test_problems::logistic();
+            let s = solve(&mut p, method, 0.1).unwrap();
+            assert_eq!(s.stats.steps, 500);
+            assert_eq!(s.stats.rejected, 0);
+            assert_eq!(s.stats.rhs_evals, 500 * per_step);
+            assert_eq!(p.rhs_calls, s.stats.rhs_evals);
+        }
+    }
+
+    #[test]
+    fn invalid_settings_are_refused_by_name() {
+        let d = Dopri5Settings::default();
+        let dopri = |f: fn(&mut Dopri5Settings)| {
+            let mut s = d;
+            f(&mut s);
+            Method::Dopri5(s)
+        };
+        let euler = Method::Euler { dt: 0.1 };
+        // (method, t0, t_end, sample_interval, y0.len(), expected name)
+        let mut cases = vec![
+            (euler, f64::NAN, 1.0, 0.1, 1, "t0"),
+            (euler, 0.0, 0.0, 0.1, 1, "t_end"),
+            (euler, 0.0, -1.0, 0.1, 1, "t_end"),
+            (euler, 0.0, f64::INFINITY, 0.1, 1, "t_end"),
+            (euler, 0.0, 1.0, 0.0, 1, "sample_interval"),
+            (euler, 0.0, 1.0, f64::NAN, 1, "sample_interval"),
+            (euler, 0.0, 1.0, 0.1, 2, "y0"),
+        ];
+        // (method, t_end, sample_interval, expected name), from t0 = 0 with y0 = [1]
+        let method_cases = [
+            (Method::Euler { dt: 0.0 }, 1.0, 0.1, "dt"),
+            (Method::Rk4 { dt: -0.1 }, 1.0, 0.1, "dt"),
+            (Method::Rk4 { dt: f64::NAN }, 1.0, 0.1, "dt"),
+            (Method::Euler { dt: 1e-300 }, 1.0, 1e-300, "dt"),
+            (Method::Rk4 { dt: 0.3 }, 3.0, 0.5, "sample_interval"),
+            (Method::Rk4 { dt: 0.3 }, 1.0, 0.6, "t_end"),
+            (Method::Euler { dt: 2.0 }, 1.0, 2.0, "t_end"),
+            (dopri(|s| s.rtol = 0.0), 1.0, 0.1, "rtol"),
+            (dopri(|s| s.rtol = f64::NAN), 1.0, 0.1, "rtol"),
+            (dopri(|s| s.atol = -1e-9), 1.0, 0.1, "atol"),
+            (dopri(|s| s.atol = f64::INFINITY), 1.0, 0.1, "atol"),
+            (dopri(|s| s.h_min = -1.0), 1.0, 0.1, "h_min"),
+            (dopri(|s| s.h_max = 0.0), 1.0, 0.1, "h_max"),
+            (dopri(|s| s.h_max = 1e-13), 1.0, 0.1, "h_max"),
+            (dopri(|s| s.h0 = Some(0.0)), 1.0, 0.1, "h0"),
+            (dopri(|s| s.h0 = Some(1e-13)), 1.0, 0.1, "h0"),
+            (dopri(|s| s.max_steps = 0), 1.0, 0.1, "max_steps"),
+        ];
+        cases.extend(method_cases.map(|(m, t_end, dts, name)| (m, 0.0, t_end, dts, 1, name)));
+        for (method, t0, t_end, interval, len, expected) in cases {
+            let mut p = test_problems::exponential_decay();
+            let y0 = vec![1.0; len];
+            let mut sampled = false;
+            let r = integrate(method, &mut p, t0, &y0, t_end, interval, |_, _, _| {
+                sampled = true;
+                Ok(())
+            });
+            match r {
+                Err(SimError::InvalidSetting { name, .. }) if name == expected => {}
+                other => panic!("{method:?} {t0} {t_end} {interval}: {other:?}, want {expected}"),
+            }
+            assert!(!sampled && p.rhs_calls == 0, "{expected}: nothing may run");
+        }
+    }
+
+    #[test]
+    fn nan_from_the_rhs_is_a_non_finite_state_named_by_index() {
+        for method in methods() {
+            let fault = Fault::NanAfter { t: 0.5, index: 1 };
+            let mut p = test_problems::decoupled().with_fault(fault);
+            let mut samples = Vec::new();
+            let r = integrate(method, &mut p, 0.0, &[1.0, 1.0], 5.0, 0.1, |t, y, _| {
+                samples.push((t, y.to_vec()));
+                Ok(())
+            });
+            match r {
+                Err(SimError::NonFiniteState { t, name, value }) => {
+                    assert_eq!(name, "y[1]", "{method:?}");
+                    assert!(value.is_nan(), "{method:?}");
+                    assert!(t > 0.5 && t < 0.52, "{method:?}: {t}");
+                }
+                other => panic!("{method:?}: {other:?}"),
+            }
+            assert!(samples.iter().all(|(_, y)| y.iter().all(|v| v.is_finite())));
+            // Samples up to 0.5 (Dormand–Prince creeps up to 0.5 from below and may stop short).
+            let n = samples.len();
+            assert!(
+                n == 6 || (n == 5 && matches!(method, Method::Dopri5(_))),
+                "{method:?}: {n}"
+            );
+        }
+    }
+
+    #[test]
+    fn non_finite_initial_state_is_refused() {
+        for method in methods() {
+            let mut p = test_problems::decoupled();
+            let r = integrate(
+                method,
+                &mut p,
+                0.0,
+                &[1.0, f64::INFINITY],
+                1.0,
+                0.1,
+                |_, _, _| panic!("no sample of a non-finite state"),
+            );
+            assert!(
+                matches!(&r, Err(SimError::NonFiniteState { t, name, .. }) if *t == 0.0 && name == "y[1]"),
+                "{method:?}: {r:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn rhs_errors_of_fixed_step_methods_propagate_at_once() {
+        for method in [Method::Euler { dt: 0.01 }, Method::Rk4 { dt: 0.01 }] {
+            let mut p = test_problems::exponential_decay().with_fault(Fault::ErrorAfter(0.5));
+            match solve(&mut p, method, 0.1) {
+                Err(SimError::Core(ppctl_core::CoreError::FunnelViolated { t, .. })) => {
+                    assert!(t > 0.5 && t <= 0.51 + 1e-12, "{method:?}: {t}");
+                }
+                other => panic!("{method:?}: {other:?}"),
+            }
+            assert_eq!(p.rhs_failures, 1, "{method:?}: no retry");
+        }
+    }
+
+    #[test]
+    fn on_sample_errors_abort() {
+        for method in methods() {
+            let mut p = test_problems::logistic();
+            let mut count = 0;
+            let stop = SimError::TooManySteps {
+                t: -1.0,
+                max_steps: 7,
+            };
+            let r = integrate(method, &mut p, 0.0, &[0.1], 5.0, 0.5, |_, _, _| {
+                count += 1;
+                if count == 3 {
+                    Err(stop.clone())
+                } else {
+                    Ok(())
+                }
+            });
+            assert_eq!(r, Err(stop), "{method:?}");
+            assert_eq!(count, 3, "{method:?}");
+        }
+    }
+
+    #[test]
+    fn tiny_max_steps_is_too_many_steps() {
+        let settings = Dopri5Settings {
+            max_steps: 3,
+            ..Dopri5Settings::default()
+        };
+        let mut p = test_problems::harmonic_oscillator();
+        match solve(&mut p, Method::Dopri5(settings), 0.1) {
+            Err(SimError::TooManySteps { t, max_steps: 3 }) => assert!(t > 0.0 && t < 10.0),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn blow_up_stops_with_a_step_error_and_finite_samples() {
+        for h_min in [1e-12, 0.0] {
+            let settings = Dopri5Settings {
+                h_min,
+                ..Dopri5Settings::default()
+            };
+            let mut p = test_problems::blow_up();
+            let mut samples = Vec::new();
+            let r = integrate(
+                Method::Dopri5(settings),
+                &mut p,
+                0.0,
+                &[1.0],
+                2.0,
+                0.01,
+                |t, y, _| {
+                    samples.push((t, y[0]));
+                    Ok(())
+                },
+            );
+            let t = match r {
+                Err(SimError::StepSizeTooSmall { t, .. })
+                | Err(SimError::TooManySteps { t, .. }) => t,
+                other => panic!("h_min {h_min}: {other:?}"),
+            };
+            eprintln!("blow up, h_min {h_min}: {r:?}");
+            // The numerical solution's own singularity may sit a hair past t = 1 (by ~1e-9
+            // here), so a huge but finite sample at t = 1 is allowed.
+            assert!((0.999..1.0 + 1e-6).contains(&t), "{t}");
+            assert!((100..=101).contains(&samples.len()), "{}", samples.len());
+            for &(t, y) in &samples {
+                assert!(y.is_finite(), "{t}: {y}");
+                if t < 1.0 {
+                    assert!((y - 1.0 / (1.0 - t)).abs() < 1e-6 * y, "{t}: {y}");
+                }
+            }
+        }
+        for method in [Method::Euler { dt: 1e-3 }, Method::Rk4 { dt: 1e-3 }] {
+            let mut p = test_problems::blow_up();
+            let mut finite = true;
+            let r = integrate(method, &mut p, 0.0, &[1.0], 2.0, 0.01, |_, y, _| {
+                finite &= y[0].is_finite();
+                Ok(())
+            });
+            assert!(
+                matches!(r, Err(SimError::NonFiniteState { .. })),
+                "{method:?}: {r:?}"
+            );
+            assert!(finite, "{method:?}");
+        }
+    }
 }

@@ -1,0 +1,437 @@
+//! The closed loop as one ODE — plant (2.1), actuator, reference, disturbance and controller
+//! state integrated together — and the runner that records it.
+//!
+//! With $y = [\xi_1, \dots, \xi_n, z]$ ($z$ the controller's internal state):
+//! $$\dot\xi_i = \xi_{i+1},\quad \dot\xi_n = f(t,\xi) + u_\mu(\mu) + d(t,\xi),\quad \dot z = Z(t, \xi, \xi_d, \dot\xi_d, z)$$
+//! where $\mu$ and $Z$ come from [`Controller::evaluate`].
+
+use crate::integrate::{integrate, IntegrationStats, Method, OdeSystem};
+use crate::plant::Plant;
+use crate::record::Trajectory;
+use crate::signal::{Disturbance, ReferenceSignal};
+use crate::SimError;
+use ppctl_core::actuator::{Actuator, AnyActuator};
+use ppctl_core::controller::{ControlOutput, Controller, Reference};
+use ppctl_core::CoreError;
+
+/// Everything one evaluation of the loop produces, for recording.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Signals {
+    /// Time.
+    pub t: f64,
+    /// $\xi_d$, $\dot\xi_d$.
+    pub reference: Reference<f64>,
+    /// The controller's output and terms.
+    pub control: ControlOutput<f64>,
+    /// Actuator output $u_\mu$.
+    pub u: f64,
+    /// Plant drift $f(t, \xi)$.
+    pub f: f64,
+    /// Disturbance $d(t, \xi)$.
+    pub d: f64,
+    /// The mixed disturbance as the controller sees it, $\bar f = \dot\xi_n - m\mu = f + \Delta\mu + d$ (2.5).
+    pub fbar: f64,
+}
+
+/// Plant, controller, reference, disturbance and actuator wired together.
+pub struct ClosedLoop<P, C, R, D> {
+    /// The plant.
+    pub plant: P,
+    /// The controller.
+    pub controller: C,
+    /// The reference $\xi_d$.
+    pub reference: R,
+    /// The disturbance $d$.
+    pub disturbance: D,
+    /// The actuator between $\mu$ and $u_\mu$.
+    pub actuator: AnyActuator<f64>,
+    order: usize,
+    scratch: Vec<f64>,
+}
+
+impl<P, C, R, D> ClosedLoop<P, C, R, D>
+where
+    P: Plant,
+    C: Controller<f64>,
+    R: ReferenceSignal,
+    D: Disturbance,
+{
+    /// Wires the loop; the controller must be built for the plant's order.
+    pub fn new(
+        plant: P,
+        controller: C,
+        reference: R,
+        disturbance: D,
+        actuator: AnyActuator<f64>,
+    ) -> Result<Self, SimError> {
+        let order = plant.order();
+        if controller.order() != order {
+            return Err(CoreError::DimensionMismatch {
+                what: "controller order vs plant order",
+                expected: order,
+                found: controller.order(),
+            }
+            .into());
+        }
+        let scratch = vec![0.0; controller.state_len()];
+        Ok(Self {
+            plant,
+            controller,
+            reference,
+            disturbance,
+            actuator,
+            order,
+            scratch,
+        })
+    }
+
+    /// Plant order $n$.
+    pub fn order(&self) -> usize {
+        self.order
+    }
+
+    /// The closed-loop state $[\xi(0), z(0)]$ for the plant's initial state `x0`.
+    pub fn initial_state(&self, t0: f64, x0: &[f64]) -> Result<Vec<f64>, SimError> {
+        if x0.len() != self.order {
+            return Err(CoreError::DimensionMismatch {
+                what: "initial plant state",
+                expected: self.order,
+                found: x0.len(),
+            }
+            .into());
+        }
+        let mut y = vec![0.0; self.order + self.controller.state_len()];
+        y[..self.order].copy_from_slice(x0);
+        let r = self.reference.reference(t0);
+        self.controller
+            .initial_state(t0, x0, r, &mut y[self.order..])?;
+        Ok(y)
+    }
+
+    /// Name of closed-loop state entry `i`: `x1…xn`, then the controller's (`zeta1`, `w`, `theta3`, …).
+    pub fn state_name(&self, i: usize) -> String {
+        if i < self.order {
+            format!("x{}", i + 1)
+        } else {
+            match self.controller.state_label(i - self.order) {
+                (sym, Some(k)) => format!("{sym}{k}"),
+                (sym, None) => sym.to_string(),
+            }
+        }
+    }
+
+    /// Evaluates the loop at $(t, y)$: the controller's rate goes into `ctrl_rate`.
+    #[inline]
+    fn eval(&self, t: f64, y: &[f64], ctrl_rate: &mut [f64]) -> Result<Signals, SimError> {
+        let n = self.order;
+        let (x, z) = y.split_at(n);
+        let reference = self.reference.reference(t);
+        let control = self.controller.evaluate(t, x, reference, z, ctrl_rate)?;
+        let u = self.actuator.output(control.mu);
+        let f = self.plant.drift(t, x);
+        let d = self.disturbance.value(t, x);
+        // Name the culprit before its NaN spreads into the state.
+        for (name, value) in [("f", f), ("d", d), ("u", u)] {
+            if !value.is_finite() {
+                return Err(SimError::NonFiniteState {
+                    t,
+                    name: name.into(),
+                    value,
+                });
+            }
+        }
+        Ok(Signals {
+            t,
+            reference,
+            control,
+            u,
+            f,
+            d,
+            fbar: f + d + u - self.controller.slope() * control.mu,
+        })
+    }
+
+    /// The loop's signals at $(t, y)$, for recording.
+    pub fn signals(&mut self, t: f64, y: &[f64]) -> Result<Signals, SimError> {
+        let mut scratch = core::mem::take(&mut self.scratch);
+        let out = self.eval(t, y, &mut scratch);
+        self.scratch = scratch;
+        out
+    }
+}
+
+impl<P, C, R, D> OdeSystem for ClosedLoop<P, C, R, D>
+where
+    P: Plant,
+    C: Controller<f64>,
+    R: ReferenceSignal,
+    D: Disturbance,
+{
+    fn dim(&self) -> usize {
+        self.order + self.controller.state_len()
+    }
+
+    #[inline]
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
+        let n = self.order;
+        let (dx, dz) = dy.split_at_mut(n);
+        let s = self.eval(t, y, dz)?;
+        dx[..n - 1].copy_from_slice(&y[1..n]);
+        dx[n - 1] = s.f + s.u + s.d;
+        Ok(())
+    }
+}
+
+/// How to run a simulation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunSettings {
+    /// The integrator.
+    pub method: Method,
+    /// Start time.
+    pub t0: f64,
+    /// End time.
+    pub t_end: f64,
+    /// Interval between recorded samples.
+    pub record_interval: f64,
+}
+
+/// A finished (or stopped) simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// Everything recorded, up to the end or to the last sample before a failure.
+    pub trajectory: Trajectory,
+    /// `Ok` if the run reached `t_end`; the error that stopped it otherwise.
+    pub outcome: Result<(), SimError>,
+    /// Integrator counts (zero if it stopped early).
+    pub stats: IntegrationStats,
+}
+
+impl Run {
+    /// Whether the run reached its end time.
+    pub fn is_complete(&self) -> bool {
+        self.outcome.is_ok()
+    }
+}
+
+/// The recorded columns for a loop of order `n`. The first columns are fixed:
+/// `t, x1..xn, yd, e, lower, upper, mu, u, fbar, fhat`; then `yd_dot, nu, f, d, s1..sn`,
+/// `alpha2..alphan` and `sigma` (proposed) or `dhat` (Qiu).
+pub fn column_names(n: usize, first: &Signals) -> Vec<String> {
+    let mut names = vec!["t".to_string()];
+    names.extend((1..=n).map(|i| format!("x{i}")));
+    for s in [
+        "yd", "e", "lower", "upper", "mu", "u", "fbar", "fhat", "yd_dot", "nu", "f", "d",
+    ] {
+        names.push(s.into());
+    }
+    names.extend((1..=n).map(|i| format!("s{i}")));
+    names.extend((2..=n).map(|i| format!("alpha{i}")));
+    if first.control.sigma.is_some() {
+        names.push("sigma".into());
+    }
+    if first.control.dhat.is_some() {
+        names.push("dhat".into());
+    }
+    names
+}
+
+fn row(n: usize, y: &[f64], s: &Signals, out: &mut Vec<f64>) {
+    out.clear();
+    out.push(s.t);
+    out.extend_from_slice(&y[..n]);
+    let c = &s.control;
+    out.extend_from_slice(&[
+        s.reference.yd,
+        c.error.e,
+        c.error.lower,
+        c.error.upper,
+        c.mu,
+        s.u,
+        s.fbar,
+        c.fhat,
+        s.reference.yd_dot,
+        c.error.nu,
+        s.f,
+        s.d,
+    ]);
+    out.extend_from_slice(&c.s[..n]);
+    out.extend_from_slice(&c.virtual_control[..n - 1]);
+    out.extend(c.sigma);
+    out.extend(c.dhat);
+}
+
+/// Integrates the loop from `x0` and records every `record_interval`.
+///
+/// Errors before the first step (bad settings, $e(0)$ outside the funnel) are `Err`. A run
+/// that fails later returns `Ok(Run)` with the failure in [`Run::outcome`] and the samples
+/// recorded until then; no recorded value is ever NaN or infinite.
+pub fn simulate<P, C, R, D>(
+    cl: &mut ClosedLoop<P, C, R, D>,
+    x0: &[f64],
+    settings: &RunSettings,
+) -> Result<Run, SimError>
+where
+    P: Plant,
+    C: Controller<f64>,
+    R: ReferenceSignal,
+    D: Disturbance,
+{
+    let n = cl.order();
+    let y0 = cl.initial_state(settings.t0, x0)?;
+    let first = cl.signals(settings.t0, &y0)?;
+    let names = column_names(n, &first);
+    let mut trajectory = Trajectory::new(names);
+    let mut buf = Vec::with_capacity(trajectory.names().len());
+    let result = integrate(
+        settings.method,
+        cl,
+        settings.t0,
+        &y0,
+        settings.t_end,
+        settings.record_interval,
+        |t, y, cl| {
+            let s = cl.signals(t, y)?;
+            row(n, y, &s, &mut buf);
+            if let Some(i) = buf.iter().position(|v| !v.is_finite()) {
+                return Err(SimError::NonFiniteState {
+                    t,
+                    name: trajectory.names()[i].clone(),
+                    value: buf[i],
+                });
+            }
+            trajectory.push(&buf);
+            Ok(())
+        },
+    );
+    let (outcome, stats) = match result {
+        Ok(stats) => (Ok(()), stats),
+        Err(SimError::NonFiniteState { t, name, value }) => {
+            // The integrator names entries y[i]; give them the loop's own names.
+            let name = name
+                .strip_prefix("y[")
+                .and_then(|s| s.strip_suffix(']'))
+                .and_then(|i| i.parse::<usize>().ok())
+                .map_or(name.clone(), |i| cl.state_name(i));
+            (
+                Err(SimError::NonFiniteState { t, name, value }),
+                IntegrationStats::default(),
+            )
+        }
+        Err(e) => (Err(e), IntegrationStats::default()),
+    };
+    Ok(Run {
+        trajectory,
+        outcome,
+        stats,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper::{self, PaperCase, INITIAL_STATE};
+    use crate::plant::{IntegratorChain, OneLinkManipulator};
+    use crate::signal::{NoDisturbance, Sinusoid};
+    use ppctl_core::actuator::Saturation;
+    use ppctl_core::controller::{ProposedController, QiuController};
+
+    fn short() -> RunSettings {
+        RunSettings {
+            t_end: 3.0,
+            ..paper::default_settings()
+        }
+    }
+
+    #[test]
+    fn a_weak_actuator_leaves_the_funnel_and_the_samples_are_kept() {
+        // Saturated at ±1 the actuator cannot hold the link against gravity (MGq = 10).
+        let mut cl = ClosedLoop::new(
+            OneLinkManipulator::paper(),
+            ProposedController::paper(15.0).unwrap(),
+            Sinusoid::new(1.0, 1.0),
+            Sinusoid::new(3.0, 2.0 * std::f64::consts::PI),
+            AnyActuator::Saturation(Saturation::new(-1.0, 1.0).unwrap()),
+        )
+        .unwrap();
+        let run = simulate(&mut cl, &INITIAL_STATE, &paper::default_settings()).unwrap();
+        let err = run.outcome.clone().unwrap_err();
+        let SimError::Core(CoreError::FunnelViolated {
+            t,
+            error,
+            lower,
+            upper,
+        }) = err
+        else {
+            panic!("expected a funnel violation, got {err:?}");
+        };
+        assert!(t > 0.0 && t < 30.0);
+        assert!(!(error > lower && error < upper));
+        let tr = &run.trajectory;
+        assert!(tr.len() > 1);
+        assert!(*tr.t().last().unwrap() <= t);
+        for name in tr.names() {
+            assert!(
+                tr.column(name).unwrap().iter().all(|v| v.is_finite()),
+                "{name}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_non_finite_plant_stops_the_run_naming_the_state() {
+        let plant = IntegratorChain::new(2, |t, x| if t > 1.0 { f64::NAN } else { -x[1] });
+        let mut cl = ClosedLoop::new(
+            plant,
+            ProposedController::paper(15.0).unwrap(),
+            Sinusoid::new(1.0, 1.0),
+            NoDisturbance,
+            AnyActuator::Ideal,
+        )
+        .unwrap();
+        let run = simulate(&mut cl, &INITIAL_STATE, &short()).unwrap();
+        match run.outcome {
+            Err(SimError::NonFiniteState { t, ref name, .. }) => {
+                assert!(t > 1.0 && t < 1.0 + 1e-4, "t = {t}");
+                assert_eq!(name, "f");
+            }
+            ref other => panic!("expected NonFiniteState, got {other:?}"),
+        }
+        assert!(run.trajectory.t().last().unwrap() <= &1.0);
+    }
+
+    #[test]
+    fn state_names_follow_the_controller_layout() {
+        let cl = PaperCase::Proposed.closed_loop();
+        let names: Vec<String> = (0..5).map(|i| cl.state_name(i)).collect();
+        assert_eq!(names, ["x1", "x2", "zeta1", "w", "theta1"]);
+        let cl = PaperCase::Qiu.closed_loop();
+        assert_eq!(cl.state_name(3), "kappa");
+        assert_eq!(cl.state_name(14), "theta11");
+    }
+
+    #[test]
+    fn orders_must_match() {
+        let plant = IntegratorChain::new(3, |_, _| 0.0);
+        let r = ClosedLoop::new(
+            plant,
+            QiuController::paper(10.0).unwrap(),
+            Sinusoid::new(1.0, 1.0),
+            NoDisturbance,
+            AnyActuator::Ideal,
+        );
+        assert!(r.is_err());
+    }
+
+    #[test]
+    fn fbar_is_f_plus_dead_zone_error_plus_d() {
+        let mut cl = PaperCase::Proposed.closed_loop();
+        let y = cl.initial_state(0.0, &INITIAL_STATE).unwrap();
+        let s = cl.signals(0.37, &y).unwrap();
+        let AnyActuator::DeadZone(dz) = cl.actuator else {
+            panic!("paper uses a dead-zone")
+        };
+        let (u, delta) = dz.decompose(s.control.mu);
+        assert_eq!(s.u, u);
+        assert!((s.fbar - (s.f + delta + s.d)).abs() < 1e-12);
+    }
+}
