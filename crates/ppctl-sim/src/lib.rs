@@ -9,17 +9,21 @@
 //! | [`integrate`] | explicit Euler, RK4, Dormand–Prince 5(4) with dense output |
 //! | [`closed_loop`] | reference, disturbance, actuator, plant and controller as one ODE; the runner |
 //! | [`signal`] | references $\xi_d$ with $\dot\xi_d$, disturbances $d(t,\xi)$ |
+//! | [`expr`] | user expressions $f(t,\xi)$, $d(t,\xi)$, $\xi_d(t)$ with derivatives |
+//! | [`sampled`] | the controller at a fixed rate, zero-order hold, seeded measurement noise |
 //! | [`record`] | the recorded [`Trajectory`](record::Trajectory) |
 //! | [`metrics`] | max error after $t_s$, settling time, funnel margin, IAE/ISE/ITAE, chatter, … |
 //! | [`paper`] | the cases of the paper's Section 4 |
 
 pub mod closed_loop;
 mod error;
+pub mod expr;
 pub mod integrate;
 pub mod metrics;
 pub mod paper;
 pub mod plant;
 pub mod record;
+pub mod sampled;
 pub mod signal;
 
 pub use error::SimError;

@@ -1,0 +1,1 @@
+//! Expressions of t and the state, parsed once and evaluated fast.

@@ -1,0 +1,1 @@
+//! Sampled-data simulation: the controller at a fixed rate with zero-order hold.
