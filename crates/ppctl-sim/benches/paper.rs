@@ -13,7 +13,7 @@ use std::time::Duration;
 
 fn control_law(c: &mut Criterion) {
     let ctrl = ProposedController::<f64>::paper(15.0).unwrap();
-    let x = [0.7, -0.3];
+    let x = [0.51, 0.7];
     let r = Reference {
         yd: 0.5,
         yd_dot: 0.8,
@@ -56,14 +56,8 @@ fn control_law(c: &mut Criterion) {
     c.bench_function("qiu control law (n = 2, 11 rules)", |b| {
         b.iter(|| {
             black_box(
-                qiu.evaluate(
-                    black_box(16.0),
-                    black_box(&[0.01, 0.02]),
-                    black_box(r),
-                    &zq,
-                    &mut dz,
-                )
-                .unwrap(),
+                qiu.evaluate(black_box(16.0), black_box(&x), black_box(r), &zq, &mut dz)
+                    .unwrap(),
             )
         })
     });

@@ -235,7 +235,8 @@ pub fn column_names(n: usize, first: &Signals) -> Vec<String> {
     names
 }
 
-fn row(n: usize, y: &[f64], s: &Signals, out: &mut Vec<f64>) {
+/// The recorded row of [`column_names`] for state `y` (its first `n` entries) and signals `s`.
+pub(crate) fn row(n: usize, y: &[f64], s: &Signals, out: &mut Vec<f64>) {
     out.clear();
     out.push(s.t);
     out.extend_from_slice(&y[..n]);

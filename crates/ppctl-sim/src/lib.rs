@@ -11,6 +11,7 @@
 //! | [`signal`] | references $\xi_d$ with $\dot\xi_d$, disturbances $d(t,\xi)$ |
 //! | [`expr`] | user expressions $f(t,\xi)$, $d(t,\xi)$, $\xi_d(t)$ with derivatives |
 //! | [`sampled`] | the controller at a fixed rate, zero-order hold, seeded measurement noise |
+//! | [`scenario`] | scenario files: TOML, `--set` overrides, validation, building the loop |
 //! | [`record`] | the recorded [`Trajectory`](record::Trajectory) |
 //! | [`metrics`] | max error after $t_s$, settling time, funnel margin, IAE/ISE/ITAE, chatter, … |
 //! | [`paper`] | the cases of the paper's Section 4 |
@@ -24,6 +25,7 @@ pub mod paper;
 pub mod plant;
 pub mod record;
 pub mod sampled;
+pub mod scenario;
 pub mod signal;
 
 pub use error::SimError;

@@ -1,1 +1,1053 @@
-//! Sampled-data simulation: the controller at a fixed rate with zero-order hold.
+//! Sampled-data simulation: the controller at a fixed rate with zero-order hold, reading
+//! noisy sensors, as an embedded implementation runs it.
+//!
+//! At the sample instants $t_k = t_0 + k T_s$, $T_s = 1/f_s$, the controller sees the
+//! measurement $\tilde\xi_k = \xi(t_k) + \eta_k$ with white Gaussian noise
+//! $\eta_{k,i} \sim \mathcal N(0, \varsigma_i^2)$, computes $\mu_k$ and $\dot z_k$ from
+//! [`Controller::step`] and advances its state by forward Euler; the plant (2.1) runs in
+//! continuous time on the held input:
+//! $$(\mu_k, \dot z_k) = \kappa(t_k, \tilde\xi_k, \xi_d(t_k), \dot\xi_d(t_k), z_k),\qquad
+//! z_{k+1} = z_k + T_s \dot z_k,$$
+//! $$\dot\xi_i = \xi_{i+1},\quad \dot\xi_n = f(t, \xi) + u_\mu(\mu_k) + d(t, \xi)
+//! \qquad t \in [t_k, t_{k+1}).$$
+//! $z_0$ comes from [`Controller::initial_state`] at $(t_0, \tilde\xi_0)$. As
+//! $T_s \to 0$ with $\varsigma = 0$ the run approaches [`closed_loop::simulate`]'s, with an
+//! error of order $T_s$ (Euler and the hold are both first order).
+//!
+//! | symbol | field | meaning |
+//! |---|---|---|
+//! | $f_s$, $T_s = 1/f_s$ | [`SampledSettings::rate_hz`] | controller rate |
+//! | $\varsigma_i$ | [`SampledSettings::noise_std`]`[i-1]` | noise standard deviation on $\xi_i$ |
+//! | — | [`SampledSettings::seed`] | seed of the noise (ChaCha8) |
+//!
+//! [`closed_loop::simulate`]: crate::closed_loop::simulate
+
+use crate::closed_loop::{self, column_names, ClosedLoop, Run, RunSettings, Signals};
+use crate::integrate::{
+    Dopri5, Dopri5Settings, Euler, FixedStep, IntegrationStats, Method, OdeSystem, Rk4, StepOutcome,
+};
+use crate::plant::Plant;
+use crate::record::Trajectory;
+use crate::signal::{Disturbance, ReferenceSignal};
+use crate::SimError;
+use ppctl_core::actuator::Actuator;
+use ppctl_core::controller::Controller;
+use ppctl_core::CoreError;
+use rand_chacha::rand_core::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+/// How the controller is sampled and what its sensors add.
+///
+/// | symbol | field |
+/// |---|---|
+/// | $f_s = 1/T_s$ | `rate_hz` |
+/// | $\varsigma_1, \dots, \varsigma_n$ | `noise_std` |
+#[derive(Debug, Clone, PartialEq)]
+pub struct SampledSettings {
+    /// Controller rate $f_s$ in Hz; the sampling interval is $T_s = 1/f_s$.
+    pub rate_hz: f64,
+    /// Standard deviation $\varsigma_i$ of the additive white Gaussian noise on each measured
+    /// $\xi_i$: one entry per plant state, or empty for exact measurements. A zero entry adds
+    /// nothing to that state.
+    pub noise_std: Vec<f64>,
+    /// Seed of the noise generator: the same seed gives a bit-identical run.
+    pub seed: u64,
+}
+
+impl SampledSettings {
+    /// Exact measurements at `rate_hz`.
+    pub fn noiseless(rate_hz: f64) -> Self {
+        Self {
+            rate_hz,
+            noise_std: Vec::new(),
+            seed: 0,
+        }
+    }
+
+    /// The sampling interval $T_s = 1/f_s$.
+    pub fn period(&self) -> f64 {
+        1.0 / self.rate_hz
+    }
+}
+
+/// The columns [`simulate_sampled`] records for a loop of order `n`: those of
+/// [`column_names`], then `x1_meas … xn_meas`.
+pub fn sampled_column_names(n: usize, first: &Signals) -> Vec<String> {
+    let mut names = column_names(n, first);
+    names.extend((1..=n).map(|i| format!("x{i}_meas")));
+    names
+}
+
+/// Runs the loop as a sampled-data system at `sampled.rate_hz` from the plant state `x0`.
+///
+/// Each sample instant $t_k = t_0 + k T_s$ (see the [module docs](self)): measure
+/// $\tilde\xi_k$, call [`Controller::step`] with $T_s$ on it, hold $\mu_k$ and integrate only
+/// the plant's $n$ states over $[t_k, t_{k+1}]$ with `settings.method` (Euler and RK4 take
+/// $T_s/dt$ equal steps; Dormand–Prince integrates each hold interval on its own, landing on
+/// $t_{k+1}$). The run ends at the last sample instant not after `t_end`.
+///
+/// **Recorded** every `record_interval` at a sample instant: the columns of
+/// [`sampled_column_names`]. `x1…xn`, `e` $= \xi_1 - \xi_d$, `f`, `d` and `fbar`
+/// $= f + d + u_\mu - m\mu$ use the true state; `mu`, `u` are the held values; `nu`, `s…`,
+/// `alpha…`, `fhat`, `sigma`/`dhat` are what the controller computed from the measurement,
+/// which is recorded as `x1_meas…xn_meas`.
+///
+/// **Noise**: a [`ChaCha8Rng`] seeded with `seed` draws, at every sample, one
+/// $\mathcal N(0, \varsigma_i^2)$ value per state in order $i = 1 \dots n$ (also for a zero
+/// $\varsigma_i$, whose draw is discarded, so the noise on one state does not depend on the
+/// others' settings).
+///
+/// **Errors**: settings are checked first and a bad one is [`SimError::InvalidSetting`]
+/// naming it: `t0`, `t_end`, `rate_hz` (finite, $> 0$, $T_s \le t_{end} - t_0$),
+/// `record_interval` (a whole multiple of $T_s$ within $10^{-9}$ relative), `noise_std`
+/// (length $0$ or $n$, entries finite and $\ge 0$), `dt` (must divide $T_s$ within
+/// $10^{-9}$ relative) or a [`Dopri5Settings`] field. A failure at $t_0$ (the measured
+/// $e(0)$ outside the funnel, …) is `Err`. A later failure — the measured error leaving the
+/// funnel, a non-finite value, an integrator giving up (`max_steps` counts the whole run) —
+/// returns `Ok(Run)` with the error in [`Run::outcome`] and the samples recorded until
+/// then; a non-finite state is named by [`ClosedLoop::state_name`], and no recorded value is
+/// NaN or infinite. [`Run::stats`] counts the plant integrator's work (zero after a failure).
+///
+/// All buffers are allocated before the first sample; the sample loop allocates only to
+/// record (the trajectory's columns grow) and to name an error.
+pub fn simulate_sampled<P, C, R, D>(
+    cl: &mut ClosedLoop<P, C, R, D>,
+    x0: &[f64],
+    settings: &RunSettings,
+    sampled: &SampledSettings,
+) -> Result<Run, SimError>
+where
+    P: Plant,
+    C: Controller<f64>,
+    R: ReferenceSignal,
+    D: Disturbance,
+{
+    let n = cl.order();
+    let schedule = Schedule::new(settings, sampled, n)?;
+    match settings.method {
+        Method::Euler { dt } => {
+            let hold = FixedHold::new(Euler::new(n), dt, schedule.ts)?;
+            run(cl, x0, &schedule, sampled, hold)
+        }
+        Method::Rk4 { dt } => {
+            let hold = FixedHold::new(Rk4::new(n), dt, schedule.ts)?;
+            run(cl, x0, &schedule, sampled, hold)
+        }
+        Method::Dopri5(s) => run(cl, x0, &schedule, sampled, Dopri5Hold::new(n, s)?),
+    }
+}
+
+/// The validated timing of a sampled run.
+#[derive(Debug, Clone, Copy)]
+struct Schedule {
+    t0: f64,
+    /// $T_s$.
+    ts: f64,
+    /// Index of the last sample instant, $t_K \le t_{end}$.
+    last: u64,
+    /// Samples per recorded row.
+    per_record: u64,
+}
+
+/// Most samples a run may take: beyond $2^{53}$ the counter is not exact in `f64`.
+const MAX_SAMPLES: f64 = 9.007_199_254_740_992e15;
+
+/// Relative tolerance for "a whole multiple of".
+const MULTIPLE_TOL: f64 = 1e-9;
+
+impl Schedule {
+    fn new(settings: &RunSettings, sampled: &SampledSettings, n: usize) -> Result<Self, SimError> {
+        let RunSettings {
+            t0,
+            t_end,
+            record_interval,
+            ..
+        } = *settings;
+        if !t0.is_finite() {
+            return Err(invalid("t0", t0, "must be finite"));
+        }
+        if !(t_end.is_finite() && t_end > t0) {
+            return Err(invalid("t_end", t_end, "must be finite and > t0"));
+        }
+        let rate = sampled.rate_hz;
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(invalid("rate_hz", rate, "must be finite and > 0"));
+        }
+        let ts = sampled.period();
+        let intervals = ((t_end - t0) / ts + MULTIPLE_TOL).floor();
+        if intervals < 1.0 {
+            return Err(invalid(
+                "rate_hz",
+                rate,
+                "the sampling interval 1/rate_hz must not exceed t_end - t0",
+            ));
+        }
+        if intervals > MAX_SAMPLES {
+            return Err(invalid("rate_hz", rate, "too high: more than 2^53 samples"));
+        }
+        if !(record_interval.is_finite() && record_interval > 0.0) {
+            return Err(invalid(
+                "record_interval",
+                record_interval,
+                "must be finite and > 0",
+            ));
+        }
+        let per_record = whole_multiple(record_interval, ts).ok_or(invalid(
+            "record_interval",
+            record_interval,
+            "must be a whole multiple of 1/rate_hz",
+        ))?;
+        if !(sampled.noise_std.is_empty() || sampled.noise_std.len() == n) {
+            return Err(invalid(
+                "noise_std",
+                sampled.noise_std.len() as f64,
+                "length must be 0 or the plant order",
+            ));
+        }
+        if let Some(&s) = sampled
+            .noise_std
+            .iter()
+            .find(|s| !(s.is_finite() && **s >= 0.0))
+        {
+            return Err(invalid("noise_std", s, "entries must be finite and >= 0"));
+        }
+        Ok(Self {
+            t0,
+            ts,
+            last: intervals as u64,
+            per_record,
+        })
+    }
+
+    /// $t_k = t_0 + k T_s$ from the integer counter, so the instants do not drift.
+    fn time(&self, k: u64) -> f64 {
+        self.t0 + k as f64 * self.ts
+    }
+}
+
+/// `Some(m)` if `x` is $m \ge 1$ times `unit` within [`MULTIPLE_TOL`] relative.
+fn whole_multiple(x: f64, unit: f64) -> Option<u64> {
+    let m = (x / unit).round();
+    ((1.0..=MAX_SAMPLES).contains(&m) && (x - m * unit).abs() <= MULTIPLE_TOL * x)
+        .then_some(m as u64)
+}
+
+/// The plant's $n$ states under a held actuator output: $\dot\xi_n = f + u + d$.
+struct HeldPlant<'a, P, D> {
+    plant: &'a P,
+    disturbance: &'a D,
+    u: f64,
+}
+
+impl<P: Plant, D: Disturbance> OdeSystem for HeldPlant<'_, P, D> {
+    fn dim(&self) -> usize {
+        self.plant.order()
+    }
+
+    #[inline]
+    fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), SimError> {
+        let n = x.len();
+        let f = self.plant.drift(t, x);
+        let d = self.disturbance.value(t, x);
+        for (name, value) in [("f", f), ("d", d)] {
+            if !value.is_finite() {
+                return Err(SimError::NonFiniteState {
+                    t,
+                    name: name.into(),
+                    value,
+                });
+            }
+        }
+        dx[..n - 1].copy_from_slice(&x[1..n]);
+        dx[n - 1] = f + self.u + d;
+        Ok(())
+    }
+}
+
+/// Integrates the plant over one hold interval.
+trait HoldIntegrator {
+    /// Advances `x` from $t_k$ to $t_{k+1}$ (given as both ends) on a system whose input has
+    /// just changed.
+    fn advance<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t_k: f64,
+        t_next: f64,
+        x: &mut [f64],
+    ) -> Result<(), SimError>;
+
+    /// Counts so far.
+    fn stats(&self) -> IntegrationStats;
+}
+
+/// Euler or RK4 in `steps` equal steps per hold interval.
+struct FixedHold<M> {
+    stepper: M,
+    steps: u64,
+    h: f64,
+    stats: IntegrationStats,
+}
+
+impl<M: FixedStep> FixedHold<M> {
+    /// Checks that `dt` divides $T_s$; the step is then $T_s$ / steps exactly.
+    fn new(stepper: M, dt: f64, ts: f64) -> Result<Self, SimError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(invalid("dt", dt, "must be finite and > 0"));
+        }
+        let steps = whole_multiple(ts, dt).ok_or(invalid(
+            "dt",
+            dt,
+            "must divide the sampling interval 1/rate_hz",
+        ))?;
+        Ok(Self {
+            stepper,
+            steps,
+            h: ts / steps as f64,
+            stats: IntegrationStats::default(),
+        })
+    }
+}
+
+impl<M: FixedStep> HoldIntegrator for FixedHold<M> {
+    fn advance<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t_k: f64,
+        _t_next: f64,
+        x: &mut [f64],
+    ) -> Result<(), SimError> {
+        for j in 0..self.steps {
+            let t = t_k + j as f64 * self.h;
+            self.stepper.step(sys, t, x, self.h)?;
+            self.stats.steps += 1;
+            self.stats.rhs_evals += M::RHS_EVALS;
+            check_plant_finite(t + self.h, x)?;
+        }
+        Ok(())
+    }
+
+    fn stats(&self) -> IntegrationStats {
+        self.stats
+    }
+}
+
+/// Dormand–Prince over each hold interval, its last step landing on $t_{k+1}$.
+struct Dopri5Hold {
+    stepper: Dopri5,
+    /// Step to try next; NaN before the first.
+    h: f64,
+    /// Counts of the intervals before the current one (the stepper's restart at each).
+    done: IntegrationStats,
+}
+
+impl Dopri5Hold {
+    fn new(n: usize, settings: Dopri5Settings) -> Result<Self, SimError> {
+        Ok(Self {
+            stepper: Dopri5::new(n, settings)?,
+            h: f64::NAN,
+            done: IntegrationStats::default(),
+        })
+    }
+}
+
+impl HoldIntegrator for Dopri5Hold {
+    fn advance<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t_k: f64,
+        t_next: f64,
+        x: &mut [f64],
+    ) -> Result<(), SimError> {
+        // The input jumped at t_k: the stage kept from the last step was evaluated with the
+        // old one, and the error history belongs to a different right-hand side.
+        self.done = self.stats();
+        self.stepper.reset();
+        let Dopri5Settings {
+            h_max,
+            h_min,
+            max_steps,
+            ..
+        } = *self.stepper.settings();
+        if self.h.is_nan() {
+            self.h = self.stepper.initial_step(sys, t_k, x)?.max(h_min);
+        }
+        let mut h = self.h;
+        let mut t = t_k;
+        loop {
+            let stats = self.stats();
+            if stats.steps + stats.rejected >= max_steps {
+                return Err(SimError::TooManySteps { t, max_steps });
+            }
+            if h < h_min || 0.1 * h <= t.abs() * f64::EPSILON {
+                return Err(SimError::StepSizeTooSmall { t, h, h_min });
+            }
+            // Stretch a step that would stop just short of t_{k+1} rather than leave a sliver.
+            let last = t_next - t <= (1.01 * h).min(h_max);
+            let h_step = if last { t_next - t } else { h };
+            match self.stepper.step(sys, t, x, h_step).map_err(rename)? {
+                StepOutcome::Rejected { h_next } => h = h_next,
+                StepOutcome::Accepted { h_next } => {
+                    t = if last { t_next } else { t + h_step };
+                    check_plant_finite(t, x)?;
+                    if last {
+                        // A step cut short by the interval end says little about the next.
+                        self.h = if h_step < h { h.max(h_next) } else { h_next };
+                        return Ok(());
+                    }
+                    h = h_next;
+                }
+            }
+        }
+    }
+
+    fn stats(&self) -> IntegrationStats {
+        let now = self.stepper.stats();
+        IntegrationStats {
+            steps: self.done.steps + now.steps,
+            rejected: self.done.rejected + now.rejected,
+            rhs_evals: self.done.rhs_evals + now.rhs_evals,
+        }
+    }
+}
+
+/// The plant state must stay finite; a bad entry is named `x1…xn`.
+fn check_plant_finite(t: f64, x: &[f64]) -> Result<(), SimError> {
+    match x.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(SimError::NonFiniteState {
+            t,
+            name: format!("x{}", i + 1),
+            value: x[i],
+        }),
+    }
+}
+
+/// Dormand–Prince names entries `y[i]`; of the plant-only system they are `x{i+1}`.
+fn rename(e: SimError) -> SimError {
+    match e {
+        SimError::NonFiniteState { t, name, value } => {
+            let name = name
+                .strip_prefix("y[")
+                .and_then(|s| s.strip_suffix(']'))
+                .and_then(|i| i.parse::<usize>().ok())
+                .map_or(name.clone(), |i| format!("x{}", i + 1));
+            SimError::NonFiniteState { t, name, value }
+        }
+        e => e,
+    }
+}
+
+/// The seeded sensor: $\tilde\xi = \xi + \eta$.
+struct Sensor {
+    rng: ChaCha8Rng,
+    /// One distribution per state, or none for exact measurements.
+    noise: Vec<Normal<f64>>,
+}
+
+impl Sensor {
+    fn new(sampled: &SampledSettings) -> Result<Self, SimError> {
+        let noise = sampled
+            .noise_std
+            .iter()
+            .map(|&s| {
+                Normal::new(0.0, s)
+                    .map_err(|_| invalid("noise_std", s, "entries must be finite and >= 0"))
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            rng: ChaCha8Rng::seed_from_u64(sampled.seed),
+            noise,
+        })
+    }
+
+    /// Writes the measurement of `x` into `out`, drawing one value per state.
+    fn measure(&mut self, x: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(x);
+        for (o, dist) in out.iter_mut().zip(&self.noise) {
+            let eta = dist.sample(&mut self.rng);
+            // A zero deviation adds nothing, not even a -0.0.
+            if dist.std_dev() > 0.0 {
+                *o += eta;
+            }
+        }
+    }
+}
+
+/// Work buffers of the sample loop, allocated once.
+struct Buffers {
+    x: Vec<f64>,
+    x_meas: Vec<f64>,
+    z: Vec<f64>,
+    rate: Vec<f64>,
+    row: Vec<f64>,
+}
+
+/// One sample instant: the controller's step on the measurement, the held input's
+/// consequences on the true state, for recording.
+fn sample<P, C, R, D>(
+    cl: &ClosedLoop<P, C, R, D>,
+    t: f64,
+    ts: f64,
+    b: &mut Buffers,
+) -> Result<Signals, SimError>
+where
+    P: Plant,
+    C: Controller<f64>,
+    R: ReferenceSignal,
+    D: Disturbance,
+{
+    let reference = cl.reference.reference(t);
+    let mut control = cl
+        .controller
+        .step(t, &b.x_meas, reference, &mut b.z, &mut b.rate, ts)?;
+    let u = cl.actuator.output(control.mu);
+    let f = cl.plant.drift(t, &b.x);
+    let d = cl.disturbance.value(t, &b.x);
+    for (name, value) in [("f", f), ("d", d), ("u", u)] {
+        if !value.is_finite() {
+            return Err(SimError::NonFiniteState {
+                t,
+                name: name.into(),
+                value,
+            });
+        }
+    }
+    // The recorded error is the true one; the controller's own lives on in nu and s1.
+    control.error.e = b.x[0] - reference.yd;
+    Ok(Signals {
+        t,
+        reference,
+        control,
+        u,
+        f,
+        d,
+        fbar: f + d + u - cl.controller.slope() * control.mu,
+    })
+}
+
+/// One recorded row: [`column_names`]'s layout with the true state, then the measurement.
+fn row(n: usize, x: &[f64], x_meas: &[f64], s: &Signals, out: &mut Vec<f64>) {
+    closed_loop::row(n, x, s, out);
+    out.extend_from_slice(x_meas);
+}
+
+/// Appends the row for `s`, refusing (by column name) any non-finite value.
+fn record(
+    n: usize,
+    s: &Signals,
+    b: &mut Buffers,
+    trajectory: &mut Trajectory,
+) -> Result<(), SimError> {
+    row(n, &b.x, &b.x_meas, s, &mut b.row);
+    if let Some(i) = b.row.iter().position(|v| !v.is_finite()) {
+        return Err(SimError::NonFiniteState {
+            t: s.t,
+            name: trajectory.names()[i].clone(),
+            value: b.row[i],
+        });
+    }
+    trajectory.push(&b.row);
+    Ok(())
+}
+
+/// The sample loop with a chosen hold integrator.
+fn run<P, C, R, D, H>(
+    cl: &mut ClosedLoop<P, C, R, D>,
+    x0: &[f64],
+    schedule: &Schedule,
+    sampled: &SampledSettings,
+    mut hold: H,
+) -> Result<Run, SimError>
+where
+    P: Plant,
+    C: Controller<f64>,
+    R: ReferenceSignal,
+    D: Disturbance,
+    H: HoldIntegrator,
+{
+    let n = cl.order();
+    if x0.len() != n {
+        return Err(CoreError::DimensionMismatch {
+            what: "initial plant state",
+            expected: n,
+            found: x0.len(),
+        }
+        .into());
+    }
+    check_plant_finite(schedule.t0, x0)?;
+    let mut sensor = Sensor::new(sampled)?;
+    let state_len = cl.controller.state_len();
+    let mut b = Buffers {
+        x: x0.to_vec(),
+        x_meas: vec![0.0; n],
+        z: vec![0.0; state_len],
+        rate: vec![0.0; state_len],
+        row: Vec::new(),
+    };
+    let t0 = schedule.t0;
+    sensor.measure(&b.x, &mut b.x_meas);
+    let r0 = cl.reference.reference(t0);
+    cl.controller.initial_state(t0, &b.x_meas, r0, &mut b.z)?;
+    let first = sample(cl, t0, schedule.ts, &mut b)?;
+    let mut trajectory = Trajectory::new(sampled_column_names(n, &first));
+    b.row.reserve(trajectory.names().len());
+
+    let mut signals = first;
+    let outcome = (|| {
+        let mut k = 0;
+        loop {
+            if k % schedule.per_record == 0 {
+                record(n, &signals, &mut b, &mut trajectory)?;
+            }
+            if k == schedule.last {
+                return Ok(());
+            }
+            let (t_k, t_next) = (schedule.time(k), schedule.time(k + 1));
+            if let Some(i) = b.z.iter().position(|v| !v.is_finite()) {
+                return Err(SimError::NonFiniteState {
+                    t: t_next,
+                    name: cl.state_name(n + i),
+                    value: b.z[i],
+                });
+            }
+            let mut plant = HeldPlant {
+                plant: &cl.plant,
+                disturbance: &cl.disturbance,
+                u: signals.u,
+            };
+            hold.advance(&mut plant, t_k, t_next, &mut b.x)?;
+            k += 1;
+            sensor.measure(&b.x, &mut b.x_meas);
+            signals = sample(cl, t_next, schedule.ts, &mut b)?;
+        }
+    })();
+    let stats = match outcome {
+        Ok(()) => hold.stats(),
+        Err(_) => IntegrationStats::default(),
+    };
+    Ok(Run {
+        trajectory,
+        outcome,
+        stats,
+    })
+}
+
+/// [`SimError::InvalidSetting`] for `name`.
+fn invalid(name: &'static str, value: f64, reason: &'static str) -> SimError {
+    SimError::InvalidSetting {
+        name,
+        value,
+        reason,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::closed_loop::simulate;
+    use crate::paper::{PaperCase, INITIAL_STATE};
+    use crate::plant::IntegratorChain;
+    use crate::signal::{NoDisturbance, Sinusoid};
+    use ppctl_core::actuator::AnyActuator;
+    use ppctl_core::controller::ProposedController;
+    use proptest::prelude::*;
+
+    /// RK4 at 10 steps per sample of a 1 kHz controller, 0–`t_end`, a row every 10 ms.
+    fn settings(t_end: f64) -> RunSettings {
+        RunSettings {
+            method: Method::Rk4 { dt: 1e-4 },
+            t0: 0.0,
+            t_end,
+            record_interval: 0.01,
+        }
+    }
+
+    fn noisy(seed: u64) -> SampledSettings {
+        SampledSettings {
+            rate_hz: 1000.0,
+            noise_std: vec![1e-3, 1e-2],
+            seed,
+        }
+    }
+
+    fn run(settings: &RunSettings, sampled: &SampledSettings) -> Run {
+        let mut cl = PaperCase::Proposed.closed_loop();
+        simulate_sampled(&mut cl, &INITIAL_STATE, settings, sampled).unwrap()
+    }
+
+    fn bits(tr: &Trajectory) -> Vec<Vec<u64>> {
+        tr.names()
+            .iter()
+            .map(|c| tr.column(c).unwrap().iter().map(|v| v.to_bits()).collect())
+            .collect()
+    }
+
+    fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+        assert_eq!(a.len(), b.len());
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn records_the_loop_columns_then_the_measurement() {
+        let run = run(&settings(0.5), &SampledSettings::noiseless(1000.0));
+        assert!(run.is_complete(), "{:?}", run.outcome);
+        let tr = &run.trajectory;
+        let mut cl = PaperCase::Proposed.closed_loop();
+        let y0 = cl.initial_state(0.0, &INITIAL_STATE).unwrap();
+        let mut expected = column_names(2, &cl.signals(0.0, &y0).unwrap());
+        expected.extend(["x1_meas".to_string(), "x2_meas".to_string()]);
+        assert_eq!(tr.names(), expected.as_slice());
+        assert_eq!(tr.len(), 51);
+        for (k, &t) in tr.t().iter().enumerate() {
+            assert!((t - 0.01 * k as f64).abs() < 1e-12, "{k}: {t}");
+        }
+        // Exact measurements: the controller saw the true state.
+        assert_eq!(tr.column("x1_meas"), tr.column("x1"));
+        assert_eq!(tr.column("x2_meas"), tr.column("x2"));
+        assert_eq!(tr.row(0).nth(1), Some(INITIAL_STATE[0]));
+    }
+
+    #[test]
+    fn e_and_fbar_come_from_the_true_state() {
+        let run = run(&settings(1.0), &noisy(3));
+        let tr = &run.trajectory;
+        let col = |c| tr.column(c).unwrap();
+        let m = PaperCase::Proposed.controller().slope();
+        for i in 0..tr.len() {
+            assert_eq!(col("e")[i], col("x1")[i] - col("yd")[i]);
+            let fbar = col("f")[i] + col("d")[i] + col("u")[i] - m * col("mu")[i];
+            assert_eq!(col("fbar")[i], fbar);
+        }
+        assert_ne!(col("x1_meas"), col("x1"));
+    }
+
+    #[test]
+    fn the_same_seed_repeats_bit_for_bit_and_another_differs() {
+        let s = settings(2.0);
+        let a = run(&s, &noisy(7));
+        let b = run(&s, &noisy(7));
+        assert!(a.is_complete() && b.is_complete());
+        assert_eq!(bits(&a.trajectory), bits(&b.trajectory));
+        let c = run(&s, &noisy(8));
+        let col = |r: &Run, name| r.trajectory.column(name).unwrap().to_vec();
+        assert_ne!(col(&a, "x1_meas"), col(&c, "x1_meas"));
+        assert_ne!(col(&a, "x1"), col(&c, "x1"));
+    }
+
+    #[test]
+    fn zero_deviation_is_the_noiseless_run_bit_for_bit() {
+        let s = settings(2.0);
+        let exact = run(&s, &SampledSettings::noiseless(1000.0));
+        let zero = SampledSettings {
+            noise_std: vec![0.0, 0.0],
+            seed: 42,
+            ..noisy(0)
+        };
+        assert_eq!(bits(&exact.trajectory), bits(&run(&s, &zero).trajectory));
+    }
+
+    #[test]
+    fn the_noise_on_one_state_does_not_depend_on_the_others() {
+        let s = RunSettings {
+            record_interval: 1e-3,
+            ..settings(2.0)
+        };
+        let both = run(&s, &noisy(5));
+        let first_only = run(
+            &s,
+            &SampledSettings {
+                noise_std: vec![1e-3, 0.0],
+                ..noisy(5)
+            },
+        );
+        let eta = |r: &Run, i: usize| -> Vec<f64> {
+            let tr = &r.trajectory;
+            let x = tr.column(&format!("x{i}")).unwrap();
+            let m = tr.column(&format!("x{i}_meas")).unwrap();
+            m.iter().zip(x).map(|(m, x)| m - x).collect()
+        };
+        assert!(max_abs_diff(&eta(&both, 1), &eta(&first_only, 1)) < 1e-14);
+        assert!(eta(&first_only, 2).iter().all(|&v| v == 0.0));
+        // 2001 draws of each: mean ~ 0 and the deviation as asked, within sampling error.
+        for (i, std) in [(1, 1e-3), (2, 1e-2)] {
+            let v = eta(&both, i);
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let sd = (v.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+            assert!(mean.abs() < 0.1 * std, "x{i}: mean {mean}");
+            assert!((sd / std - 1.0).abs() < 0.1, "x{i}: sd {sd}");
+        }
+    }
+
+    #[test]
+    fn dormand_prince_and_rk4_hold_intervals_agree() {
+        let exact = SampledSettings::noiseless(1000.0);
+        let rk4 = run(&settings(2.0), &exact);
+        let dopri = run(
+            &RunSettings {
+                method: Method::Dopri5(Dopri5Settings::default()),
+                ..settings(2.0)
+            },
+            &exact,
+        );
+        assert!(dopri.is_complete(), "{:?}", dopri.outcome);
+        let x1 = |r: &Run| r.trajectory.column("x1").unwrap().to_vec();
+        let diff = max_abs_diff(&x1(&rk4), &x1(&dopri));
+        assert!(diff < 1e-9, "{diff}");
+        // At least one step per hold interval, none across an input jump.
+        assert!(dopri.stats.steps >= 2000, "{:?}", dopri.stats);
+        assert_eq!(rk4.stats.steps, 20_000);
+        assert_eq!(rk4.stats.rhs_evals, 80_000);
+    }
+
+    #[test]
+    fn a_fast_controller_approaches_the_continuous_loop() {
+        let s = settings(1.0);
+        let cont = simulate(&mut PaperCase::Proposed.closed_loop(), &INITIAL_STATE, &s).unwrap();
+        let x1 = cont.trajectory.column("x1").unwrap();
+        let err = |rate| {
+            let r = run(&s, &SampledSettings::noiseless(rate));
+            max_abs_diff(r.trajectory.column("x1").unwrap(), x1)
+        };
+        let (slow, fast) = (err(1000.0), err(10_000.0));
+        assert!(fast < slow / 5.0 && fast < 1e-4, "{slow} {fast}");
+    }
+
+    #[test]
+    fn the_run_ends_at_the_last_sample_before_t_end() {
+        let s = RunSettings {
+            record_interval: 1e-3,
+            ..settings(0.1025)
+        };
+        let tr = run(
+            &RunSettings {
+                method: Method::Euler { dt: 1e-3 },
+                ..s
+            },
+            &SampledSettings::noiseless(1000.0),
+        )
+        .trajectory;
+        assert_eq!(tr.len(), 103);
+        assert!((tr.t().last().unwrap() - 0.102).abs() < 1e-12);
+    }
+
+    #[test]
+    fn invalid_settings_are_refused_by_name() {
+        let ok = (settings(1.0), noisy(0));
+        let with = |f: &dyn Fn(&mut RunSettings, &mut SampledSettings)| {
+            let (mut s, mut z) = ok.clone();
+            f(&mut s, &mut z);
+            (s, z)
+        };
+        let cases: Vec<((RunSettings, SampledSettings), &str)> = vec![
+            (with(&|_, z| z.rate_hz = 0.0), "rate_hz"),
+            (with(&|_, z| z.rate_hz = -1000.0), "rate_hz"),
+            (with(&|_, z| z.rate_hz = f64::NAN), "rate_hz"),
+            (with(&|_, z| z.rate_hz = f64::INFINITY), "rate_hz"),
+            // T_s = 2 s > t_end - t0.
+            (with(&|_, z| z.rate_hz = 0.5), "rate_hz"),
+            (with(&|s, _| s.record_interval = 0.0105), "record_interval"),
+            (with(&|s, _| s.record_interval = 5e-4), "record_interval"),
+            (with(&|s, _| s.record_interval = 0.0), "record_interval"),
+            (
+                with(&|s, _| s.record_interval = f64::NAN),
+                "record_interval",
+            ),
+            (with(&|_, z| z.noise_std = vec![1e-3]), "noise_std"),
+            (with(&|_, z| z.noise_std = vec![0.0; 3]), "noise_std"),
+            (with(&|_, z| z.noise_std = vec![-1e-3, 0.0]), "noise_std"),
+            (with(&|_, z| z.noise_std = vec![0.0, f64::NAN]), "noise_std"),
+            (
+                with(&|_, z| z.noise_std = vec![f64::INFINITY, 0.0]),
+                "noise_std",
+            ),
+            (with(&|s, _| s.t0 = f64::NAN), "t0"),
+            (with(&|s, _| s.t_end = 0.0), "t_end"),
+            (with(&|s, _| s.t_end = f64::INFINITY), "t_end"),
+            (with(&|s, _| s.method = Method::Rk4 { dt: 3e-4 }), "dt"),
+            (with(&|s, _| s.method = Method::Euler { dt: 2e-3 }), "dt"),
+            (with(&|s, _| s.method = Method::Rk4 { dt: 0.0 }), "dt"),
+            (
+                with(&|s, _| s.method = Method::Euler { dt: f64::NAN }),
+                "dt",
+            ),
+            (
+                with(&|s, _| {
+                    s.method = Method::Dopri5(Dopri5Settings {
+                        rtol: 0.0,
+                        ..Dopri5Settings::default()
+                    })
+                }),
+                "rtol",
+            ),
+        ];
+        for ((s, z), expected) in cases {
+            let mut cl = PaperCase::Proposed.closed_loop();
+            match simulate_sampled(&mut cl, &INITIAL_STATE, &s, &z) {
+                Err(SimError::InvalidSetting { name, .. }) if name == expected => {}
+                other => panic!("{s:?} {z:?}: {other:?}, want {expected}"),
+            }
+        }
+        // Whole multiples within rounding are accepted: 1/3 kHz sampling, 0.01 s rows.
+        let (s, mut z) = ok.clone();
+        z.rate_hz = 3000.0;
+        let s = RunSettings {
+            method: Method::Dopri5(Dopri5Settings::default()),
+            t_end: 0.1,
+            ..s
+        };
+        assert_eq!(run(&s, &z).trajectory.len(), 11);
+    }
+
+    #[test]
+    fn a_wrong_initial_state_is_refused() {
+        let mut cl = PaperCase::Proposed.closed_loop();
+        let s = settings(1.0);
+        let z = SampledSettings::noiseless(1000.0);
+        assert!(matches!(
+            simulate_sampled(&mut cl, &[1.0], &s, &z),
+            Err(SimError::Core(CoreError::DimensionMismatch { .. }))
+        ));
+        assert!(matches!(
+            simulate_sampled(&mut cl, &[f64::NAN, 0.0], &s, &z),
+            Err(SimError::NonFiniteState { ref name, .. }) if name == "x1"
+        ));
+        // e(0) = 10 lies outside the funnel (3.6, 6.4): nothing to run.
+        assert!(matches!(
+            simulate_sampled(&mut cl, &[10.0, 0.0], &s, &z),
+            Err(SimError::Core(CoreError::FunnelViolated { .. }))
+        ));
+    }
+
+    #[test]
+    fn noise_wider_than_the_funnel_stops_the_run_and_keeps_the_samples() {
+        // 0.3 rad of sensor noise against a funnel that narrows to ±0.05 by t_s = 15 s.
+        let s = SampledSettings {
+            noise_std: vec![0.3, 0.0],
+            ..noisy(1)
+        };
+        let run = run(&settings(15.0), &s);
+        let Err(SimError::Core(CoreError::FunnelViolated {
+            t,
+            error,
+            lower,
+            upper,
+        })) = run.outcome
+        else {
+            panic!("expected a funnel violation, got {:?}", run.outcome);
+        };
+        assert!(t > 0.0 && t < 15.0, "{t}");
+        assert!(!(error > lower && error < upper));
+        let tr = &run.trajectory;
+        assert!(tr.len() > 1 && *tr.t().last().unwrap() <= t);
+        for name in tr.names() {
+            assert!(tr.column(name).unwrap().iter().all(|v| v.is_finite()));
+        }
+        assert_eq!(run.stats, IntegrationStats::default());
+    }
+
+    fn chain(f: impl Fn(f64, &[f64]) -> f64 + Send + Sync + 'static) -> impl FnMut(Method) -> Run {
+        let f = std::sync::Arc::new(f);
+        move |method| {
+            let f = f.clone();
+            let mut cl = ClosedLoop::new(
+                IntegratorChain::new(2, move |t, x| f(t, x)),
+                ProposedController::paper(15.0).unwrap(),
+                Sinusoid::new(1.0, 1.0),
+                NoDisturbance,
+                AnyActuator::Ideal,
+            )
+            .unwrap();
+            let s = RunSettings {
+                method,
+                ..settings(3.0)
+            };
+            simulate_sampled(
+                &mut cl,
+                &INITIAL_STATE,
+                &s,
+                &SampledSettings::noiseless(1000.0),
+            )
+            .unwrap()
+        }
+    }
+
+    fn methods() -> [Method; 3] {
+        [
+            Method::Euler { dt: 1e-4 },
+            Method::Rk4 { dt: 1e-4 },
+            Method::Dopri5(Dopri5Settings::default()),
+        ]
+    }
+
+    #[test]
+    fn a_non_finite_drift_is_named() {
+        let mut run = chain(|t, x| if t > 1.0 { f64::NAN } else { -x[1] });
+        for method in methods() {
+            let r = run(method);
+            match r.outcome {
+                Err(SimError::NonFiniteState { t, ref name, .. }) => {
+                    assert!(t > 1.0 && t <= 1.001 + 1e-12, "{method:?}: t = {t}");
+                    assert_eq!(name, "f", "{method:?}");
+                }
+                ref other => panic!("{method:?}: expected NonFiniteState, got {other:?}"),
+            }
+            assert!(*r.trajectory.t().last().unwrap() <= 1.0);
+        }
+    }
+
+    #[test]
+    fn an_overflowing_state_is_named() {
+        // f = f64::MAX is finite, but the weighted sum of the stages overflows.
+        let mut run = chain(|t, x| if t > 1.0 { f64::MAX } else { -x[1] });
+        for method in [
+            Method::Rk4 { dt: 1e-4 },
+            Method::Dopri5(Dopri5Settings::default()),
+        ] {
+            match run(method).outcome {
+                Err(SimError::NonFiniteState { t, ref name, value }) => {
+                    assert!(t > 1.0 && t <= 1.001 + 1e-12, "{method:?}: t = {t}");
+                    // RK4's sum overflows in xi_2; Dormand–Prince, shrinking its step
+                    // towards h_min, may find either entry infinite first.
+                    match method {
+                        Method::Rk4 { .. } => assert_eq!(name, "x2"),
+                        _ => assert!(name == "x1" || name == "x2", "{name}"),
+                    }
+                    assert!(!value.is_finite());
+                }
+                ref other => panic!("{method:?}: expected NonFiniteState, got {other:?}"),
+            }
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        #[test]
+        fn rows_fall_on_whole_samples(
+            rate in 200u32..5000,
+            per_record in 1u64..6,
+            steps in 1u32..4,
+            tail in 0.0f64..0.99,
+        ) {
+            let ts = 1.0 / rate as f64;
+            let samples = 100.0 + tail;
+            let s = RunSettings {
+                method: Method::Rk4 { dt: ts / steps as f64 },
+                t0: 0.0,
+                t_end: samples * ts,
+                record_interval: per_record as f64 * ts,
+            };
+            let r = run(&s, &SampledSettings::noiseless(rate as f64));
+            prop_assert!(r.is_complete());
+            let t = r.trajectory.t();
+            prop_assert_eq!(t.len() as u64, 100 / per_record + 1);
+            for (j, &tj) in t.iter().enumerate() {
+                prop_assert_eq!(tj, (j as u64 * per_record) as f64 * ts);
+            }
+        }
+    }
+}

@@ -1,6 +1,7 @@
 //! Signals of the closed loop that the plant does not own: the reference $\xi_d(t)$ with
 //! $\dot\xi_d(t)$, and the external disturbance $d(t, \xi)$.
 
+use crate::expr::Expr;
 use ppctl_core::controller::Reference;
 
 /// A reference trajectory and its derivative.
@@ -96,6 +97,55 @@ impl<D: Disturbance + ?Sized> Disturbance for Box<D> {
 impl<R: ReferenceSignal + ?Sized> ReferenceSignal for Box<R> {
     fn reference(&self, t: f64) -> Reference<f64> {
         (**self).reference(t)
+    }
+}
+
+/// A reference $\xi_d(t)$ given as an expression of `t`; $\dot\xi_d$ is its symbolic derivative.
+#[derive(Debug, Clone)]
+pub struct ExpressionReference {
+    yd: Expr,
+    yd_dot: Expr,
+}
+
+impl ExpressionReference {
+    /// From $\xi_d$ and its derivative, both over the single variable `t`.
+    pub fn new(yd: Expr, yd_dot: Expr) -> Self {
+        Self { yd, yd_dot }
+    }
+}
+
+impl ReferenceSignal for ExpressionReference {
+    #[inline]
+    fn reference(&self, t: f64) -> Reference<f64> {
+        Reference {
+            yd: self.yd.eval(&[t]),
+            yd_dot: self.yd_dot.eval(&[t]),
+        }
+    }
+}
+
+/// A disturbance $d(t, x_1..x_n)$ given as an expression.
+#[derive(Debug, Clone)]
+pub struct ExpressionDisturbance {
+    d: Expr,
+    uses_state: bool,
+}
+
+impl ExpressionDisturbance {
+    /// From an expression over `t, x1..xn`.
+    pub fn new(d: Expr) -> Self {
+        let uses_state = d.vars().iter().any(|v| v != "t" && d.uses(v));
+        Self { d, uses_state }
+    }
+}
+
+impl Disturbance for ExpressionDisturbance {
+    #[inline]
+    fn value(&self, t: f64, x: &[f64]) -> f64 {
+        crate::plant::eval_tx(&self.d, t, x)
+    }
+    fn depends_on_state(&self) -> bool {
+        self.uses_state
     }
 }
 

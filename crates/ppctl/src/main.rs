@@ -1,13 +1,16 @@
 //! `ppctl`: reproduce the paper, run scenarios, plot.
 //!
-//! Exit codes: 0 success, 1 a run failed, 2 bad input (clap's usage errors included).
+//! Exit codes: 0 success, 1 a run failed, 2 bad input (a scenario, a flag, an output folder).
 
 mod figures;
 mod output;
 mod plot;
+mod report;
 mod reproduce;
+mod run;
 
 use clap::{Parser, Subcommand};
+use ppctl_sim::scenario::ScenarioError;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -27,18 +30,62 @@ enum Command {
         #[arg(long, default_value = "figures")]
         out: PathBuf,
     },
+    /// Run a scenario file: trajectory.csv, metrics.json and plots.
+    Run {
+        /// The scenario (TOML; see docs/scenarios.md).
+        scenario: PathBuf,
+        /// Output directory (default: runs/<scenario file stem>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override a key by its dotted path, e.g. --set controller.ts=3 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Write no plots.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Validate a scenario without running it and print it with every default.
+    Check {
+        /// The scenario.
+        scenario: PathBuf,
+        /// Override a key by its dotted path (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+    },
 }
+
+/// An error that is the user's input, not a failed run: exit code 2.
+#[derive(Debug)]
+pub struct BadInput(pub String);
+
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for BadInput {}
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Reproduce { out } => reproduce::reproduce(out),
+        Command::Run {
+            scenario,
+            out,
+            sets,
+            no_plots,
+        } => run::run(scenario, sets, out.as_deref(), !no_plots),
+        Command::Check { scenario, sets } => run::check(scenario, sets),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::from(1)
+            let bad_input = e
+                .chain()
+                .any(|c| c.is::<ScenarioError>() || c.is::<BadInput>());
+            ExitCode::from(if bad_input { 2 } else { 1 })
         }
     }
 }

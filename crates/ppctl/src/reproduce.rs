@@ -2,91 +2,63 @@
 //! and a summary that checks what the figures claim.
 
 use crate::figures;
-use crate::output::{create_dir, trajectory_csv, write_atomic};
+use crate::output::{create_dir, write_atomic};
+use crate::report::{self, Outcome, RunReport};
 use anyhow::{bail, Context, Result};
-use ppctl_core::controller::Controller;
-use ppctl_core::funnel::ErrorTransform;
-use ppctl_sim::closed_loop::Run;
-use ppctl_sim::metrics::{self, Metrics};
-use ppctl_sim::paper::{self, PaperCase};
+use ppctl_sim::metrics::Metrics;
+use ppctl_sim::scenario::Scenario;
 use rayon::prelude::*;
-use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// What `metrics.json` holds for one case.
-#[derive(Debug, Serialize)]
-pub struct CaseReport {
-    /// Case name.
-    pub case: &'static str,
-    /// `complete` or `incomplete`.
-    pub status: &'static str,
-    /// Why the run stopped early, if it did.
-    pub reason: Option<String>,
-    /// Preset time $t_s$.
-    pub ts: f64,
-    /// Final band of the funnel.
-    pub final_band: [f64; 2],
-    /// The metrics, flattened into this object.
-    #[serde(flatten)]
-    pub metrics: Metrics,
-    /// How it was simulated.
-    pub integrator: String,
-    /// Accepted integrator steps.
-    pub steps: usize,
-}
+/// The paper's cases: output folder, scenario file, its text (built in, so that `reproduce`
+/// works from any directory).
+pub const CASES: [(&str, &str, &str); 3] = [
+    (
+        "qiu",
+        "scenarios/paper-qiu.toml",
+        include_str!("../../../scenarios/paper-qiu.toml"),
+    ),
+    (
+        "proposed",
+        "scenarios/paper-proposed.toml",
+        include_str!("../../../scenarios/paper-proposed.toml"),
+    ),
+    (
+        "proposed-ts3",
+        "scenarios/paper-proposed-ts3.toml",
+        include_str!("../../../scenarios/paper-proposed-ts3.toml"),
+    ),
+];
 
 /// One case, run and measured.
 pub struct CaseResult {
-    /// The case.
-    pub case: PaperCase,
-    /// The run.
-    pub run: Run,
-    /// Its report.
-    pub report: CaseReport,
+    /// Output folder name.
+    pub case: &'static str,
+    /// Run and report.
+    pub outcome: Outcome,
 }
 
-/// Runs one case and computes its metrics.
-pub fn run_case(case: PaperCase) -> Result<CaseResult> {
-    let settings = paper::default_settings();
-    let run = paper::run(case, &settings)
-        .with_context(|| format!("case {} could not start", case.name()))?;
-    let controller = case.controller();
-    let funnel = controller.funnel();
-    let (lo, up) = funnel.final_band();
-    let metrics = metrics::compute(&run.trajectory, funnel.settling_time(), (lo, up))
-        .with_context(|| format!("metrics of case {}", case.name()))?;
-    let report = CaseReport {
-        case: case.name(),
-        status: if run.is_complete() {
-            "complete"
-        } else {
-            "incomplete"
-        },
-        reason: run.outcome.as_ref().err().map(ToString::to_string),
-        ts: case.ts(),
-        final_band: [lo, up],
-        metrics,
-        integrator: format!("{:?}", settings.method),
-        steps: run.stats.steps,
-    };
-    Ok(CaseResult { case, run, report })
+impl CaseResult {
+    fn report(&self) -> &RunReport {
+        &self.outcome.report
+    }
 }
 
-/// Writes `trajectory.csv` and `metrics.json` of a case under `out/<case>/`.
-pub fn write_case(out: &Path, r: &CaseResult) -> Result<()> {
-    let dir = out.join(r.case.name());
-    create_dir(&dir)?;
-    write_atomic(
-        &dir.join("trajectory.csv"),
-        trajectory_csv(&r.run.trajectory).as_bytes(),
-    )?;
-    let json = serde_json::to_string_pretty(&r.report).context("serialising metrics")?;
-    write_atomic(&dir.join("metrics.json"), (json + "\n").as_bytes())
+/// Runs one of [`CASES`].
+pub fn run_case((case, file, text): (&'static str, &str, &str)) -> Result<CaseResult> {
+    let scenario = Scenario::parse(text, file, &[])?;
+    let mut built = scenario.build()?;
+    let outcome = report::run(&scenario, &mut built)?;
+    Ok(CaseResult { case, outcome })
 }
 
 fn fmt_opt(v: Option<f64>) -> String {
     v.map_or("—".to_string(), |v| format!("{v:.5}"))
+}
+
+fn fmt_ts(ts: Option<f64>) -> String {
+    ts.map_or("∞".to_string(), |t| t.to_string())
 }
 
 /// A claim of the paper, checked on the runs.
@@ -101,36 +73,39 @@ pub struct Check {
 
 /// The claims of Section 4 / EQUATIONS.md §10, checked on `qiu` and `proposed`.
 pub fn checks(results: &[CaseResult]) -> Vec<Check> {
-    let get = |c: PaperCase| results.iter().find(|r| r.case == c).map(|r| &r.report);
+    let get = |c: &str| {
+        results
+            .iter()
+            .find(|r| r.case == c)
+            .and_then(|r| Some((r.case, r.report(), r.report().metrics.as_ref()?)))
+    };
     let mut out = Vec::new();
-    for case in [PaperCase::Proposed, PaperCase::ProposedTs3, PaperCase::Qiu] {
-        if let Some(r) = get(case) {
+    for case in ["proposed", "proposed-ts3", "qiu"] {
+        if let Some((name, r, m)) = get(case) {
+            let ts = r.ts.unwrap_or(f64::NAN);
             out.push(Check {
-                claim: format!("{}: e(t) never leaves its funnel", r.case),
+                claim: format!("{name}: e(t) never leaves its funnel"),
                 measured: format!(
                     "{}; min distance to a bound {:.5}",
-                    r.status, r.metrics.min_funnel_distance
+                    r.status, m.min_funnel_distance
                 ),
-                holds: r.status == "complete" && r.metrics.min_funnel_distance > 0.0,
+                holds: r.status == "complete" && m.min_funnel_distance > 0.0,
             });
             let band = r.final_band[1];
             out.push(Check {
-                claim: format!("{}: \\|e\\| < {band} after t_s = {}", r.case, r.ts),
-                measured: format!(
-                    "max \\|e\\| = {}",
-                    fmt_opt(r.metrics.max_abs_error_after_ts)
-                ),
-                holds: r.metrics.max_abs_error_after_ts.is_some_and(|m| m < band),
+                claim: format!("{name}: \\|e\\| < {band} after t_s = {ts}"),
+                measured: format!("max \\|e\\| = {}", fmt_opt(m.max_abs_error_after_ts)),
+                holds: m.max_abs_error_after_ts.is_some_and(|v| v < band),
             });
         }
     }
-    if let (Some(q), Some(p)) = (get(PaperCase::Qiu), get(PaperCase::Proposed)) {
-        let ratio = q.metrics.control_total_variation / p.metrics.control_total_variation;
+    if let (Some((_, _, q)), Some((_, _, p))) = (get("qiu"), get("proposed")) {
+        let ratio = q.control_total_variation / p.control_total_variation;
         out.push(Check {
             claim: "qiu's u_μ chatters: total variation ≥ 20× the proposed method's".into(),
             measured: format!(
                 "{:.1} vs {:.1}: {ratio:.1}×",
-                q.metrics.control_total_variation, p.metrics.control_total_variation
+                q.control_total_variation, p.control_total_variation
             ),
             holds: ratio >= 20.0,
         });
@@ -138,9 +113,9 @@ pub fn checks(results: &[CaseResult]) -> Vec<Check> {
             claim: "the proposed observer estimates f̄ better than qiu's".into(),
             measured: format!(
                 "RMS(f̂ − f̄) {:.3} vs {:.3}",
-                p.metrics.disturbance_rms_error, q.metrics.disturbance_rms_error
+                p.disturbance_rms_error, q.disturbance_rms_error
             ),
-            holds: p.metrics.disturbance_rms_error < q.metrics.disturbance_rms_error,
+            holds: p.disturbance_rms_error < q.disturbance_rms_error,
         });
     }
     out
@@ -152,44 +127,47 @@ pub fn summary(results: &[CaseResult], checks: &[Check]) -> String {
     s.push_str("RK4, dt = 1e-4, 0–30 s, sampled every 0.01 s (EQUATIONS.md §9).\n\n");
     s.push_str("| metric |");
     for r in results {
-        let _ = write!(s, " {} (t_s = {}) |", r.report.case, r.report.ts);
+        let _ = write!(s, " {} (t_s = {}) |", r.case, fmt_ts(r.report().ts));
     }
     s.push_str("\n|---|");
     for _ in results {
         s.push_str("---|");
     }
     s.push('\n');
-    type Row = (&'static str, fn(&CaseReport) -> String);
+    type Row = (&'static str, fn(&RunReport, &Metrics) -> String);
     let rows: [Row; 12] = [
-        ("status", |r| r.status.to_string()),
-        ("max_abs_error_after_ts", |r| {
-            fmt_opt(r.metrics.max_abs_error_after_ts)
+        ("status", |r, _| r.status.to_string()),
+        ("max_abs_error_after_ts", |_, m| {
+            fmt_opt(m.max_abs_error_after_ts)
         }),
-        ("settling_time", |r| fmt_opt(r.metrics.settling_time)),
-        ("min_funnel_margin", |r| {
-            format!("{:.5}", r.metrics.min_funnel_margin)
+        ("settling_time", |_, m| fmt_opt(m.settling_time)),
+        ("min_funnel_margin", |_, m| {
+            format!("{:.5}", m.min_funnel_margin)
         }),
-        ("min_funnel_distance", |r| {
-            format!("{:.5}", r.metrics.min_funnel_distance)
+        ("min_funnel_distance", |_, m| {
+            format!("{:.5}", m.min_funnel_distance)
         }),
-        ("iae", |r| format!("{:.4}", r.metrics.iae)),
-        ("ise", |r| format!("{:.4}", r.metrics.ise)),
-        ("itae", |r| format!("{:.4}", r.metrics.itae)),
-        ("control_total_variation", |r| {
-            format!("{:.1}", r.metrics.control_total_variation)
+        ("iae", |_, m| format!("{:.4}", m.iae)),
+        ("ise", |_, m| format!("{:.4}", m.ise)),
+        ("itae", |_, m| format!("{:.4}", m.itae)),
+        ("control_total_variation", |_, m| {
+            format!("{:.1}", m.control_total_variation)
         }),
-        ("control_energy", |r| {
-            format!("{:.1}", r.metrics.control_energy)
-        }),
-        ("peak_abs_u", |r| format!("{:.2}", r.metrics.peak_abs_u)),
-        ("disturbance_rms_error", |r| {
-            format!("{:.4}", r.metrics.disturbance_rms_error)
+        ("control_energy", |_, m| format!("{:.1}", m.control_energy)),
+        ("peak_abs_u", |_, m| format!("{:.2}", m.peak_abs_u)),
+        ("disturbance_rms_error", |_, m| {
+            format!("{:.4}", m.disturbance_rms_error)
         }),
     ];
     for (name, f) in rows {
         let _ = write!(s, "| {name} |");
         for r in results {
-            let _ = write!(s, " {} |", f(&r.report));
+            let cell = r
+                .report()
+                .metrics
+                .as_ref()
+                .map_or("—".into(), |m| f(r.report(), m));
+            let _ = write!(s, " {cell} |");
         }
         s.push('\n');
     }
@@ -214,40 +192,42 @@ pub fn summary(results: &[CaseResult], checks: &[Check]) -> String {
 /// Runs the three cases, writes everything under `out`, prints the summary.
 pub fn reproduce(out: &Path) -> Result<()> {
     create_dir(out)?;
-    let results: Vec<CaseResult> = PaperCase::ALL
+    let results: Vec<CaseResult> = CASES
         .par_iter()
         .map(|&c| run_case(c))
         .collect::<Result<_>>()?;
     for r in &results {
-        write_case(out, r)?;
-        let stem = out.join(r.case.name()).join("overview");
-        let title = format!("{} (t_s = {} s)", r.case.name(), r.case.ts());
-        figures::trajectory_figure(&r.run.trajectory, Some(r.case.ts()), &title, &stem)?;
+        let title = format!("{} (t_s = {} s)", r.case, fmt_ts(r.report().ts));
+        report::write(&out.join(r.case), &r.outcome, &title, true)?;
     }
-    let traj = |c: PaperCase| {
+    let traj = |c: &str| {
         &results
             .iter()
             .find(|r| r.case == c)
             .expect("all cases run")
+            .outcome
             .run
             .trajectory
     };
-    figures::paper_figures(
-        traj(PaperCase::Qiu),
-        traj(PaperCase::Proposed),
-        traj(PaperCase::ProposedTs3),
-        out,
-    )?;
+    figures::paper_figures(traj("qiu"), traj("proposed"), traj("proposed-ts3"), out)
+        .context("drawing the paper's figures")?;
     let checks = checks(&results);
     let text = summary(&results, &checks);
     write_atomic(&out.join("summary.md"), text.as_bytes())?;
     print!("{text}");
     println!("\nwrote {}", out.display());
-    if let Some(r) = results.iter().find(|r| !r.run.is_complete()) {
+    if let Some(r) = results.iter().find(|r| !r.outcome.run.is_complete()) {
         bail!(
             "case {} stopped early: {}",
-            r.case.name(),
-            r.report.reason.as_deref().unwrap_or("unknown")
+            r.case,
+            r.report().reason.as_deref().unwrap_or("unknown")
+        );
+    }
+    if let Some(c) = checks.iter().find(|c| !c.holds) {
+        bail!(
+            "a claim of the paper does not hold: {} ({})",
+            c.claim,
+            c.measured
         );
     }
     Ok(())

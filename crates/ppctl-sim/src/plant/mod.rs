@@ -8,12 +8,17 @@
 //! | [`OneLinkManipulator`] | (4.1)–(4.2), Section 4 |
 //! | [`IntegratorChain`] | any order, $f$ supplied by the caller |
 //! | [`ThirdOrderExample`] | a built-in third-order chain with a bounded nonlinearity |
+//! | [`ExpressionPlant`] | any order, $f$ an expression from a scenario file |
+//! | [`AnyPlant`] | one of the above, chosen at run time |
 
 mod chain;
+mod expression;
 mod one_link;
 mod third_order;
 
 pub use chain::IntegratorChain;
+pub(crate) use expression::eval_tx;
+pub use expression::ExpressionPlant;
 pub use one_link::OneLinkManipulator;
 pub use third_order::ThirdOrderExample;
 
@@ -31,5 +36,35 @@ impl<P: Plant + ?Sized> Plant for Box<P> {
     }
     fn drift(&self, t: f64, x: &[f64]) -> f64 {
         (**self).drift(t, x)
+    }
+}
+
+/// Any plant, chosen at run time (a scenario file names one).
+#[derive(Debug, Clone)]
+pub enum AnyPlant {
+    /// (4.1).
+    OneLink(OneLinkManipulator),
+    /// The third-order example.
+    ThirdOrder(ThirdOrderExample),
+    /// $f$ from an expression.
+    Expression(ExpressionPlant),
+}
+
+impl Plant for AnyPlant {
+    fn order(&self) -> usize {
+        match self {
+            AnyPlant::OneLink(p) => p.order(),
+            AnyPlant::ThirdOrder(p) => p.order(),
+            AnyPlant::Expression(p) => p.order(),
+        }
+    }
+
+    #[inline]
+    fn drift(&self, t: f64, x: &[f64]) -> f64 {
+        match self {
+            AnyPlant::OneLink(p) => p.drift(t, x),
+            AnyPlant::ThirdOrder(p) => p.drift(t, x),
+            AnyPlant::Expression(p) => p.drift(t, x),
+        }
     }
 }

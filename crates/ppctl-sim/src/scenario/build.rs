@@ -1,0 +1,347 @@
+//! From a resolved scenario to a closed loop ready to run.
+
+use super::error::Problem;
+use super::resolve::{plant_order, Checker};
+use super::schema::*;
+use crate::closed_loop::{simulate, ClosedLoop, Run, RunSettings};
+use crate::expr::Expr;
+use crate::integrate::{Dopri5Settings, Method};
+use crate::plant::{AnyPlant, ExpressionPlant, OneLinkManipulator, ThirdOrderExample};
+use crate::sampled::{simulate_sampled, SampledSettings};
+use crate::signal::{ExpressionDisturbance, ExpressionReference};
+use crate::SimError;
+use ppctl_core::actuator::{AnyActuator, DeadZone, Saturation};
+use ppctl_core::controller::{AnyController, Controller, ProposedController, QiuController};
+use ppctl_core::funnel::{
+    ErrorTransform, ExponentialFunnel, FractionalFunnel, Funnel, LogTransform, Performance,
+    PolynomialFunnel, TanTransform,
+};
+use ppctl_core::fuzzy::{GaussianBasis, RuleBase};
+use ppctl_core::observer::{FixedTimeObserver, NonlinearObserver};
+use ppctl_core::CoreError;
+
+/// The closed loop of a scenario.
+pub type ScenarioLoop =
+    ClosedLoop<AnyPlant, AnyController<f64>, ExpressionReference, ExpressionDisturbance>;
+
+/// A scenario built: the loop, where it starts, how to integrate it.
+pub struct Built {
+    /// Plant, controller, reference, disturbance, actuator.
+    pub closed_loop: ScenarioLoop,
+    /// $\xi(0)$.
+    pub x0: Vec<f64>,
+    /// Integrator and recording.
+    pub settings: RunSettings,
+    /// Sampled-data settings, if the scenario has `[sampled]`.
+    pub sampled: Option<SampledSettings>,
+}
+
+impl Built {
+    /// Runs it: continuous, or sampled-data when the scenario says so.
+    pub fn run(&mut self) -> Result<Run, SimError> {
+        match &self.sampled {
+            None => simulate(&mut self.closed_loop, &self.x0, &self.settings),
+            Some(s) => simulate_sampled(&mut self.closed_loop, &self.x0, &self.settings, s),
+        }
+    }
+
+    /// Preset time $t_s$ of the funnel, if finite.
+    pub fn settling_time(&self) -> Option<f64> {
+        self.closed_loop.controller.funnel().settling_time()
+    }
+
+    /// The funnel's final band.
+    pub fn final_band(&self) -> (f64, f64) {
+        self.closed_loop.controller.funnel().final_band()
+    }
+}
+
+/// The integrator settings of `[simulation]`.
+pub fn run_settings(s: &Simulation) -> RunSettings {
+    let method = match s.integrator {
+        IntegratorKind::Rk4 => Method::Rk4 { dt: s.dt },
+        IntegratorKind::Euler => Method::Euler { dt: s.dt },
+        IntegratorKind::Dopri5 => Method::Dopri5(Dopri5Settings {
+            rtol: s.rtol,
+            atol: s.atol,
+            h_min: s.h_min,
+            max_steps: usize::try_from(s.max_steps).unwrap_or(usize::MAX),
+            ..Dopri5Settings::default()
+        }),
+    };
+    RunSettings {
+        method,
+        t0: 0.0,
+        t_end: s.duration,
+        record_interval: s.record_interval,
+    }
+}
+
+/// A core constructor's complaint, under the scenario key it came from.
+fn core_problem(c: &mut Checker, section: &str, e: CoreError) {
+    match e {
+        CoreError::InvalidParameter {
+            name,
+            index,
+            value,
+            requirement,
+        } => {
+            let key = match index {
+                Some(i) => format!("{section} ({name}[{i}])"),
+                None => format!("{section} ({name})"),
+            };
+            c.fail(key, value, requirement.to_string());
+        }
+        other => c.fail(section, "", other.to_string()),
+    }
+}
+
+fn parse(c: &mut Checker, key: &str, text: &str, vars: &[String]) -> Option<Expr> {
+    let vars: Vec<&str> = vars.iter().map(String::as_str).collect();
+    match Expr::parse(text, &vars) {
+        Ok(e) => Some(e),
+        Err(err) => {
+            c.fail(key, format!("{text:?}"), err.to_string());
+            None
+        }
+    }
+}
+
+fn performance(
+    fk: FunnelKind,
+    a0: f64,
+    a_inf: f64,
+    ts: f64,
+    f: &FunnelSection,
+) -> Result<Performance<f64>, CoreError> {
+    Ok(match fk {
+        FunnelKind::Polynomial => {
+            PolynomialFunnel::new(a0, a_inf, ts, f.order.unwrap_or(2))?.into()
+        }
+        FunnelKind::Exponential => ExponentialFunnel::new(a0, a_inf, f.rate.unwrap_or(0.5))?.into(),
+        FunnelKind::Fractional => {
+            FractionalFunnel::new(a0, a_inf, f.l.unwrap_or(10.0 / 13.0), ts)?.into()
+        }
+    })
+}
+
+fn funnel(f: &FunnelSection, ts: f64) -> Result<Funnel<f64>, CoreError> {
+    let fk = f.kind.unwrap_or(FunnelKind::Polynomial);
+    Ok(match f.transform.unwrap_or(TransformKind::Log) {
+        TransformKind::Log => {
+            let lower = performance(
+                fk,
+                f.lower0.unwrap_or(3.6),
+                f.lower_inf.unwrap_or(-0.05),
+                ts,
+                f,
+            )?;
+            let upper = performance(
+                fk,
+                f.upper0.unwrap_or(6.4),
+                f.upper_inf.unwrap_or(0.05),
+                ts,
+                f,
+            )?;
+            if f.paper_ordering.unwrap_or(true) {
+                LogTransform::new(lower, upper)?.into()
+            } else {
+                LogTransform::general(lower, upper)?.into()
+            }
+        }
+        TransformKind::Tan => {
+            let (q0, q_inf) = (f.q0.unwrap_or(5.9), f.q_inf.unwrap_or(0.05));
+            // Qiu's fractional q starts at q0 + q_inf; the others start at q0.
+            TanTransform::new(performance(fk, q0, q_inf, ts, f)?)?.into()
+        }
+    })
+}
+
+fn controller(
+    k: &ControllerSection,
+    n: usize,
+) -> Result<AnyController<f64>, (&'static str, CoreError)> {
+    let ts = k.ts.unwrap_or(15.0);
+    let fz = &k.fuzzy;
+    let rules = match fz.rules {
+        RulesKind::Paired => RuleBase::Paired,
+        RulesKind::Grid => RuleBase::Grid,
+    };
+    let basis = GaussianBasis::uniform(n, &fz.centres, &fz.widths, rules)
+        .map_err(|e| ("controller.fuzzy", e))?;
+    let funnel = funnel(&k.funnel, ts).map_err(|e| ("controller.funnel", e))?;
+    let o = &k.observer;
+    let slope = k.slope.unwrap_or(1.0);
+    Ok(match k.kind {
+        ControllerKind::Proposed => {
+            let obs = FixedTimeObserver::new(
+                o.c1.unwrap_or(5.0),
+                o.c2.unwrap_or(5.0),
+                o.p1.unwrap_or(47.0 / 51.0),
+                o.q1.unwrap_or(55.0 / 51.0),
+                o.gamma.unwrap_or(0.5),
+                basis,
+            )
+            .map_err(|e| ("controller.observer", e))?;
+            let gains = k.k.clone().unwrap_or_else(|| vec![5.0; n]);
+            let taus = k.tau.clone().unwrap_or_else(|| vec![20.0; n - 1]);
+            ProposedController::new(&gains, &taus, funnel, obs, slope, k.w0.unwrap_or(0.0))
+                .map_err(|e| ("controller", e))?
+                .into()
+        }
+        ControllerKind::Qiu => {
+            let obs = NonlinearObserver::new(o.delta.unwrap_or(5.0), o.gamma.unwrap_or(0.5), basis)
+                .map_err(|e| ("controller.observer", e))?;
+            QiuController::new(
+                k.c1.unwrap_or(5.0),
+                k.c2.unwrap_or(5.0),
+                k.eta.unwrap_or(0.5),
+                k.tau1.unwrap_or(20.0),
+                funnel,
+                obs,
+                slope,
+                k.kappa0.unwrap_or(0.0),
+            )
+            .map_err(|e| ("controller", e))?
+            .into()
+        }
+    })
+}
+
+fn actuator(a: &ActuatorSection) -> Result<AnyActuator<f64>, CoreError> {
+    Ok(match a.kind {
+        ActuatorKind::None => AnyActuator::Ideal,
+        ActuatorKind::DeadZone => AnyActuator::DeadZone(DeadZone::new(
+            a.slope.unwrap_or(5.0),
+            a.right.unwrap_or(6.0),
+            a.left.unwrap_or(6.0),
+        )?),
+        ActuatorKind::Saturation => AnyActuator::Saturation(Saturation::new(
+            a.min.unwrap_or(-1.0),
+            a.max.unwrap_or(1.0),
+        )?),
+    })
+}
+
+/// Builds the loop of a resolved scenario; checks the expressions and the initial point.
+pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
+    let mut c = Checker::default();
+    let n = plant_order(&s.plant).expect("resolved scenarios have an order");
+    let x0 = s.plant.initial_state.clone();
+    let state_vars = ExpressionPlant::variables(n);
+    let t_var = vec!["t".to_string()];
+
+    let plant = match s.plant.kind {
+        PlantKind::OneLink => Some(AnyPlant::OneLink(OneLinkManipulator {
+            inertia: s.plant.inertia.unwrap_or(1.0),
+            damping: s.plant.damping.unwrap_or(2.0),
+            mass: s.plant.mass.unwrap_or(1.0),
+            gravity: s.plant.gravity.unwrap_or(10.0),
+            length: s.plant.length.unwrap_or(1.0),
+        })),
+        PlantKind::ThirdOrder => Some(AnyPlant::ThirdOrder(ThirdOrderExample {
+            a1: s.plant.a1.unwrap_or(2.0),
+            a2: s.plant.a2.unwrap_or(3.0),
+            a3: s.plant.a3.unwrap_or(1.0),
+            b: s.plant.b.unwrap_or(0.5),
+        })),
+        PlantKind::Chain => {
+            let text = s.plant.f.as_deref().unwrap_or("0");
+            parse(&mut c, "plant.f", text, &state_vars)
+                .map(|f| AnyPlant::Expression(ExpressionPlant::new(n, f)))
+        }
+    };
+    let d = parse(&mut c, "disturbance.d", &s.disturbance.d, &state_vars);
+    let yd = parse(&mut c, "reference.yd", &s.reference.yd, &t_var);
+    let yd_dot = yd.as_ref().and_then(|e| match e.derivative("t") {
+        Ok(d) => Some(d),
+        Err(err) => {
+            c.fail(
+                "reference.yd",
+                format!("{:?}", s.reference.yd),
+                format!("cannot differentiate: {err}"),
+            );
+            None
+        }
+    });
+    let ctrl = match controller(&s.controller, n) {
+        Ok(k) => Some(k),
+        Err((section, e)) => {
+            core_problem(&mut c, section, e);
+            None
+        }
+    };
+    let act = match actuator(&s.actuator) {
+        Ok(a) => Some(a),
+        Err(e) => {
+            core_problem(&mut c, "actuator", e);
+            None
+        }
+    };
+    let (Some(plant), Some(d), Some(yd), Some(yd_dot), Some(ctrl), Some(act)) =
+        (plant, d, yd, yd_dot, ctrl, act)
+    else {
+        return Err(c.problems);
+    };
+
+    // Expressions that are already NaN or infinite at the start (a division by zero, ln of
+    // a negative number) are bad input, not a failed run.
+    let at_start = [
+        (
+            "plant.f",
+            s.plant.f.clone().unwrap_or_default(),
+            crate::plant::Plant::drift(&plant, 0.0, &x0),
+        ),
+        (
+            "disturbance.d",
+            s.disturbance.d.clone(),
+            crate::plant::eval_tx(&d, 0.0, &x0),
+        ),
+        ("reference.yd", s.reference.yd.clone(), yd.eval(&[0.0])),
+        ("reference.yd", s.reference.yd.clone(), yd_dot.eval(&[0.0])),
+    ];
+    for (key, text, v) in at_start {
+        if !v.is_finite() {
+            c.fail(
+                key,
+                format!("{text:?}"),
+                format!("evaluates to {v} at t = 0, x = {x0:?} (a division by zero?)"),
+            );
+        }
+    }
+    if !c.problems.is_empty() {
+        return Err(c.problems);
+    }
+
+    let reference = ExpressionReference::new(yd, yd_dot);
+    let closed_loop = ClosedLoop::new(plant, ctrl, reference, ExpressionDisturbance::new(d), act)
+        .map_err(|e| {
+        vec![Problem {
+            key: "controller".into(),
+            value: String::new(),
+            message: e.to_string(),
+        }]
+    })?;
+    // The initial error must lie strictly inside the funnel.
+    if let Err(e) = closed_loop.initial_state(0.0, &x0) {
+        let message = match e {
+            SimError::Core(CoreError::FunnelViolated { error, lower, upper, .. }) => format!(
+                "gives e(0) = x1(0) - yd(0) = {error}, not strictly inside the funnel ({lower}, {upper}) at t = 0"
+            ),
+            other => other.to_string(),
+        };
+        c.fail("plant.initial_state", format!("{x0:?}"), message);
+        return Err(c.problems);
+    }
+    let sampled = s.sampled.as_ref().map(|sm| SampledSettings {
+        rate_hz: sm.rate,
+        noise_std: sm.noise_std.clone(),
+        seed: sm.seed,
+    });
+    Ok(Built {
+        closed_loop,
+        x0,
+        settings: run_settings(&s.simulation),
+        sampled,
+    })
+}

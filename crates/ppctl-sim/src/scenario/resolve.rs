@@ -1,0 +1,529 @@
+//! Defaults that depend on other keys, and the range of every key.
+
+use super::error::Problem;
+use super::schema::*;
+use ppctl_core::controller::MAX_ORDER;
+
+/// Collects problems, each naming its key and value.
+#[derive(Default)]
+pub(crate) struct Checker {
+    pub(crate) problems: Vec<Problem>,
+}
+
+impl Checker {
+    pub(crate) fn fail(
+        &mut self,
+        key: impl Into<String>,
+        value: impl ToString,
+        message: impl Into<String>,
+    ) {
+        self.problems.push(Problem {
+            key: key.into(),
+            value: value.to_string(),
+            message: message.into(),
+        });
+    }
+
+    fn check(&mut self, ok: bool, key: &str, value: f64, message: &str) {
+        if !ok {
+            self.fail(key, value, message);
+        }
+    }
+
+    pub(crate) fn positive(&mut self, key: &str, v: f64) {
+        self.check(v.is_finite() && v > 0.0, key, v, "must be finite and > 0");
+    }
+
+    fn non_negative(&mut self, key: &str, v: f64) {
+        self.check(v.is_finite() && v >= 0.0, key, v, "must be finite and >= 0");
+    }
+
+    fn finite(&mut self, key: &str, v: f64) {
+        self.check(v.is_finite(), key, v, "must be finite");
+    }
+
+    fn all_positive(&mut self, key: &str, vs: &[f64]) {
+        for (i, &v) in vs.iter().enumerate() {
+            self.positive(&format!("{key}[{i}]"), v);
+        }
+    }
+
+    fn length(&mut self, key: &str, vs: &[f64], expected: usize, why: &str) {
+        if vs.len() != expected {
+            self.fail(
+                key,
+                format!("{vs:?}"),
+                format!("needs {expected} entries ({why}), has {}", vs.len()),
+            );
+        }
+    }
+
+    /// A key that means nothing for the chosen kind.
+    fn unused<T: std::fmt::Debug>(&mut self, key: &str, v: &Option<T>, when: &str) {
+        if let Some(v) = v {
+            self.fail(
+                key,
+                format!("{v:?}"),
+                format!("is not used {when}; remove it"),
+            );
+        }
+    }
+}
+
+/// The plant's order $n$.
+pub fn plant_order(p: &PlantSection) -> Option<usize> {
+    match p.kind {
+        PlantKind::OneLink => Some(2),
+        PlantKind::ThirdOrder => Some(3),
+        PlantKind::Chain => p.order,
+    }
+}
+
+/// Fills every default and checks every range; returns all problems found.
+pub fn resolve(mut s: ScenarioFile) -> Result<ScenarioFile, Vec<Problem>> {
+    let mut c = Checker::default();
+    simulation(&mut c, &s.simulation);
+    let n = plant(&mut c, &mut s.plant);
+    actuator(&mut c, &mut s.actuator);
+    if let Some(n) = n {
+        controller(&mut c, &mut s.controller, &s.actuator, n);
+        if let Some(sampled) = &s.sampled {
+            c.positive("sampled.rate", sampled.rate);
+            if !sampled.noise_std.is_empty() {
+                c.length(
+                    "sampled.noise_std",
+                    &sampled.noise_std,
+                    n,
+                    "one per state, or none",
+                );
+            }
+            for (i, &v) in sampled.noise_std.iter().enumerate() {
+                c.non_negative(&format!("sampled.noise_std[{i}]"), v);
+            }
+        }
+    }
+    if c.problems.is_empty() {
+        Ok(s)
+    } else {
+        Err(c.problems)
+    }
+}
+
+fn simulation(c: &mut Checker, s: &Simulation) {
+    c.positive("simulation.duration", s.duration);
+    c.positive("simulation.record_interval", s.record_interval);
+    if s.record_interval.is_finite() && s.duration.is_finite() && s.record_interval > s.duration {
+        c.fail(
+            "simulation.record_interval",
+            s.record_interval,
+            format!("must be at most simulation.duration = {}", s.duration),
+        );
+    }
+    match s.integrator {
+        IntegratorKind::Rk4 | IntegratorKind::Euler => {
+            c.positive("simulation.dt", s.dt);
+            if s.dt.is_finite() && s.dt > 0.0 {
+                let whole = |x: f64| {
+                    (x / s.dt - (x / s.dt).round()).abs() <= 1e-9 * (x / s.dt).abs().max(1.0)
+                };
+                if s.record_interval.is_finite()
+                    && s.record_interval > 0.0
+                    && !whole(s.record_interval)
+                {
+                    c.fail(
+                        "simulation.record_interval",
+                        s.record_interval,
+                        format!("must be a whole multiple of simulation.dt = {}", s.dt),
+                    );
+                }
+                if s.duration.is_finite() && s.duration > 0.0 && !whole(s.duration) {
+                    c.fail(
+                        "simulation.duration",
+                        s.duration,
+                        format!("must be a whole multiple of simulation.dt = {}", s.dt),
+                    );
+                }
+                if s.duration.is_finite() && s.duration / s.dt > 1e10 {
+                    c.fail(
+                        "simulation.dt",
+                        s.dt,
+                        "gives more than 1e10 steps; choose a larger step",
+                    );
+                }
+            }
+        }
+        IntegratorKind::Dopri5 => {
+            c.positive("simulation.rtol", s.rtol);
+            c.positive("simulation.atol", s.atol);
+            c.non_negative("simulation.h_min", s.h_min);
+            if s.max_steps == 0 {
+                c.fail("simulation.max_steps", 0, "must be > 0");
+            }
+        }
+    }
+}
+
+fn plant(c: &mut Checker, p: &mut PlantSection) -> Option<usize> {
+    let n = match p.kind {
+        PlantKind::Chain => match p.order {
+            None => {
+                c.fail(
+                    "plant.order",
+                    "(missing)",
+                    "is required for kind = \"chain\"",
+                );
+                None
+            }
+            Some(n) if !(2..=MAX_ORDER).contains(&n) => {
+                c.fail("plant.order", n, format!("must be in 2..={MAX_ORDER}"));
+                None
+            }
+            Some(n) => Some(n),
+        },
+        _ => {
+            c.unused(
+                "plant.order",
+                &p.order,
+                "by a built-in plant (its order is fixed)",
+            );
+            plant_order(p)
+        }
+    };
+    let kind = p.kind;
+    let not = |k: PlantKind| format!("for kind = {:?}", k).to_lowercase();
+    if kind != PlantKind::Chain {
+        c.unused("plant.f", &p.f, &not(kind));
+    } else if p.f.is_none() {
+        c.fail(
+            "plant.f",
+            "(missing)",
+            "is required for kind = \"chain\": f(t, x1..xn) as an expression",
+        );
+    }
+    let one_link = [
+        ("inertia", &mut p.inertia, 1.0),
+        ("damping", &mut p.damping, 2.0),
+        ("mass", &mut p.mass, 1.0),
+        ("gravity", &mut p.gravity, 10.0),
+        ("length", &mut p.length, 1.0),
+    ];
+    for (name, v, default) in one_link {
+        if kind == PlantKind::OneLink {
+            let x = *v.get_or_insert(default);
+            if name == "inertia" {
+                c.positive("plant.inertia", x);
+            } else {
+                c.finite(&format!("plant.{name}"), x);
+            }
+        } else {
+            c.unused(&format!("plant.{name}"), v, &not(kind));
+        }
+    }
+    let third = [
+        ("a1", &mut p.a1, 2.0),
+        ("a2", &mut p.a2, 3.0),
+        ("a3", &mut p.a3, 1.0),
+        ("b", &mut p.b, 0.5),
+    ];
+    for (name, v, default) in third {
+        if kind == PlantKind::ThirdOrder {
+            let x = *v.get_or_insert(default);
+            c.finite(&format!("plant.{name}"), x);
+        } else {
+            c.unused(&format!("plant.{name}"), v, &not(kind));
+        }
+    }
+    if let Some(n) = n {
+        c.length("plant.initial_state", &p.initial_state, n, "one per state");
+    }
+    for (i, &v) in p.initial_state.iter().enumerate() {
+        c.finite(&format!("plant.initial_state[{i}]"), v);
+    }
+    n
+}
+
+fn actuator(c: &mut Checker, a: &mut ActuatorSection) {
+    let when = |k: &str| format!("for kind = \"{k}\"");
+    match a.kind {
+        ActuatorKind::None => {
+            for (key, v) in [
+                ("slope", &a.slope),
+                ("right", &a.right),
+                ("left", &a.left),
+                ("min", &a.min),
+                ("max", &a.max),
+            ] {
+                c.unused(&format!("actuator.{key}"), v, &when("none"));
+            }
+        }
+        ActuatorKind::DeadZone => {
+            c.positive("actuator.slope", *a.slope.get_or_insert(5.0));
+            c.non_negative("actuator.right", *a.right.get_or_insert(6.0));
+            c.non_negative("actuator.left", *a.left.get_or_insert(6.0));
+            c.unused("actuator.min", &a.min, &when("dead-zone"));
+            c.unused("actuator.max", &a.max, &when("dead-zone"));
+        }
+        ActuatorKind::Saturation => {
+            for (key, v) in [("slope", &a.slope), ("right", &a.right), ("left", &a.left)] {
+                c.unused(&format!("actuator.{key}"), v, &when("saturation"));
+            }
+            match (a.min, a.max) {
+                (Some(lo), Some(hi)) => {
+                    c.finite("actuator.min", lo);
+                    c.finite("actuator.max", hi);
+                    if !(lo < hi) {
+                        c.fail("actuator.min", lo, format!("must be < actuator.max = {hi}"));
+                    }
+                }
+                _ => c.fail(
+                    if a.min.is_none() {
+                        "actuator.min"
+                    } else {
+                        "actuator.max"
+                    },
+                    "(missing)",
+                    "is required for kind = \"saturation\"",
+                ),
+            }
+        }
+    }
+}
+
+fn controller(c: &mut Checker, k: &mut ControllerSection, a: &ActuatorSection, n: usize) {
+    let default_slope = match a.kind {
+        ActuatorKind::DeadZone => a.slope.unwrap_or(1.0),
+        _ => 1.0,
+    };
+    c.positive("controller.slope", *k.slope.get_or_insert(default_slope));
+    let o = &mut k.observer;
+    match k.kind {
+        ControllerKind::Proposed => {
+            c.positive("controller.ts", *k.ts.get_or_insert(15.0));
+            let gains = k.k.get_or_insert_with(|| vec![5.0; n]);
+            c.length("controller.k", gains, n, "k_1..k_n, one per state");
+            c.all_positive("controller.k", gains);
+            let taus = k.tau.get_or_insert_with(|| vec![20.0; n - 1]);
+            c.length(
+                "controller.tau",
+                taus,
+                n - 1,
+                "tau_1..tau_{n-1}, one per command filter",
+            );
+            c.all_positive("controller.tau", taus);
+            c.finite("controller.w0", *k.w0.get_or_insert(0.0));
+            let when = "for kind = \"proposed\"";
+            for (key, v) in [
+                ("c1", &k.c1),
+                ("c2", &k.c2),
+                ("eta", &k.eta),
+                ("tau1", &k.tau1),
+                ("kappa0", &k.kappa0),
+            ] {
+                c.unused(
+                    &format!("controller.{key}"),
+                    v,
+                    &format!("{when} (the observer's gains are controller.observer.c1, c2)"),
+                );
+            }
+            c.unused("controller.observer.delta", &o.delta, when);
+            c.positive("controller.observer.c1", *o.c1.get_or_insert(5.0));
+            c.positive("controller.observer.c2", *o.c2.get_or_insert(5.0));
+            let p1 = *o.p1.get_or_insert(47.0 / 51.0);
+            c.check(
+                p1 > 0.0 && p1 < 1.0,
+                "controller.observer.p1",
+                p1,
+                "must lie in the open interval (0, 1)",
+            );
+            let q1 = *o.q1.get_or_insert(55.0 / 51.0);
+            c.check(
+                q1.is_finite() && q1 > 1.0,
+                "controller.observer.q1",
+                q1,
+                "must be finite and > 1",
+            );
+            c.positive("controller.observer.gamma", *o.gamma.get_or_insert(0.5));
+        }
+        ControllerKind::Qiu => {
+            if n != 2 {
+                c.fail(
+                    "controller.kind",
+                    "\"qiu\"",
+                    format!("Qiu's controller is for n = 2; the plant has n = {n}"),
+                );
+            }
+            c.positive("controller.ts", *k.ts.get_or_insert(10.0));
+            c.positive("controller.c1", *k.c1.get_or_insert(5.0));
+            c.positive("controller.c2", *k.c2.get_or_insert(5.0));
+            let eta = *k.eta.get_or_insert(0.5);
+            c.check(
+                (0.5..=1.0).contains(&eta),
+                "controller.eta",
+                eta,
+                "must lie in [0.5, 1]",
+            );
+            c.positive("controller.tau1", *k.tau1.get_or_insert(20.0));
+            c.finite("controller.kappa0", *k.kappa0.get_or_insert(0.0));
+            let when = "for kind = \"qiu\"";
+            c.unused(
+                "controller.k",
+                &k.k,
+                &format!("{when} (its gains are controller.c1, c2)"),
+            );
+            c.unused(
+                "controller.tau",
+                &k.tau,
+                &format!("{when} (its filter is controller.tau1)"),
+            );
+            c.unused("controller.w0", &k.w0, when);
+            for (key, v) in [("c1", &o.c1), ("c2", &o.c2), ("p1", &o.p1), ("q1", &o.q1)] {
+                c.unused(&format!("controller.observer.{key}"), v, when);
+            }
+            c.positive("controller.observer.delta", *o.delta.get_or_insert(5.0));
+            c.positive("controller.observer.gamma", *o.gamma.get_or_insert(0.5));
+        }
+    }
+    funnel(c, &mut k.funnel, k.kind);
+    let fz = &k.fuzzy;
+    if fz.centres.is_empty() || fz.centres.len() > ppctl_core::fuzzy::MAX_SETS {
+        c.fail(
+            "controller.fuzzy.centres",
+            format!("{:?}", fz.centres),
+            format!("needs 1..={} centres", ppctl_core::fuzzy::MAX_SETS),
+        );
+    }
+    for (i, &v) in fz.centres.iter().enumerate() {
+        c.finite(&format!("controller.fuzzy.centres[{i}]"), v);
+    }
+    if fz.widths.len() != 1 && fz.widths.len() != fz.centres.len() {
+        c.fail(
+            "controller.fuzzy.widths",
+            format!("{:?}", fz.widths),
+            format!(
+                "needs 1 width (for all sets) or {} (one per centre)",
+                fz.centres.len()
+            ),
+        );
+    }
+    c.all_positive("controller.fuzzy.widths", &fz.widths);
+    if fz.rules == RulesKind::Grid {
+        let rules = (fz.centres.len() as f64).powi(n as i32);
+        if rules > 100_000.0 {
+            c.fail(
+                "controller.fuzzy.rules",
+                "\"grid\"",
+                format!(
+                    "{} sets on {n} inputs make {rules} rules; use \"paired\" or fewer centres",
+                    fz.centres.len()
+                ),
+            );
+        }
+    }
+}
+
+fn funnel(c: &mut Checker, f: &mut FunnelSection, kind: ControllerKind) {
+    let (dk, dt) = match kind {
+        ControllerKind::Proposed => (FunnelKind::Polynomial, TransformKind::Log),
+        ControllerKind::Qiu => (FunnelKind::Fractional, TransformKind::Tan),
+    };
+    let fk = *f.kind.get_or_insert(dk);
+    let tr = *f.transform.get_or_insert(dt);
+    let key = |k: &str| format!("controller.funnel.{k}");
+    match tr {
+        TransformKind::Log => {
+            if fk == FunnelKind::Fractional {
+                c.fail(key("kind"), "\"fractional\"", "Qiu's fractional bound is symmetric: use transform = \"tan\", or kind = \"polynomial\" | \"exponential\"");
+            }
+            let l0 = *f.lower0.get_or_insert(3.6);
+            let la = *f.lower_inf.get_or_insert(-0.05);
+            let k0 = *f.upper0.get_or_insert(6.4);
+            let ka = *f.upper_inf.get_or_insert(0.05);
+            for (name, v) in [
+                ("lower0", l0),
+                ("lower_inf", la),
+                ("upper0", k0),
+                ("upper_inf", ka),
+            ] {
+                c.finite(&key(name), v);
+            }
+            c.check(
+                l0 < k0,
+                &key("lower0"),
+                l0,
+                &format!("must be < controller.funnel.upper0 = {k0}"),
+            );
+            c.check(
+                la < ka,
+                &key("lower_inf"),
+                la,
+                &format!("must be < controller.funnel.upper_inf = {ka}"),
+            );
+            if *f.paper_ordering.get_or_insert(true) {
+                let why = "(the paper's l_a < l_0, k_a < k_0: both bounds decrease; set controller.funnel.paper_ordering = false for a rising lower bound)";
+                c.check(
+                    la < l0,
+                    &key("lower_inf"),
+                    la,
+                    &format!("must be < controller.funnel.lower0 = {l0} {why}"),
+                );
+                c.check(
+                    ka < k0,
+                    &key("upper_inf"),
+                    ka,
+                    &format!("must be < controller.funnel.upper0 = {k0} {why}"),
+                );
+            }
+            c.unused(&key("q0"), &f.q0, "with transform = \"log\"");
+            c.unused(&key("q_inf"), &f.q_inf, "with transform = \"log\"");
+        }
+        TransformKind::Tan => {
+            let q0 = *f.q0.get_or_insert(5.9);
+            c.positive(&key("q0"), q0);
+            c.positive(&key("q_inf"), *f.q_inf.get_or_insert(0.05));
+            for (name, v) in [
+                ("lower0", &f.lower0),
+                ("lower_inf", &f.lower_inf),
+                ("upper0", &f.upper0),
+                ("upper_inf", &f.upper_inf),
+            ] {
+                c.unused(
+                    &key(name),
+                    v,
+                    "with transform = \"tan\" (its funnel is ±q(t))",
+                );
+            }
+            c.unused(
+                &key("paper_ordering"),
+                &f.paper_ordering,
+                "with transform = \"tan\"",
+            );
+        }
+    }
+    let when = |k: &str| format!("for kind = \"{k}\"");
+    match fk {
+        FunnelKind::Polynomial => {
+            let m = *f.order.get_or_insert(2);
+            if m < 2 {
+                c.fail(key("order"), m, "must be an integer >= 2");
+            }
+            c.unused(&key("l"), &f.l, &when("polynomial"));
+            c.unused(&key("rate"), &f.rate, &when("polynomial"));
+        }
+        FunnelKind::Fractional => {
+            let l = *f.l.get_or_insert(10.0 / 13.0);
+            c.check(
+                l > 0.0 && l < 1.0,
+                &key("l"),
+                l,
+                "must lie in the open interval (0, 1)",
+            );
+            c.unused(&key("order"), &f.order, &when("fractional"));
+            c.unused(&key("rate"), &f.rate, &when("fractional"));
+        }
+        FunnelKind::Exponential => {
+            c.positive(&key("rate"), *f.rate.get_or_insert(0.5));
+            c.unused(&key("order"), &f.order, &when("exponential"));
+            c.unused(&key("l"), &f.l, &when("exponential"));
+        }
+    }
+}

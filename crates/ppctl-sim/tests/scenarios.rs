@@ -1,0 +1,145 @@
+//! Every scenario in `scenarios/` validates and runs; scenario files reproduce the built-in
+//! paper cases; an expression-defined plant equals the built-in one.
+
+use ppctl_sim::closed_loop::Run;
+use ppctl_sim::paper::{self, PaperCase};
+use ppctl_sim::scenario::{Scenario, ScenarioError};
+use std::path::{Path, PathBuf};
+
+fn scenario_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+}
+
+fn load(name: &str, sets: &[&str]) -> Scenario {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    Scenario::load(&scenario_dir().join(name), &sets).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn run(s: &Scenario) -> Run {
+    let run = s.build().unwrap().run().unwrap();
+    assert!(run.is_complete(), "{}: {:?}", s.origin, run.outcome);
+    run
+}
+
+fn max_difference(a: &Run, b: &Run, column: &str) -> f64 {
+    let (x, y) = (
+        a.trajectory.column(column).unwrap(),
+        b.trajectory.column(column).unwrap(),
+    );
+    assert_eq!(x.len(), y.len());
+    x.iter()
+        .zip(y)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn every_scenario_checks_and_runs() {
+    let mut names: Vec<String> = std::fs::read_dir(scenario_dir())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 8, "{names:?}");
+    for name in &names {
+        let text = std::fs::read_to_string(scenario_dir().join(name)).unwrap();
+        assert!(text.starts_with('#'), "{name} has no header comment");
+        // Shortened: the first 3 s.
+        let s = load(name, &["simulation.duration=3"]);
+        let r = run(&s);
+        assert!(r.trajectory.len() > 100, "{name}");
+        // The resolved scenario prints and reads back to the same thing.
+        let again = Scenario::parse(&s.to_toml(), name, &[]).unwrap();
+        assert_eq!(again.spec, s.spec, "{name}");
+    }
+    let orders: Vec<usize> = names
+        .iter()
+        .map(|n| load(n, &[]).spec.plant.initial_state.len())
+        .collect();
+    assert!(
+        orders.iter().filter(|&&n| n >= 3).count() >= 2,
+        "{orders:?}"
+    );
+}
+
+#[test]
+fn the_paper_files_reproduce_the_built_in_cases() {
+    for (file, case) in [
+        ("paper-proposed.toml", PaperCase::Proposed),
+        ("paper-proposed-ts3.toml", PaperCase::ProposedTs3),
+        ("paper-qiu.toml", PaperCase::Qiu),
+    ] {
+        let s = load(file, &["simulation.duration=5"]);
+        let from_file = run(&s);
+        let mut settings = paper::default_settings();
+        settings.t_end = 5.0;
+        let built_in = paper::run(case, &settings).unwrap();
+        // ξ̇_d = cos t comes from differentiating "sin(t)": equal to rounding. Qiu's sign
+        // function makes its loop sensitive to rounding, so compare it on the plant state.
+        let tol = if case == PaperCase::Qiu { 1e-6 } else { 1e-9 };
+        for col in ["x1", "x2", "e"] {
+            let d = max_difference(&from_file, &built_in, col);
+            assert!(d < tol, "{file}: {col} differs by {d}");
+        }
+    }
+    let ts15 = load("paper-proposed-ts15.toml", &[]);
+    let proposed = load("paper-proposed.toml", &[]);
+    assert_eq!(ts15.spec.controller, proposed.spec.controller);
+}
+
+#[test]
+fn expression_plant_equals_the_built_in_manipulator_to_1e_9() {
+    let expr = run(&load("one-link-expression.toml", &[]));
+    let built_in = run(&load("paper-proposed.toml", &[]));
+    assert_eq!(expr.trajectory.len(), 3001);
+    for col in ["x1", "x2", "e", "mu", "u"] {
+        let d = max_difference(&expr, &built_in, col);
+        assert!(d < 1e-9, "{col} differs by {d}");
+    }
+}
+
+#[test]
+fn set_overrides_are_validated_like_the_file() {
+    let s = load("paper-proposed.toml", &["controller.ts=3"]);
+    assert_eq!(
+        s.spec.controller,
+        load("paper-proposed-ts3.toml", &[]).spec.controller
+    );
+    let s = load(
+        "paper-proposed.toml",
+        &[
+            "simulation.integrator=dopri5",
+            "simulation.rtol=1e-8",
+            "simulation.dt=5e-5",
+        ],
+    );
+    assert_eq!(s.spec.simulation.rtol, 1e-8);
+    let err = Scenario::load(
+        &scenario_dir().join("paper-proposed.toml"),
+        &["controller.observer.p1=1.5".to_string()],
+    )
+    .unwrap_err();
+    let ScenarioError::Invalid { problems, .. } = &err else {
+        panic!("{err}")
+    };
+    assert_eq!(problems[0].key, "controller.observer.p1");
+    assert!(err.to_string().contains("paper-proposed.toml"), "{err}");
+}
+
+#[test]
+fn sampled_mode_converges_to_the_continuous_run() {
+    let short = ["simulation.duration=2", "simulation.dt=1e-5"];
+    let continuous = run(&load("paper-proposed.toml", &short));
+    let mut last = f64::INFINITY;
+    for rate in ["1000", "10000", "100000"] {
+        let sampled = run(&load(
+            "paper-proposed.toml",
+            &[short[0], short[1], &format!("sampled.rate={rate}")],
+        ));
+        let d = max_difference(&sampled, &continuous, "x1");
+        assert!(d < last, "rate {rate}: {d} vs {last}");
+        last = d;
+    }
+    assert!(last < 1e-4, "{last}");
+}
