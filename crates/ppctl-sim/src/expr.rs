@@ -68,7 +68,7 @@
 //! nothing, and [`Expr`] is `Send + Sync` with no interior mutability. Derivatives are taken
 //! on the tree and compiled the same way.
 
-// Why not exmex (a dependency of this crate): exmex 0.21 reads `-t^2` as `(-t)^2` and
+// Why not a crate: exmex 0.21 (the well-kept one that differentiates) reads `-t^2` as `(-t)^2` and
 // `2^3^2` as `(2^3)^2`, rejects `1e-3`, reports no error positions, numbers variables
 // alphabetically, and its evaluation allocates beyond 32 nodes.
 

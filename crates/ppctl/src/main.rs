@@ -43,6 +43,13 @@ enum Command {
         /// Write no plots.
         #[arg(long)]
         no_plots: bool,
+        /// Rerun at half the step (fixed-step) or a tenth of the tolerances (adaptive) and
+        /// report the largest change of e(t); warn when it exceeds --verify-threshold.
+        #[arg(long)]
+        verify: bool,
+        /// Threshold of --verify.
+        #[arg(long, default_value_t = 1e-6, requires = "verify", value_parser = positive_f64)]
+        verify_threshold: f64,
     },
     /// Validate a scenario without running it and print it with every default.
     Check {
@@ -66,6 +73,13 @@ impl std::fmt::Display for BadInput {
 
 impl std::error::Error for BadInput {}
 
+fn positive_f64(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("`{s}` is not a finite number > 0")),
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -75,7 +89,15 @@ fn main() -> ExitCode {
             out,
             sets,
             no_plots,
-        } => run::run(scenario, sets, out.as_deref(), !no_plots),
+            verify,
+            verify_threshold,
+        } => run::run(
+            scenario,
+            sets,
+            out.as_deref(),
+            !no_plots,
+            verify.then_some(*verify_threshold),
+        ),
         Command::Check { scenario, sets } => run::check(scenario, sets),
     };
     match result {

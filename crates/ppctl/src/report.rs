@@ -29,6 +29,9 @@ pub struct RunReport {
     pub metrics: Option<Metrics>,
     /// Accepted integrator steps.
     pub steps: usize,
+    /// What `--verify` found, if asked.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub verification: Option<crate::run::Verification>,
     /// Every parameter of the scenario, defaults filled in.
     pub parameters: ppctl_sim::scenario::ScenarioFile,
 }
@@ -62,6 +65,7 @@ pub fn run(scenario: &Scenario, built: &mut Built) -> Result<Outcome> {
         final_band: [lo, up],
         metrics,
         steps: run.stats.steps,
+        verification: None,
         parameters: scenario.spec.clone(),
     };
     Ok(Outcome { run, report })

@@ -3,8 +3,12 @@
 use crate::output::create_dir;
 use crate::report;
 use crate::BadInput;
+use anyhow::Context;
 use anyhow::{bail, Result};
-use ppctl_sim::scenario::Scenario;
+use ppctl_sim::closed_loop::Run;
+use ppctl_sim::integrate::Method;
+use ppctl_sim::scenario::{Built, Scenario};
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// The default output folder of a scenario: `runs/<file stem>`.
@@ -24,14 +28,93 @@ pub fn check(path: &Path, sets: &[String]) -> Result<()> {
     Ok(())
 }
 
+/// What `--verify` found: the run again at half the step (fixed-step) or a tenth of the
+/// tolerances (adaptive), and the largest difference of e(t) between the two.
+#[derive(Debug, Clone, Serialize)]
+pub struct Verification {
+    /// How the second run was made.
+    pub rerun: String,
+    /// $\max_k |e_1(t_k) - e_2(t_k)|$ over the samples both runs recorded.
+    pub max_error_difference: f64,
+    /// Samples compared.
+    pub samples: usize,
+    /// The threshold above which a warning is given.
+    pub threshold: f64,
+    /// Whether the difference is within the threshold (and both runs have every sample).
+    pub passed: bool,
+}
+
+/// Reruns `built` with a finer integrator and compares e(t) with `first`.
+fn verify(built: &mut Built, first: &Run, threshold: f64) -> Result<Verification> {
+    let rerun = match &mut built.settings.method {
+        Method::Rk4 { dt } | Method::Euler { dt } => {
+            *dt /= 2.0;
+            format!("dt halved to {dt:e}")
+        }
+        Method::Dopri5(s) => {
+            s.rtol /= 10.0;
+            s.atol /= 10.0;
+            format!("rtol, atol divided by 10 to {:e}, {:e}", s.rtol, s.atol)
+        }
+    };
+    let second = built
+        .run()
+        .context("the verification run could not start")?;
+    let col = |r: &Run| {
+        r.trajectory
+            .column("e")
+            .map(<[f64]>::to_vec)
+            .unwrap_or_default()
+    };
+    let (a, b) = (col(first), col(&second));
+    let samples = a.len().min(b.len());
+    let max_error_difference = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    Ok(Verification {
+        rerun,
+        max_error_difference,
+        samples,
+        threshold,
+        passed: max_error_difference <= threshold && a.len() == b.len(),
+    })
+}
+
 /// Runs `path` and writes its results into `out`; an error if the run stopped early.
-pub fn run(path: &Path, sets: &[String], out: Option<&Path>, plots: bool) -> Result<()> {
+pub fn run(
+    path: &Path,
+    sets: &[String],
+    out: Option<&Path>,
+    plots: bool,
+    verify_threshold: Option<f64>,
+) -> Result<()> {
     let scenario = Scenario::load(path, sets)?;
     let mut built = scenario.build()?;
     let out = out.map_or_else(|| default_out(path), Path::to_path_buf);
     // An output folder that cannot be made is bad input, found before the run.
     create_dir(&out).map_err(|e| BadInput(format!("{e:#}")))?;
-    let outcome = report::run(&scenario, &mut built)?;
+    let mut outcome = report::run(&scenario, &mut built)?;
+    if let Some(threshold) = verify_threshold {
+        let v = verify(&mut built, &outcome.run, threshold)?;
+        if v.passed {
+            println!(
+                "verify: {}: e(t) changes by at most {:.3e} (threshold {threshold:e}) over {} samples",
+                v.rerun, v.max_error_difference, v.samples
+            );
+        } else {
+            eprintln!(
+                "warning: verify: {}: e(t) changes by {:.3e}, more than the threshold {threshold:e} \
+                 (over {} samples{}): the integration has not converged; use a smaller step or tolerance",
+                v.rerun,
+                v.max_error_difference,
+                v.samples,
+                if v.samples < outcome.run.trajectory.len() { ", the rerun stopped earlier" } else { "" }
+            );
+        }
+        outcome.report.verification = Some(v);
+    }
     let title = scenario
         .spec
         .name

@@ -95,7 +95,8 @@ fn syntax(origin: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
 
 /// Applies one `key=value` override to the tree. The value is read as TOML (`3`, `1e-4`,
 /// `[2, 2, 2]`, `true`, `"rk4"`); anything that is not TOML is taken as a string, so
-/// `integrator=dopri5` works unquoted. Missing tables are created.
+/// `integrator=dopri5` works unquoted. An empty value (`key=`) removes the key, restoring its
+/// default. Missing tables are created.
 fn apply_set(tree: &mut toml::Table, set: &str) -> Result<(), Problem> {
     let problem = |message: &str| Problem {
         key: "--set".into(),
@@ -129,7 +130,11 @@ fn apply_set(tree: &mut toml::Table, set: &str) -> Result<(), Problem> {
         }
         node = entry.as_table_mut().expect("checked above");
     }
-    node.insert(last.to_string(), value);
+    if raw.trim().is_empty() {
+        node.remove(*last);
+    } else {
+        node.insert(last.to_string(), value);
+    }
     Ok(())
 }
 
