@@ -71,11 +71,23 @@ pub fn run(scenario: &Scenario, built: &mut Built) -> Result<Outcome> {
     Ok(Outcome { run, report })
 }
 
+/// Removes `dir/name` if a previous run left it: during a new run no file may claim a success
+/// that the new run has not had.
+pub fn remove_stale(dir: &Path, name: &str) -> Result<()> {
+    let path = dir.join(name);
+    match std::fs::remove_file(&path) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e).with_context(|| format!("cannot remove the stale {}", path.display())),
+    }
+}
+
 /// Writes `trajectory.csv`, `metrics.json` and (with `plots`) `overview.svg/png` into `dir`.
 /// `metrics.json` is written last: its presence with `"status": "complete"` means the rest
 /// is complete.
 pub fn write(dir: &Path, o: &Outcome, title: &str, plots: bool) -> Result<()> {
     create_dir(dir)?;
+    remove_stale(dir, "metrics.json")?;
     write_atomic(
         &dir.join("trajectory.csv"),
         trajectory_csv(&o.run.trajectory).as_bytes(),

@@ -191,7 +191,12 @@ pub fn summary(results: &[CaseResult], checks: &[Check]) -> String {
 
 /// Runs the three cases, writes everything under `out`, prints the summary.
 pub fn reproduce(out: &Path) -> Result<()> {
-    create_dir(out)?;
+    create_dir(out).map_err(|e| crate::BadInput(format!("{e:#}")))?;
+    // summary.md is written last: while it is absent the output is not complete.
+    report::remove_stale(out, "summary.md")?;
+    for (case, _, _) in CASES {
+        report::remove_stale(&out.join(case), "metrics.json")?;
+    }
     let results: Vec<CaseResult> = CASES
         .par_iter()
         .map(|&c| run_case(c))

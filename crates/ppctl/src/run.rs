@@ -95,6 +95,7 @@ pub fn run(
     let out = out.map_or_else(|| default_out(path), Path::to_path_buf);
     // An output folder that cannot be made is bad input, found before the run.
     create_dir(&out).map_err(|e| BadInput(format!("{e:#}")))?;
+    report::remove_stale(&out, "metrics.json").map_err(|e| BadInput(format!("{e:#}")))?;
     let mut outcome = report::run(&scenario, &mut built)?;
     if let Some(threshold) = verify_threshold {
         let v = verify(&mut built, &outcome.run, threshold)?;

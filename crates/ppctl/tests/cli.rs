@@ -192,3 +192,44 @@ fn verify_reports_the_change_of_e() {
         false
     );
 }
+
+#[test]
+fn a_failed_rerun_leaves_no_stale_claim_of_success() {
+    let out = temp_dir("stale");
+    let dir = out.to_str().unwrap();
+    let ok = ppctl(&[
+        "run",
+        &scenario("paper-proposed.toml"),
+        "--out",
+        dir,
+        "--no-plots",
+        "--set",
+        "simulation.duration=1",
+    ]);
+    assert!(ok.status.success());
+    assert_eq!(json(&out.join("metrics.json"))["status"], "complete");
+    // The same folder, a run that leaves the funnel: the old "complete" must not survive.
+    let fail = ppctl(&[
+        "run",
+        &scenario("one-link-expression.toml"),
+        "--out",
+        dir,
+        "--no-plots",
+        "--set",
+        "actuator.kind=saturation",
+        "--set",
+        "actuator.min=-1",
+        "--set",
+        "actuator.max=1",
+        "--set",
+        "actuator.slope=",
+        "--set",
+        "actuator.right=",
+        "--set",
+        "actuator.left=",
+        "--set",
+        "controller.slope=5",
+    ]);
+    assert_eq!(fail.status.code(), Some(1));
+    assert_eq!(json(&out.join("metrics.json"))["status"], "incomplete");
+}
