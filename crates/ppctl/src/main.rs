@@ -34,7 +34,7 @@ enum Command {
     Run {
         /// The scenario (TOML; see docs/scenarios.md).
         scenario: PathBuf,
-        /// Output directory (default: runs/<scenario file stem>).
+        /// Output directory (default: `runs/<scenario file stem>`).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Override a key by its dotted path, e.g. --set controller.ts=3 (repeatable).

@@ -1,6 +1,6 @@
 //! The scenario file's sections, key by key, as serde reads them. Keys whose default depends
 //! on other keys (the controller kind, the plant order) are `Option`s that
-//! [`resolve`](super::Scenario::resolve) fills in; every other default is filled by serde.
+//! [`resolve`](super::resolve::resolve) fills in; every other default is filled by serde.
 //! `docs/scenarios.md` documents each key.
 
 use serde::{Deserialize, Serialize};
