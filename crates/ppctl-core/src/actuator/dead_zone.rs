@@ -45,17 +45,20 @@ impl<F: Real> DeadZone<F> {
         self.slope
     }
 
-    /// $(u_\mu, \Delta\mu)$ with $u_\mu = m\mu + \Delta\mu$ exactly as (2.3)–(2.4) split it.
+    /// $(u_\mu, \Delta\mu)$ with $u_\mu = m\mu + \Delta\mu$ as (2.3)–(2.4) split it. $u_\mu$ is
+    /// computed as that sum, so the decomposition holds exactly in floating point too (and the
+    /// output is exactly 0 inside the zone).
     #[inline]
     pub fn decompose(&self, mu: F) -> (F, F) {
         let m = self.slope;
-        if mu >= self.right {
-            (m * (mu - self.right), -m * self.right)
+        let delta = if mu >= self.right {
+            -m * self.right
         } else if mu <= -self.left {
-            (m * (mu + self.left), m * self.left)
+            m * self.left
         } else {
-            (F::zero(), -m * mu)
-        }
+            -m * mu
+        };
+        (m * mu + delta, delta)
     }
 }
 
@@ -97,8 +100,11 @@ mod tests {
         fn decomposition_holds(mu in -100.0f64..100.0, m in 0.1f64..10.0, br in 0.0f64..10.0, bl in 0.0f64..10.0) {
             let dz = DeadZone::new(m, br, bl).unwrap();
             let (u, delta) = dz.decompose(mu);
-            // (2.3) to rounding: each case is one multiply-add.
-            prop_assert!((u - (m * mu + delta)).abs() <= 1e-12 * (1.0 + (m * mu).abs()));
+            // (2.3), exactly.
+            prop_assert_eq!(u, m * mu + delta);
+            // And it is the dead-zone (2.2), to rounding.
+            let direct = if mu >= br { m * (mu - br) } else if mu <= -bl { m * (mu + bl) } else { 0.0 };
+            prop_assert!((u - direct).abs() <= 1e-12 * (1.0 + (m * mu).abs()));
             prop_assert!(delta.abs() <= m * br.max(bl) + 1e-12);
         }
 
