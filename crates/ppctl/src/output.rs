@@ -35,6 +35,25 @@ pub fn create_dir(dir: &Path) -> Result<()> {
         .with_context(|| format!("cannot create output directory {}", dir.display()))
 }
 
+/// Checks, before any work, that files `names` can be written into `dir`: a probe file is
+/// written and removed, and no name is taken by a folder.
+pub fn check_writable(dir: &Path, names: &[&str]) -> Result<()> {
+    let probe = dir.join(format!(".ppctl-probe-{}", std::process::id()));
+    std::fs::write(&probe, b"probe")
+        .and_then(|()| std::fs::remove_file(&probe))
+        .with_context(|| format!("cannot write into output directory {}", dir.display()))?;
+    for name in names {
+        let path = dir.join(name);
+        if path.is_dir() {
+            anyhow::bail!(
+                "cannot write {}: a folder of that name is in the way",
+                path.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// The trajectory as CSV: a header row of column names, then one row per sample. Numbers are
 /// written in Rust's shortest round-trip form, so the file is byte-identical run to run.
 pub fn trajectory_csv(tr: &Trajectory) -> String {

@@ -71,6 +71,14 @@ pub fn run(scenario: &Scenario, built: &mut Built) -> Result<Outcome> {
     Ok(Outcome { run, report })
 }
 
+/// The files a run writes into its folder.
+pub const FILES: &[&str] = &[
+    "trajectory.csv",
+    "metrics.json",
+    "overview.svg",
+    "overview.png",
+];
+
 /// Removes `dir/name` if a previous run left it: during a new run no file may claim a success
 /// that the new run has not had.
 pub fn remove_stale(dir: &Path, name: &str) -> Result<()> {

@@ -2,7 +2,7 @@
 //! and a summary that checks what the figures claim.
 
 use crate::figures;
-use crate::output::{create_dir, write_atomic};
+use crate::output::{check_writable, create_dir, write_atomic};
 use crate::report::{self, Outcome, RunReport};
 use anyhow::{bail, Context, Result};
 use ppctl_sim::metrics::Metrics;
@@ -191,7 +191,9 @@ pub fn summary(results: &[CaseResult], checks: &[Check]) -> String {
 
 /// Runs the three cases, writes everything under `out`, prints the summary.
 pub fn reproduce(out: &Path) -> Result<()> {
-    create_dir(out).map_err(|e| crate::BadInput(format!("{e:#}")))?;
+    create_dir(out)
+        .and_then(|()| check_writable(out, &["summary.md"]))
+        .map_err(|e| crate::BadInput(format!("{e:#}")))?;
     // summary.md is written last: while it is absent the output is not complete.
     report::remove_stale(out, "summary.md")?;
     for (case, _, _) in CASES {

@@ -1,6 +1,6 @@
 //! `ppctl run` and `ppctl check`: any scenario file.
 
-use crate::output::create_dir;
+use crate::output::{check_writable, create_dir};
 use crate::report;
 use crate::BadInput;
 use anyhow::Context;
@@ -95,7 +95,9 @@ pub fn run(
     let out = out.map_or_else(|| default_out(path), Path::to_path_buf);
     // An output folder that cannot be made is bad input, found before the run.
     create_dir(&out).map_err(|e| BadInput(format!("{e:#}")))?;
-    report::remove_stale(&out, "metrics.json").map_err(|e| BadInput(format!("{e:#}")))?;
+    check_writable(&out, report::FILES)
+        .and_then(|()| report::remove_stale(&out, "metrics.json"))
+        .map_err(|e| BadInput(format!("{e:#}")))?;
     let mut outcome = report::run(&scenario, &mut built)?;
     if let Some(threshold) = verify_threshold {
         let v = verify(&mut built, &outcome.run, threshold)?;
