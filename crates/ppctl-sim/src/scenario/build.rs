@@ -290,22 +290,37 @@ pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
         (
             "plant.f",
             s.plant.f.clone().unwrap_or_default(),
+            String::new(),
             crate::plant::Plant::drift(&plant, 0.0, &x0),
         ),
         (
             "disturbance.d",
             s.disturbance.d.clone(),
+            String::new(),
             crate::plant::eval_tx(&d, 0.0, &x0),
         ),
-        ("reference.yd", s.reference.yd.clone(), yd.eval(&[0.0])),
-        ("reference.yd", s.reference.yd.clone(), yd_dot.eval(&[0.0])),
+        (
+            "reference.yd",
+            s.reference.yd.clone(),
+            String::new(),
+            yd.eval(&[0.0]),
+        ),
+        (
+            "reference.yd",
+            s.reference.yd.clone(),
+            format!("its derivative `{}` ", yd_dot.text()),
+            yd_dot.eval(&[0.0]),
+        ),
     ];
-    for (key, text, v) in at_start {
+    for (key, text, what, v) in at_start {
         if !v.is_finite() {
             c.fail(
                 key,
                 format!("{text:?}"),
-                format!("evaluates to {v} at t = 0, x = {x0:?} (a division by zero?)"),
+                format!(
+                    "{what}evaluates to {v} at t = 0, x = {x0:?} (a division by zero, or a \
+                     function outside its domain?)"
+                ),
             );
         }
     }
@@ -314,23 +329,41 @@ pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
     }
 
     let reference = ExpressionReference::new(yd, yd_dot);
-    let closed_loop = ClosedLoop::new(plant, ctrl, reference, ExpressionDisturbance::new(d), act)
-        .map_err(|e| {
-        vec![Problem {
-            key: "controller".into(),
-            value: String::new(),
-            message: e.to_string(),
-        }]
-    })?;
+    let mut closed_loop =
+        ClosedLoop::new(plant, ctrl, reference, ExpressionDisturbance::new(d), act).map_err(
+            |e| {
+                vec![Problem {
+                    key: "controller".into(),
+                    value: String::new(),
+                    message: e.to_string(),
+                }]
+            },
+        )?;
     // The initial error must lie strictly inside the funnel.
-    if let Err(e) = closed_loop.initial_state(0.0, &x0) {
-        let message = match e {
-            SimError::Core(CoreError::FunnelViolated { error, lower, upper, .. }) => format!(
-                "gives e(0) = x1(0) - yd(0) = {error}, not strictly inside the funnel ({lower}, {upper}) at t = 0"
+    let y0 = match closed_loop.initial_state(0.0, &x0) {
+        Ok(y0) => y0,
+        Err(e) => {
+            let message = match e {
+                SimError::Core(CoreError::FunnelViolated { error, lower, upper, .. }) => format!(
+                    "gives e(0) = x1(0) - yd(0) = {error}, not strictly inside the funnel ({lower}, {upper}) at t = 0"
+                ),
+                other => other.to_string(),
+            };
+            c.fail("plant.initial_state", format!("{x0:?}"), message);
+            return Err(c.problems);
+        }
+    };
+    // A control law that is already NaN or infinite at the start (a gain, slope or width so
+    // extreme that it overflows) is bad input too, not a run that failed.
+    if let Err(e) = closed_loop.signals(0.0, &y0) {
+        c.fail(
+            "controller",
+            format!("{:?}", s.controller.kind).to_lowercase(),
+            format!(
+                "with these parameters and plant.initial_state = {x0:?}: {e} (a gain, slope or \
+                 width too extreme?)"
             ),
-            other => other.to_string(),
-        };
-        c.fail("plant.initial_state", format!("{x0:?}"), message);
+        );
         return Err(c.problems);
     }
     let sampled = s.sampled.as_ref().map(|sm| SampledSettings {

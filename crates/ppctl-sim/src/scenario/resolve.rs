@@ -88,7 +88,7 @@ pub fn resolve(mut s: ScenarioFile) -> Result<ScenarioFile, Vec<Problem>> {
     if let Some(n) = n {
         controller(&mut c, &mut s.controller, &s.actuator, n);
         if let Some(sampled) = &s.sampled {
-            c.positive("sampled.rate", sampled.rate);
+            sampling(&mut c, sampled, &s.simulation);
             if !sampled.noise_std.is_empty() {
                 c.length(
                     "sampled.noise_std",
@@ -109,6 +109,68 @@ pub fn resolve(mut s: ScenarioFile) -> Result<ScenarioFile, Vec<Problem>> {
     }
 }
 
+/// Whether `x` is $m \ge 1$ times `unit`, within $10^{-9}$ relative: the test the integrators
+/// and the sampled-data runner apply, so that what passes here also passes there.
+fn whole_multiple(x: f64, unit: f64) -> bool {
+    let m = (x / unit).round();
+    m >= 1.0 && (x - m * unit).abs() <= 1e-9 * x
+}
+
+/// `[sampled]` against `[simulation]`: $T_s = 1/\text{rate}$ fits in the run, divides
+/// `record_interval`, and holds a whole number of fixed steps.
+fn sampling(c: &mut Checker, sm: &SampledSection, s: &Simulation) {
+    c.positive("sampled.rate", sm.rate);
+    if !(sm.rate.is_finite() && sm.rate > 0.0) {
+        return;
+    }
+    let ts = 1.0 / sm.rate;
+    if s.duration.is_finite() && s.duration > 0.0 {
+        let periods = (s.duration / ts + 1e-9).floor();
+        if periods < 1.0 {
+            c.fail(
+                "sampled.rate",
+                sm.rate,
+                format!(
+                    "gives a sampling interval 1/rate = {ts} s longer than \
+                     simulation.duration = {}",
+                    s.duration
+                ),
+            );
+        } else if periods > 9.007_199_254_740_992e15 {
+            c.fail(
+                "sampled.rate",
+                sm.rate,
+                "is too high: more than 2^53 samples",
+            );
+        }
+    }
+    if s.record_interval.is_finite()
+        && s.record_interval > 0.0
+        && !whole_multiple(s.record_interval, ts)
+    {
+        c.fail(
+            "sampled.rate",
+            sm.rate,
+            format!(
+                "gives a sampling interval 1/rate = {ts} s that does not divide \
+                 simulation.record_interval = {}",
+                s.record_interval
+            ),
+        );
+    }
+    let fixed = matches!(s.integrator, IntegratorKind::Rk4 | IntegratorKind::Euler);
+    if fixed && s.dt.is_finite() && s.dt > 0.0 && !whole_multiple(ts, s.dt) {
+        c.fail(
+            "simulation.dt",
+            s.dt,
+            format!(
+                "must divide the sampling interval 1/sampled.rate = {ts} s (sampled.rate = {})",
+                sm.rate
+            ),
+        );
+    }
+}
+
 fn simulation(c: &mut Checker, s: &Simulation) {
     c.positive("simulation.duration", s.duration);
     c.positive("simulation.record_interval", s.record_interval);
@@ -119,13 +181,19 @@ fn simulation(c: &mut Checker, s: &Simulation) {
             format!("must be at most simulation.duration = {}", s.duration),
         );
     }
+    // Every setting is checked whichever integrator uses it: a NaN step beside dopri5, or a
+    // negative tolerance beside rk4, is a mistake to report, not to ignore.
+    c.positive("simulation.dt", s.dt);
+    c.positive("simulation.rtol", s.rtol);
+    c.positive("simulation.atol", s.atol);
+    c.non_negative("simulation.h_min", s.h_min);
+    if s.max_steps == 0 {
+        c.fail("simulation.max_steps", 0, "must be > 0");
+    }
     match s.integrator {
         IntegratorKind::Rk4 | IntegratorKind::Euler => {
-            c.positive("simulation.dt", s.dt);
             if s.dt.is_finite() && s.dt > 0.0 {
-                let whole = |x: f64| {
-                    (x / s.dt - (x / s.dt).round()).abs() <= 1e-9 * (x / s.dt).abs().max(1.0)
-                };
+                let whole = |x: f64| whole_multiple(x, s.dt);
                 if s.record_interval.is_finite()
                     && s.record_interval > 0.0
                     && !whole(s.record_interval)
@@ -153,11 +221,13 @@ fn simulation(c: &mut Checker, s: &Simulation) {
             }
         }
         IntegratorKind::Dopri5 => {
-            c.positive("simulation.rtol", s.rtol);
-            c.positive("simulation.atol", s.atol);
-            c.non_negative("simulation.h_min", s.h_min);
-            if s.max_steps == 0 {
-                c.fail("simulation.max_steps", 0, "must be > 0");
+            // A smallest step as long as the run stops it at t = 0: bad input, not a failure.
+            if s.h_min.is_finite() && s.duration.is_finite() && s.h_min >= s.duration {
+                c.fail(
+                    "simulation.h_min",
+                    s.h_min,
+                    format!("must be < simulation.duration = {}", s.duration),
+                );
             }
         }
     }
