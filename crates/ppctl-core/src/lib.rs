@@ -29,7 +29,9 @@
 //! Every controller implements [`controller::Controller`]: its internal state lives in a slice
 //! you own; [`evaluate`](controller::Controller::evaluate) returns $\mu$ with the terms that
 //! made it and writes the state's derivative, so a simulator integrates plant and controller
-//! together; [`step`](controller::Controller::step) is the sampled-data form.
+//! together; [`control`](controller::Controller::control) is the same without the terms, for
+//! an integrator or a real-time loop (the terms are neither computed nor copied out);
+//! [`step`](controller::Controller::step) is the sampled-data form. None of them allocates.
 //!
 //! ```
 //! use ppctl_core::controller::{Controller, ProposedController, Reference};

@@ -1,6 +1,15 @@
-//! Speed of the paper's `proposed` case and of one control-law evaluation.
+//! Speed of one control-law evaluation and of the paper's `proposed` case.
 //!
 //! `cargo bench -p ppctl-sim --bench paper`
+//!
+//! - `proposed control law: mu and z'`: [`Controller::control`], $\mu$ and $\dot z$ given the
+//!   state, $\xi_d$, $\dot\xi_d$ ($n = 2$, 11 rules), after $t_s$ and mid-funnel ($t = 5$);
+//!   `every term` is [`Controller::evaluate`], which also returns the terms for recording.
+//! - `proposed case 0-30 s`: [`paper::run`], the whole run with 3001 samples recorded, by RK4 at
+//!   $dt = 10^{-4}$ and by Dormand–Prince at $r_{tol} = 10^{-8}$, $a_{tol} = 10^{-10}$.
+//!
+//! `benches/handwritten.rs` compares the RK4 run with a loop hand-specialised to the case;
+//! `benches/workload.rs` runs the same workloads once, for callgrind.
 
 // criterion's macros define undocumented public functions.
 #![allow(missing_docs)]
@@ -11,54 +20,85 @@ use ppctl_sim::integrate::{Dopri5Settings, Method};
 use ppctl_sim::paper::{self, PaperCase};
 use std::time::Duration;
 
-fn control_law(c: &mut Criterion) {
-    let ctrl = ProposedController::<f64>::paper(15.0).unwrap();
-    let x = [0.51, 0.7];
+/// The state of the law's benchmark: after t_s, the weights off zero.
+fn law_point<C: Controller<f64>>(ctrl: &C) -> ([f64; 2], Reference<f64>, [f64; 13]) {
+    let mut z = [0.0; 13];
+    let r0 = Reference {
+        yd: 0.0,
+        yd_dot: 1.0,
+    };
+    ctrl.initial_state(0.0, &[5.0, 0.2], r0, &mut z).unwrap();
+    for (j, th) in z[2..].iter_mut().enumerate() {
+        *th = 0.1 * j as f64;
+    }
     let r = Reference {
         yd: 0.5,
         yd_dot: 0.8,
     };
-    let mut z = [0.0; 13];
+    ([0.51, 0.7], r, z)
+}
+
+fn control_law(c: &mut Criterion) {
+    let ctrl = ProposedController::<f64>::paper(15.0).unwrap();
+    let (x, r, z) = law_point(&ctrl);
     let mut dz = [0.0; 13];
-    ctrl.initial_state(
-        0.0,
-        &[5.0, 0.2],
-        Reference {
-            yd: 0.0,
-            yd_dot: 1.0,
-        },
-        &mut z,
-    )
-    .unwrap();
-    for (j, th) in z[2..].iter_mut().enumerate() {
-        *th = 0.1 * j as f64;
-    }
-    c.bench_function("proposed control law (n = 2, 11 rules)", |b| {
+    c.bench_function("proposed control law: mu and z' (n = 2, 11 rules)", |b| {
+        b.iter(|| {
+            let mu = ctrl
+                .control(
+                    black_box(16.0),
+                    black_box(&x),
+                    black_box(r),
+                    black_box(&z),
+                    &mut dz,
+                )
+                .unwrap();
+            black_box((mu, &mut dz));
+        })
+    });
+    // Mid-funnel, where the bounds still move.
+    c.bench_function("proposed control law: mu and z' at t = 5", |b| {
+        b.iter(|| {
+            let mu = ctrl
+                .control(
+                    black_box(5.0),
+                    black_box(&[3.0, 0.7]),
+                    black_box(r),
+                    black_box(&z),
+                    &mut dz,
+                )
+                .unwrap();
+            black_box((mu, &mut dz));
+        })
+    });
+    c.bench_function("proposed control law: every term (evaluate)", |b| {
         b.iter(|| {
             black_box(
-                ctrl.evaluate(black_box(16.0), black_box(&x), black_box(r), &z, &mut dz)
-                    .unwrap(),
+                ctrl.evaluate(
+                    black_box(16.0),
+                    black_box(&x),
+                    black_box(r),
+                    black_box(&z),
+                    &mut dz,
+                )
+                .unwrap(),
             )
         })
     });
     let qiu = QiuController::<f64>::paper(10.0).unwrap();
-    let mut zq = [0.0; 13];
-    qiu.initial_state(
-        0.0,
-        &[5.0, 0.2],
-        Reference {
-            yd: 0.0,
-            yd_dot: 1.0,
-        },
-        &mut zq,
-    )
-    .unwrap();
-    c.bench_function("qiu control law (n = 2, 11 rules)", |b| {
+    let (x, r, zq) = law_point(&qiu);
+    c.bench_function("qiu control law: mu and z' (n = 2, 11 rules)", |b| {
         b.iter(|| {
-            black_box(
-                qiu.evaluate(black_box(16.0), black_box(&x), black_box(r), &zq, &mut dz)
-                    .unwrap(),
-            )
+            let mu = qiu
+                .control(
+                    black_box(16.0),
+                    black_box(&x),
+                    black_box(r),
+                    black_box(&zq),
+                    &mut dz,
+                )
+                .unwrap();
+            black_box((mu, &mut dz));
         })
     });
 }

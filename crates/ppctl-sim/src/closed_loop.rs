@@ -34,6 +34,14 @@ pub struct Signals {
 }
 
 /// Plant, controller, reference, disturbance and actuator wired together.
+///
+/// The loop remembers what depends on $t$ alone — $\xi_d$, $\dot\xi_d$, and $d$ when
+/// [`Disturbance::depends_on_state`] is false — at the last two times it was evaluated, so
+/// each is computed once per distinct time: RK4's two middle stages share $t + h/2$, a fixed
+/// step ends exactly where the next begins ([`integrate`]), Dormand–Prince's last two stages
+/// share $t + h$ and its first reuses the last.
+/// [`simulate`] starts every run with [`forget_time_signals`](Self::forget_time_signals); call
+/// it yourself after replacing `reference` or `disturbance` between runs of your own.
 pub struct ClosedLoop<P, C, R, D> {
     /// The plant.
     pub plant: P,
@@ -47,7 +55,31 @@ pub struct ClosedLoop<P, C, R, D> {
     pub actuator: AnyActuator<f64>,
     order: usize,
     scratch: Vec<f64>,
+    memo: [AtTime; 2],
+    /// Slot of `memo` to overwrite next.
+    memo_next: usize,
+    /// `disturbance.depends_on_state()`, read once.
+    d_on_state: bool,
 }
+
+/// The time-only signals of the loop at one time.
+#[derive(Debug, Clone, Copy)]
+struct AtTime {
+    t: f64,
+    reference: Reference<f64>,
+    /// $d(t)$, when it does not depend on the state.
+    d: f64,
+}
+
+/// Never matches a time (NaN compares unequal to everything).
+const NO_TIME: AtTime = AtTime {
+    t: f64::NAN,
+    reference: Reference {
+        yd: f64::NAN,
+        yd_dot: f64::NAN,
+    },
+    d: f64::NAN,
+};
 
 impl<P, C, R, D> ClosedLoop<P, C, R, D>
 where
@@ -74,6 +106,7 @@ where
             .into());
         }
         let scratch = vec![0.0; controller.state_len()];
+        let d_on_state = disturbance.depends_on_state();
         Ok(Self {
             plant,
             controller,
@@ -82,7 +115,47 @@ where
             actuator,
             order,
             scratch,
+            memo: [NO_TIME; 2],
+            memo_next: 0,
+            d_on_state,
         })
+    }
+
+    /// Forgets the remembered reference and disturbance values (and re-reads
+    /// [`Disturbance::depends_on_state`]): needed only after changing `reference` or
+    /// `disturbance` in place.
+    pub fn forget_time_signals(&mut self) {
+        self.memo = [NO_TIME; 2];
+        self.d_on_state = self.disturbance.depends_on_state();
+    }
+
+    /// $\xi_d$, $\dot\xi_d$ and $d$ at $(t, x)$, from memory when $t$ is one of the last two
+    /// times and $d$ depends on $t$ alone.
+    #[inline]
+    fn time_signals(&mut self, t: f64, x: &[f64]) -> (Reference<f64>, f64) {
+        let at = match self.memo.iter().find(|m| m.t == t) {
+            Some(m) => *m,
+            None => {
+                let at = AtTime {
+                    t,
+                    reference: self.reference.reference(t),
+                    d: if self.d_on_state {
+                        f64::NAN
+                    } else {
+                        self.disturbance.value(t, x)
+                    },
+                };
+                self.memo[self.memo_next] = at;
+                self.memo_next ^= 1;
+                at
+            }
+        };
+        let d = if self.d_on_state {
+            self.disturbance.value(t, x)
+        } else {
+            at.d
+        };
+        (at.reference, d)
     }
 
     /// Plant order $n$.
@@ -120,26 +193,27 @@ where
         }
     }
 
-    /// Evaluates the loop at $(t, y)$: the controller's rate goes into `ctrl_rate`.
+    /// Names the first non-finite of $f$, $d$, $u_\mu$ before its NaN spreads into the state.
     #[inline]
-    fn eval(&self, t: f64, y: &[f64], ctrl_rate: &mut [f64]) -> Result<Signals, SimError> {
+    fn check_terms(t: f64, f: f64, d: f64, u: f64) -> Result<(), SimError> {
+        if (f + d + u).is_finite() {
+            return Ok(());
+        }
+        check_terms_slow(t, f, d, u)
+    }
+
+    /// The loop's signals at $(t, y)$, for recording.
+    pub fn signals(&mut self, t: f64, y: &[f64]) -> Result<Signals, SimError> {
         let n = self.order;
         let (x, z) = y.split_at(n);
-        let reference = self.reference.reference(t);
-        let control = self.controller.evaluate(t, x, reference, z, ctrl_rate)?;
+        let (reference, d) = self.time_signals(t, x);
+        let mut scratch = core::mem::take(&mut self.scratch);
+        let control = self.controller.evaluate(t, x, reference, z, &mut scratch);
+        self.scratch = scratch;
+        let control = control?;
         let u = self.actuator.output(control.mu);
         let f = self.plant.drift(t, x);
-        let d = self.disturbance.value(t, x);
-        // Name the culprit before its NaN spreads into the state.
-        for (name, value) in [("f", f), ("d", d), ("u", u)] {
-            if !value.is_finite() {
-                return Err(SimError::NonFiniteState {
-                    t,
-                    name: name.into(),
-                    value,
-                });
-            }
-        }
+        Self::check_terms(t, f, d, u)?;
         Ok(Signals {
             t,
             reference,
@@ -150,14 +224,21 @@ where
             fbar: f + d + u - self.controller.slope() * control.mu,
         })
     }
+}
 
-    /// The loop's signals at $(t, y)$, for recording.
-    pub fn signals(&mut self, t: f64, y: &[f64]) -> Result<Signals, SimError> {
-        let mut scratch = core::mem::take(&mut self.scratch);
-        let out = self.eval(t, y, &mut scratch);
-        self.scratch = scratch;
-        out
+/// [`SimError::NonFiniteState`] for the first non-finite of `f`, `d`, `u`, if any.
+#[cold]
+fn check_terms_slow(t: f64, f: f64, d: f64, u: f64) -> Result<(), SimError> {
+    for (name, value) in [("f", f), ("d", d), ("u", u)] {
+        if !value.is_finite() {
+            return Err(SimError::NonFiniteState {
+                t,
+                name: name.into(),
+                value,
+            });
+        }
     }
+    Ok(())
 }
 
 impl<P, C, R, D> OdeSystem for ClosedLoop<P, C, R, D>
@@ -174,10 +255,15 @@ where
     #[inline]
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
         let n = self.order;
+        let (x, z) = y.split_at(n);
         let (dx, dz) = dy.split_at_mut(n);
-        let s = self.eval(t, y, dz)?;
-        dx[..n - 1].copy_from_slice(&y[1..n]);
-        dx[n - 1] = s.f + s.u + s.d;
+        let (reference, d) = self.time_signals(t, x);
+        let mu = self.controller.control(t, x, reference, z, dz)?;
+        let u = self.actuator.output(mu);
+        let f = self.plant.drift(t, x);
+        Self::check_terms(t, f, d, u)?;
+        dx[..n - 1].copy_from_slice(&x[1..]);
+        dx[n - 1] = f + u + d;
         Ok(())
     }
 }
@@ -278,6 +364,7 @@ where
     D: Disturbance,
 {
     let n = cl.order();
+    cl.forget_time_signals();
     let y0 = cl.initial_state(settings.t0, x0)?;
     let first = cl.signals(settings.t0, &y0)?;
     let names = column_names(n, &first);

@@ -78,6 +78,21 @@ pub trait Controller<F: Real> {
         rate: &mut [F],
     ) -> Result<ControlOutput<F>, CoreError>;
 
+    /// $\mu$ alone, and $\dot z$ into `rate`: what an integrator needs of
+    /// [`evaluate`](Self::evaluate), with the same errors. The default discards the terms;
+    /// once inlined, nothing that only fills them is computed or copied.
+    #[inline]
+    fn control(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+    ) -> Result<F, CoreError> {
+        self.evaluate(t, x, r, state, rate).map(|out| out.mu)
+    }
+
     /// A name for entry `index` of the internal state, as (symbol, subscript): `("zeta", Some(1))`
     /// for $\zeta_1$, `("w", None)` for $w$, `("theta", Some(3))` for $\hat\theta_3$.
     fn state_label(&self, index: usize) -> (&'static str, Option<usize>);
@@ -111,6 +126,33 @@ pub(crate) fn check_finite<F: Real>(t: F, v: &[F], quantity: Quantity) -> Result
             index,
         }),
     }
+}
+
+/// The error of a control step that failed (`failure`) or gave a non-finite $\mu$ (`None`).
+///
+/// A non-finite input takes precedence, checked in the order plant state, reference,
+/// controller state; then `failure`; else [`CoreError::NonFinite`] for $\mu$. Each law checks
+/// its inputs only here, after the fact: every input reaches $\mu$ through sums and products
+/// (none only through a comparison or a saturating function), so a NaN or infinite input never
+/// gives a finite $\mu$, and the result is what checking first would have returned.
+#[cold]
+pub(crate) fn diagnose<F: Real>(
+    t: F,
+    x: &[F],
+    r: Reference<F>,
+    state: &[F],
+    failure: Option<CoreError>,
+) -> CoreError {
+    check_finite(t, x, Quantity::PlantState)
+        .and(check_finite(t, &[r.yd, r.yd_dot], Quantity::Reference))
+        .and(check_finite(t, state, Quantity::ControllerState))
+        .err()
+        .or(failure)
+        .unwrap_or(CoreError::NonFinite {
+            t: t.as_f64(),
+            quantity: Quantity::Control,
+            index: 0,
+        })
 }
 
 /// Checks the sizes of the slices handed to a controller.
@@ -223,6 +265,104 @@ impl<F: Real> Controller<F> for AnyController<F> {
         match self {
             AnyController::Proposed(c) => c.evaluate(t, x, r, state, rate),
             AnyController::Qiu(c) => c.evaluate(t, x, r, state, rate),
+        }
+    }
+    #[inline]
+    fn control(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+    ) -> Result<F, CoreError> {
+        match self {
+            AnyController::Proposed(c) => c.control(t, x, r, state, rate),
+            AnyController::Qiu(c) => c.control(t, x, r, state, rate),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::funnel::ErrorTransform;
+    use proptest::prelude::*;
+
+    /// A valid point for `c` at `t` (the error inside the funnel), as `[x, r, z]` in one
+    /// vector: 2 + 2 + 13 entries.
+    fn valid_point(c: &AnyController<f64>, t: f64, nu: f64, x2: f64, z: &[f64]) -> Vec<f64> {
+        let (lo, up) = c.funnel().bounds(t);
+        let (yd, yd_dot) = (t.sin(), t.cos());
+        let x1 = yd + lo.value + nu * (up.value - lo.value);
+        let mut p = vec![x1, x2, yd, yd_dot];
+        p.extend_from_slice(z);
+        p
+    }
+
+    /// What checking every input first returns: the first non-finite one, in the order
+    /// plant state, reference, controller state.
+    fn checked_first(t: f64, p: &[f64]) -> Option<CoreError> {
+        let (quantity, index) = match p.iter().position(|v| !v.is_finite())? {
+            i @ 0..=1 => (Quantity::PlantState, i),
+            i @ 2..=3 => (Quantity::Reference, i - 2),
+            i => (Quantity::ControllerState, i - 4),
+        };
+        Some(CoreError::NonFinite { t, quantity, index })
+    }
+
+    proptest! {
+        /// Each law checks its inputs only after the fact ([`diagnose`]); a NaN or an infinity
+        /// anywhere must still be reported exactly as checking first would.
+        #[test]
+        fn non_finite_inputs_are_named_as_if_checked_first(
+            qiu in any::<bool>(),
+            t in 0.0f64..30.0,
+            nu in 0.05f64..0.95,
+            x2 in -3.0f64..3.0,
+            z in proptest::collection::vec(-3.0f64..3.0, 13),
+            bad in proptest::collection::vec(
+                (0usize..17, prop_oneof![Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY)]),
+                1..4,
+            ),
+        ) {
+            let c: AnyController<f64> = if qiu {
+                QiuController::paper(10.0).unwrap().into()
+            } else {
+                ProposedController::paper(15.0).unwrap().into()
+            };
+            let mut p = valid_point(&c, t, nu, x2, &z);
+            for &(i, v) in &bad {
+                p[i] = v;
+            }
+            let expected = checked_first(t, &p).unwrap();
+            let r = Reference { yd: p[2], yd_dot: p[3] };
+            let mut rate = [0.0; 13];
+            prop_assert_eq!(c.evaluate(t, &p[..2], r, &p[4..], &mut rate).unwrap_err(), expected);
+            prop_assert_eq!(c.control(t, &p[..2], r, &p[4..], &mut rate).unwrap_err(), expected);
+        }
+
+        /// On finite inputs `control` is `evaluate`'s μ and rates, bit for bit.
+        #[test]
+        fn control_is_evaluate_without_the_terms(
+            qiu in any::<bool>(),
+            t in 0.0f64..30.0,
+            nu in 0.05f64..0.95,
+            x2 in -3.0f64..3.0,
+            z in proptest::collection::vec(-3.0f64..3.0, 13),
+        ) {
+            let c: AnyController<f64> = if qiu {
+                QiuController::paper(10.0).unwrap().into()
+            } else {
+                ProposedController::paper(15.0).unwrap().into()
+            };
+            let p = valid_point(&c, t, nu, x2, &z);
+            let r = Reference { yd: p[2], yd_dot: p[3] };
+            let (mut a, mut b) = ([0.0; 13], [0.0; 13]);
+            let out = c.evaluate(t, &p[..2], r, &p[4..], &mut a).unwrap();
+            let mu = c.control(t, &p[..2], r, &p[4..], &mut b).unwrap();
+            prop_assert_eq!(out.mu.to_bits(), mu.to_bits());
+            prop_assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
         }
     }
 }

@@ -5,7 +5,9 @@
 //! $$s_i = \xi_i - \zeta_{i-1},\quad \bar\xi_{i+1} = -k_i s_i + \dot\zeta_{i-1} - s_{i-1},\quad \dot\zeta_i = -\tau_i(\zeta_i - \bar\xi_{i+1}),\quad i = 2..n-1\tag{3.3–3.5}$$
 //! $$s_n = \xi_n - \zeta_{n-1} + \sigma,\qquad \mu = \frac{-k_n s_n - \hat f + \dot\zeta_{n-1} - s_{n-1}}{m}\tag{3.6–3.7}$$
 
-use super::{check_finite, check_lengths, ControlOutput, Controller, Reference, MAX_ORDER};
+use super::{
+    check_finite, check_lengths, diagnose, ControlOutput, Controller, Reference, MAX_ORDER,
+};
 use crate::error::{finite, positive};
 use crate::filter::FirstOrderFilter;
 use crate::funnel::{ErrorTransform, Funnel, LogTransform, PolynomialFunnel};
@@ -142,37 +144,71 @@ impl<F: Real> ProposedController<F> {
         self.order - 1
     }
 
-    /// The backstepping chain (3.1)–(3.5). With `init`, each $\zeta_i$ is first set to its
-    /// input, so that $\dot\zeta_i = 0$: the initial state of (3.2), (3.5).
-    #[inline]
+    /// The backstepping chain (3.1)–(3.5) with the filter states `zeta`, their rates into
+    /// `zeta_rate`; returns $(s_{n-1}, \dot\zeta_{n-1})$ for (3.6)–(3.7). With `None` each
+    /// $\zeta_i$ sits on its input, so that $\dot\zeta_i = 0$: the initial state of (3.2), (3.5).
+    #[inline(always)]
     fn chain(
         &self,
         t: F,
         x: &[F],
         r: Reference<F>,
-        zeta: &mut [F],
-        init: bool,
+        zeta: Option<&[F]>,
+        zeta_rate: &mut [F],
         out: &mut ControlOutput<F>,
-    ) -> Result<(), CoreError> {
+    ) -> Result<(F, F), CoreError> {
         let n = self.order;
         let tr = self.funnel.transform(t, x[0] - r.yd)?;
         out.error = tr;
         out.s[0] = tr.s;
+        // The terms are kept in locals: `out` is only written, so `control` drops it whole.
+        let (mut s_prev, mut dz) = (tr.s, F::zero());
         let mut alpha = -self.k[0] * tr.s - tr.c + r.yd_dot;
         for i in 1..n {
             // α is ξ̄_{i+1}; ζ_i (index i-1) filters it.
             out.virtual_control[i - 1] = alpha;
-            if init {
-                zeta[i - 1] = alpha;
-            }
-            let dz = self.filters[i - 1].rate(zeta[i - 1], alpha);
+            let zeta_i = zeta.map_or(alpha, |z| z[i - 1]);
+            dz = self.filters[i - 1].rate(zeta_i, alpha);
+            zeta_rate[i - 1] = dz;
             out.zeta_rate[i - 1] = dz;
             if i < n - 1 {
-                let si = x[i] - zeta[i - 1];
+                let si = x[i] - zeta_i;
                 out.s[i] = si;
-                alpha = -self.k[i] * si + dz - out.s[i - 1];
+                alpha = -self.k[i] * si + dz - s_prev;
+                s_prev = si;
             }
         }
+        Ok((s_prev, dz))
+    }
+
+    /// (3.1)–(3.7) and the observer's rates, on inputs of the right lengths; `out.mu` may be
+    /// non-finite, and non-finite inputs are not checked (see [`diagnose`]).
+    #[inline(always)]
+    fn law(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError> {
+        let n = self.order;
+        let off = self.observer_offset();
+        let (zeta, obs_state) = state.split_at(off);
+        let (zeta_rate, obs_rate) = rate.split_at_mut(off);
+        let (s_prev, dz) = self.chain(t, x, r, Some(zeta), zeta_rate, out)?;
+
+        let est = self.observer.estimate(x, obs_state, obs_rate);
+        let sn = x[n - 1] - zeta[n - 2] + est.sigma;
+        out.s[n - 1] = sn;
+        let mu = (-self.k[n - 1] * sn - est.fhat + dz - s_prev) / self.slope;
+        self.observer
+            .rates(&est, self.slope * mu, obs_state, obs_rate);
+        out.mu = mu;
+        out.fhat = est.fhat;
+        out.theta_phi = est.theta_phi;
+        out.sigma = Some(est.sigma);
         Ok(())
     }
 }
@@ -215,9 +251,12 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         check_lengths(self.order, self.state_len(), x, state, None)?;
         check_finite(t, x, Quantity::PlantState)?;
         check_finite(t, &[r.yd, r.yd_dot], Quantity::Reference)?;
-        let (zeta, obs) = state.split_at_mut(self.observer_offset());
+        let off = self.observer_offset();
         let mut out = ControlOutput::default();
-        self.chain(t, x, r, zeta, true, &mut out)?;
+        let mut zeta_rate = [F::zero(); MAX_ORDER];
+        self.chain(t, x, r, None, &mut zeta_rate[..off], &mut out)?;
+        let (zeta, obs) = state.split_at_mut(off);
+        zeta.copy_from_slice(&out.virtual_control[..off]);
         self.observer.initial_state(self.w0, obs);
         Ok(())
     }
@@ -232,39 +271,29 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         rate: &mut [F],
     ) -> Result<ControlOutput<F>, CoreError> {
         check_lengths(self.order, self.state_len(), x, state, Some(rate))?;
-        check_finite(t, x, Quantity::PlantState)?;
-        check_finite(t, &[r.yd, r.yd_dot], Quantity::Reference)?;
-        check_finite(t, state, Quantity::ControllerState)?;
-        let n = self.order;
-        let off = self.observer_offset();
-        let (zeta, obs_state) = state.split_at(off);
-        let (zeta_rate, obs_rate) = rate.split_at_mut(off);
-
         let mut out = ControlOutput::default();
-        // `chain` only writes ζ when initialising; copy to satisfy its signature without a buffer.
-        let mut z = [F::zero(); MAX_ORDER];
-        z[..off].copy_from_slice(zeta);
-        self.chain(t, x, r, &mut z[..off], false, &mut out)?;
-        zeta_rate.copy_from_slice(&out.zeta_rate[..off]);
-
-        let est = self.observer.estimate(x, obs_state, obs_rate);
-        let sn = x[n - 1] - zeta[n - 2] + est.sigma;
-        out.s[n - 1] = sn;
-        let mu = (-self.k[n - 1] * sn - est.fhat + zeta_rate[n - 2] - out.s[n - 2]) / self.slope;
-        if !mu.is_finite() {
-            return Err(CoreError::NonFinite {
-                t: t.as_f64(),
-                quantity: Quantity::Control,
-                index: 0,
-            });
+        match self.law(t, x, r, state, rate, &mut out) {
+            Ok(()) if out.mu.is_finite() => Ok(out),
+            failed => Err(diagnose(t, x, r, state, failed.err())),
         }
-        self.observer
-            .rates(&est, self.slope * mu, obs_state, obs_rate);
-        out.mu = mu;
-        out.fhat = est.fhat;
-        out.theta_phi = est.theta_phi;
-        out.sigma = Some(est.sigma);
-        Ok(out)
+    }
+
+    #[inline]
+    fn control(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+    ) -> Result<F, CoreError> {
+        check_lengths(self.order, self.state_len(), x, state, Some(rate))?;
+        // `law` inlined here: the terms only `evaluate` returns are dead stores, removed.
+        let mut out = ControlOutput::default();
+        match self.law(t, x, r, state, rate, &mut out) {
+            Ok(()) if out.mu.is_finite() => Ok(out.mu),
+            failed => Err(diagnose(t, x, r, state, failed.err())),
+        }
     }
 }
 

@@ -10,7 +10,7 @@
 //! With $\eta = 1/2$ the power is 0 and $\operatorname{sig}^0$ is the sign function: the chatter
 //! of Fig. 6(a).
 
-use super::{check_finite, check_lengths, ControlOutput, Controller, Reference};
+use super::{check_finite, check_lengths, diagnose, ControlOutput, Controller, Reference};
 use crate::error::{finite, positive};
 use crate::filter::FirstOrderFilter;
 use crate::funnel::{ErrorTransform, FractionalFunnel, Funnel, TanTransform};
@@ -172,9 +172,45 @@ impl<F: Real> Controller<F> for QiuController<F> {
         rate: &mut [F],
     ) -> Result<ControlOutput<F>, CoreError> {
         check_lengths(2, self.state_len(), x, state, Some(rate))?;
-        check_finite(t, x, Quantity::PlantState)?;
-        check_finite(t, &[r.yd, r.yd_dot], Quantity::Reference)?;
-        check_finite(t, state, Quantity::ControllerState)?;
+        let mut out = ControlOutput::default();
+        match self.law(t, x, r, state, rate, &mut out) {
+            Ok(()) if out.mu.is_finite() => Ok(out),
+            failed => Err(diagnose(t, x, r, state, failed.err())),
+        }
+    }
+
+    #[inline]
+    fn control(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+    ) -> Result<F, CoreError> {
+        check_lengths(2, self.state_len(), x, state, Some(rate))?;
+        // `law` inlined here: the terms only `evaluate` returns are dead stores, removed.
+        let mut out = ControlOutput::default();
+        match self.law(t, x, r, state, rate, &mut out) {
+            Ok(()) if out.mu.is_finite() => Ok(out.mu),
+            failed => Err(diagnose(t, x, r, state, failed.err())),
+        }
+    }
+}
+
+impl<F: Real> QiuController<F> {
+    /// (4.3) and the observer's rates, on inputs of the right lengths; `out.mu` may be
+    /// non-finite, and non-finite inputs are not checked (see [`diagnose`]).
+    #[inline(always)]
+    fn law(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError> {
         let tr = self.funnel.transform(t, x[0] - r.yd)?;
         let alpha = self.virtual_control(tr.s, tr.b, tr.c, r.yd_dot);
         let zeta = state[0];
@@ -187,29 +223,19 @@ impl<F: Real> Controller<F> for QiuController<F> {
         let mu = (-self.c2 * sig(s2, power) - F::lit(1.5) * s2 - est.theta_phi - est.dhat
             + zeta_rate)
             / self.slope;
-        if !mu.is_finite() {
-            return Err(CoreError::NonFinite {
-                t: t.as_f64(),
-                quantity: Quantity::Control,
-                index: 0,
-            });
-        }
         self.observer
             .rates(&est, self.slope * mu, s2, &state[1..], &mut rate[1..]);
 
-        let mut out = ControlOutput {
-            mu,
-            error: tr,
-            fhat: est.fhat,
-            theta_phi: est.theta_phi,
-            dhat: Some(est.dhat),
-            ..ControlOutput::default()
-        };
+        out.mu = mu;
+        out.error = tr;
+        out.fhat = est.fhat;
+        out.theta_phi = est.theta_phi;
+        out.dhat = Some(est.dhat);
         out.s[0] = tr.s;
         out.s[1] = s2;
         out.virtual_control[0] = alpha;
         out.zeta_rate[0] = zeta_rate;
-        Ok(out)
+        Ok(())
     }
 }
 

@@ -53,6 +53,8 @@ pub struct PolynomialFunnel<F> {
     a_inf: F,
     ts: F,
     order: u32,
+    /// $1/t_s$: the bound is evaluated at every stage, a division is not free.
+    inv_ts: F,
 }
 
 impl<F: Real> PolynomialFunnel<F> {
@@ -76,6 +78,7 @@ impl<F: Real> PolynomialFunnel<F> {
             a_inf,
             ts,
             order,
+            inv_ts: F::one() / ts,
         })
     }
 
@@ -143,13 +146,14 @@ impl<F: Real> PerformanceFunction<F> for PolynomialFunnel<F> {
                 rate: F::zero(),
             };
         }
-        let r = F::one() - t / self.ts;
-        let rm1 = r.powi(self.order as i32 - 1);
+        let r = F::one() - t * self.inv_ts;
+        // (1 - t/ts)^(m-1) by multiplication: m is small, and `powi` is a library call.
+        let rm1 = (1..self.order).fold(F::one(), |p, _| p * r);
         let m = F::lit(f64::from(self.order));
         let d = self.a0 - self.a_inf;
         Bound {
             value: self.a_inf + d * rm1 * r,
-            rate: -d * m * rm1 / self.ts,
+            rate: -d * m * rm1 * self.inv_ts,
         }
     }
     fn initial(&self) -> F {

@@ -120,7 +120,7 @@ impl<F: Real> LogTransform<F> {
 }
 
 impl<F: Real> ErrorTransform<F> for LogTransform<F> {
-    #[inline]
+    #[inline(always)]
     fn transform(&self, t: F, e: F) -> Result<TransformedError<F>, CoreError> {
         let lo = self.lower.bound(t);
         let up = self.upper.bound(t);
@@ -192,7 +192,7 @@ impl<F: Real> TanTransform<F> {
 }
 
 impl<F: Real> ErrorTransform<F> for TanTransform<F> {
-    #[inline]
+    #[inline(always)]
     fn transform(&self, t: F, e: F) -> Result<TransformedError<F>, CoreError> {
         let q = self.bound.bound(t);
         let ratio = e / q.value;
@@ -248,7 +248,7 @@ pub enum Funnel<F> {
 }
 
 impl<F: Real> ErrorTransform<F> for Funnel<F> {
-    #[inline]
+    #[inline(always)]
     fn transform(&self, t: F, e: F) -> Result<TransformedError<F>, CoreError> {
         match self {
             Funnel::Log(f) => f.transform(t, e),

@@ -4,4 +4,4 @@
 
 mod basis;
 
-pub use basis::{GaussianBasis, RuleBase, MAX_INPUTS, MAX_SETS};
+pub use basis::{BasisWeights, GaussianBasis, RuleBase, MAX_INPUTS, MAX_SETS};

@@ -19,6 +19,9 @@ pub struct FixedTimeEstimate<F> {
     pub fhat: F,
     /// $\hat\theta^T\varphi(\xi)$.
     pub theta_phi: F,
+    /// $\varphi = $ `phi_scale` times the basis weights [`estimate`](FixedTimeObserver::estimate)
+    /// parks in the rate slice.
+    pub phi_scale: F,
 }
 
 /// The fixed-time observer (2.17)–(2.19). State: `[w, θ̂_1, …, θ̂_R]`.
@@ -98,18 +101,20 @@ impl<F: Real> FixedTimeObserver<F> {
         state[1..].fill(F::zero());
     }
 
-    /// $\sigma$, $\hat f$ and $\hat\theta^T\varphi$; leaves $\varphi(\xi)$ in `rate[1..]` for [`rates`](Self::rates).
+    /// $\sigma$, $\hat f$ and $\hat\theta^T\varphi$; leaves the basis weights ($\varphi$ up to
+    /// [`phi_scale`](FixedTimeEstimate::phi_scale)) in `rate[1..]` for [`rates`](Self::rates).
     #[inline]
     pub fn estimate(&self, x: &[F], state: &[F], rate: &mut [F]) -> FixedTimeEstimate<F> {
         let xn = x[x.len() - 1];
         let sigma = state[0] - xn;
-        let theta_phi = self.basis.eval_dot(x, &state[1..], &mut rate[1..]);
+        let w = self.basis.eval_weights(x, &state[1..], &mut rate[1..]);
         let (sp, sq) = sig_pair(sigma, self.p1, self.q1);
         let half = F::lit(0.5);
         FixedTimeEstimate {
             sigma,
-            fhat: -self.c1 * sp - self.c2 * sq - half * sigma + theta_phi,
-            theta_phi,
+            fhat: -self.c1 * sp - self.c2 * sq - half * sigma + w.theta_phi,
+            theta_phi: w.theta_phi,
+            phi_scale: w.scale,
         }
     }
 
@@ -117,8 +122,10 @@ impl<F: Real> FixedTimeObserver<F> {
     #[inline]
     pub fn rates(&self, est: &FixedTimeEstimate<F>, m_mu: F, state: &[F], rate: &mut [F]) {
         rate[0] = est.fhat + m_mu;
+        // φ_j = phi_scale · w_j, the scale folded into σ: one pass over the weights.
+        let c = -est.sigma * est.phi_scale;
         for (r, &th) in rate[1..].iter_mut().zip(&state[1..]) {
-            *r = -est.sigma * *r - self.gamma * th;
+            *r = c * *r - self.gamma * th;
         }
     }
 }

@@ -8,8 +8,8 @@
 //! Both keep their state in a slice the caller owns (`[w, θ̂…]` or `[κ̂, θ̂…]`) and work in two
 //! calls: `estimate` before the control law is formed (it needs $\hat f$), `rates` after
 //! (the observer's own dynamics need $m\mu$). Between the two, `estimate` parks the basis
-//! $\varphi(\xi)$ in the rate slice, where `rates` turns it into $\dot{\hat\theta}$: no buffer,
-//! no allocation, any number of rules.
+//! $\varphi(\xi)$ in the rate slice (as weights, with the scale that normalises them), where
+//! `rates` turns it into $\dot{\hat\theta}$: no buffer, no allocation, any number of rules.
 
 mod fixed_time;
 mod nonlinear;

@@ -19,6 +19,9 @@ pub struct NonlinearEstimate<F> {
     pub theta_phi: F,
     /// $\hat\theta^T\varphi + \hat d$, the estimate of $\bar f$.
     pub fhat: F,
+    /// $\varphi = $ `phi_scale` times the basis weights [`estimate`](NonlinearObserver::estimate)
+    /// parks in the rate slice.
+    pub phi_scale: F,
 }
 
 /// Qiu's observer. State: `[κ̂, θ̂_1, …, θ̂_R]`.
@@ -61,16 +64,18 @@ impl<F: Real> NonlinearObserver<F> {
         state[1..].fill(F::zero());
     }
 
-    /// $\hat d$, $\hat\theta^T\varphi$, $\hat f$; leaves $\varphi$ in `rate[1..]` for [`rates`](Self::rates).
+    /// $\hat d$, $\hat\theta^T\varphi$, $\hat f$; leaves the basis weights ($\varphi$ up to
+    /// [`phi_scale`](NonlinearEstimate::phi_scale)) in `rate[1..]` for [`rates`](Self::rates).
     #[inline]
     pub fn estimate(&self, x: &[F], state: &[F], rate: &mut [F]) -> NonlinearEstimate<F> {
         let xn = x[x.len() - 1];
-        let theta_phi = self.basis.eval_dot(x, &state[1..], &mut rate[1..]);
+        let w = self.basis.eval_weights(x, &state[1..], &mut rate[1..]);
         let dhat = state[0] + self.delta * xn;
         NonlinearEstimate {
             dhat,
-            theta_phi,
-            fhat: theta_phi + dhat,
+            theta_phi: w.theta_phi,
+            fhat: w.theta_phi + dhat,
+            phi_scale: w.scale,
         }
     }
 
@@ -79,8 +84,10 @@ impl<F: Real> NonlinearObserver<F> {
     pub fn rates(&self, est: &NonlinearEstimate<F>, m_mu: F, s_n: F, state: &[F], rate: &mut [F]) {
         // −δ(θ̂ᵀφ + κ̂ + δξ_n + mμ) = −δ(θ̂ᵀφ + d̂ + mμ)
         rate[0] = -self.delta * (est.theta_phi + est.dhat + m_mu);
+        // φ_j = phi_scale · w_j, the scale folded into s_n: one pass over the weights.
+        let c = s_n * est.phi_scale;
         for (r, &th) in rate[1..].iter_mut().zip(&state[1..]) {
-            *r = s_n * *r - self.gamma * th;
+            *r = c * *r - self.gamma * th;
         }
     }
 }

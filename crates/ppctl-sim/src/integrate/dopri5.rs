@@ -365,6 +365,17 @@ impl Dopri5 {
             settings,
             ..
         } = self;
+        // Cut to one length up front: the loops below need no bounds checks.
+        let (k1, k2, k3, k4, k5, k6, k7) = (
+            &k1[..n],
+            &mut k2[..n],
+            &mut k3[..n],
+            &mut k4[..n],
+            &mut k5[..n],
+            &mut k6[..n],
+            &mut k7[..n],
+        );
+        let (stage, y_new) = (&mut stage[..n], &mut y_new[..n]);
         let mut eval = |tc: f64, ys: &[f64], k: &mut [f64]| {
             stats.rhs_evals += 1;
             sys.rhs(tc, ys, k)
@@ -405,21 +416,33 @@ impl Dopri5 {
 
     /// Builds the dense output of $[t, t+h]$, moves $y_{n+1}$ into `y` and $k_7$ into `k1`.
     fn accept(&mut self, t: f64, y: &mut [f64], h: f64) {
+        let n = y.len();
         let [r1, r2, r3, r4, r5] = &mut self.rcont;
-        for i in 0..y.len() {
-            let ydiff = self.y_new[i] - y[i];
-            let bspl = h * self.k1[i] - ydiff;
+        let (r1, r2, r3, r4, r5) = (
+            &mut r1[..n],
+            &mut r2[..n],
+            &mut r3[..n],
+            &mut r4[..n],
+            &mut r5[..n],
+        );
+        let (k1, k3, k4, k5, k6, k7) = (
+            &self.k1[..n],
+            &self.k3[..n],
+            &self.k4[..n],
+            &self.k5[..n],
+            &self.k6[..n],
+            &self.k7[..n],
+        );
+        let y_new = &self.y_new[..n];
+        for i in 0..n {
+            let ydiff = y_new[i] - y[i];
+            let bspl = h * k1[i] - ydiff;
             r1[i] = y[i];
             r2[i] = ydiff;
             r3[i] = bspl;
-            r4[i] = ydiff - h * self.k7[i] - bspl;
-            r5[i] = h
-                * (D1 * self.k1[i]
-                    + D3 * self.k3[i]
-                    + D4 * self.k4[i]
-                    + D5 * self.k5[i]
-                    + D6 * self.k6[i]
-                    + D7 * self.k7[i]);
+            r4[i] = ydiff - h * k7[i] - bspl;
+            r5[i] =
+                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
         }
         y.copy_from_slice(&self.y_new);
         std::mem::swap(&mut self.k1, &mut self.k7);

@@ -147,8 +147,9 @@ pub trait FixedStep {
 /// - **Settings** are checked first; a bad one is [`SimError::InvalidSetting`] naming it
 ///   (`t0`, `t_end`, `sample_interval`, `y0`, `dt`, or a [`Dopri5Settings`] field). Fixed-step
 ///   methods need `sample_interval` (error names it) and `t_end - t0` (names `t_end`) to be
-///   whole multiples of `dt` within $10^{-9}$ relative; their times are $t_0 + i \cdot dt$ from an
-///   integer counter, so they do not drift.
+///   whole multiples of `dt` within $10^{-9}$ relative; their times are $t_i = t_0 + i \cdot dt$
+///   from an integer counter, so they do not drift, and step $i$ has size $t_{i+1} - t_i$ (which
+///   is $dt$ to rounding), so that it ends exactly where the next begins.
 /// - **Dormand–Prince** samples by dense output (it never shortens a step to hit a sample) and
 ///   its last step lands exactly on `t_end`. A failing right-hand side makes it retry with
 ///   $h/4$, down to `h_min`, after which that error is returned; error control asking for a
@@ -264,8 +265,10 @@ impl Span {
     }
 }
 
-/// Euler or RK4 over the grid: step $i$ goes from $t_0 + i \cdot dt$; every `per_sample` steps a
-/// sample.
+/// Euler or RK4 over the grid: step $i$ goes from $t_i = t_0 + i \cdot dt$ to $t_{i+1}$ exactly
+/// (its size $t_{i+1} - t_i$ is exact), so the end time of one step is bit for bit the start of
+/// the next, and what the system computes from $t$ alone can be reused; every `per_sample`
+/// steps a sample.
 fn integrate_fixed<
     M: FixedStep,
     S: OdeSystem,
@@ -281,13 +284,14 @@ fn integrate_fixed<
     let mut y = y0.to_vec();
     let mut stats = IntegrationStats::default();
     on_sample(span.t0, &y, sys)?;
+    let time = |i: u64| span.t0 + i as f64 * grid.dt;
     for i in 0..grid.steps {
-        let t = span.t0 + i as f64 * grid.dt;
-        stepper.step(sys, t, &mut y, grid.dt)?;
+        let (t, t_next) = (time(i), time(i + 1));
+        stepper.step(sys, t, &mut y, t_next - t)?;
         stats.steps += 1;
         stats.rhs_evals += M::RHS_EVALS;
         let done = i + 1;
-        check_finite(span.t0 + done as f64 * grid.dt, &y)?;
+        check_finite(t_next, &y)?;
         if done % grid.per_sample == 0 {
             on_sample(span.sample_time(done / grid.per_sample), &y, sys)?;
         }
@@ -365,6 +369,10 @@ fn integrate_dopri5<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), Si
 
 /// [`SimError::NonFiniteState`] for the first non-finite component of `y`, named `y[i]`.
 fn check_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
+    // Branch-free (it vectorises); only a failure looks for the entry to name.
+    if y.iter().fold(true, |ok, v| ok & v.is_finite()) {
+        return Ok(());
+    }
     match y.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(i) => Err(SimError::NonFiniteState {

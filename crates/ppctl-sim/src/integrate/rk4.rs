@@ -50,6 +50,7 @@ impl Rk4 {
 }
 
 /// `out = y + a k`.
+#[inline]
 fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
     for ((o, &yi), &ki) in out.iter_mut().zip(y).zip(k) {
         *o = yi + a * ki;
@@ -67,17 +68,33 @@ impl FixedStep for Rk4 {
         h: f64,
     ) -> Result<(), SimError> {
         assert_eq!(y.len(), self.dim(), "state length vs stepper dimension");
+        let n = y.len();
+        let Self {
+            k1,
+            k2,
+            k3,
+            k4,
+            stage,
+        } = self;
+        // Cut to one length up front: the loops below need no bounds checks.
+        let (k1, k2, k3, k4, stage) = (
+            &mut k1[..n],
+            &mut k2[..n],
+            &mut k3[..n],
+            &mut k4[..n],
+            &mut stage[..n],
+        );
         let half = 0.5 * h;
-        sys.rhs(t, y, &mut self.k1)?;
-        axpy(&mut self.stage, y, half, &self.k1);
-        sys.rhs(t + half, &self.stage, &mut self.k2)?;
-        axpy(&mut self.stage, y, half, &self.k2);
-        sys.rhs(t + half, &self.stage, &mut self.k3)?;
-        axpy(&mut self.stage, y, h, &self.k3);
-        sys.rhs(t + h, &self.stage, &mut self.k4)?;
+        sys.rhs(t, y, k1)?;
+        axpy(stage, y, half, k1);
+        sys.rhs(t + half, stage, k2)?;
+        axpy(stage, y, half, k2);
+        sys.rhs(t + half, stage, k3)?;
+        axpy(stage, y, h, k3);
+        sys.rhs(t + h, stage, k4)?;
         let sixth = h / 6.0;
-        for i in 0..y.len() {
-            y[i] += sixth * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        for i in 0..n {
+            y[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
         Ok(())
     }

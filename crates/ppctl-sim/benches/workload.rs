@@ -1,0 +1,93 @@
+//! Fixed workloads for instruction counting: run under valgrind's callgrind, whose counts do
+//! not depend on the machine's load the way timings do.
+//!
+//! ```text
+//! cargo bench -p ppctl-sim --bench workload --no-run
+//! valgrind --tool=callgrind target/release/deps/workload-<hash> law 100000
+//! ```
+//!
+//! Workloads: `law` (proposed control law with every term, `evaluate`), `control` (the same,
+//! μ and ż only), `qiu` (Qiu's law), `rk4` (the proposed case,
+//! RK4 dt = 1e-4, 0–30 s, recorded), `dopri5` (the same at rtol 1e-8). The second argument
+//! repeats the law that many times (default 100 000); callgrind's total divided by it is
+//! the cost of one evaluation plus a small fixed start-up.
+
+#![allow(missing_docs)]
+
+use ppctl_core::controller::{Controller, ProposedController, QiuController, Reference};
+use ppctl_sim::integrate::{Dopri5Settings, Method};
+use ppctl_sim::paper::{self, PaperCase};
+use std::hint::black_box;
+
+/// The benchmark point of `benches/paper.rs`: after t_s, weights off zero.
+fn law_point<C: Controller<f64>>(ctrl: &C) -> ([f64; 2], Reference<f64>, [f64; 13]) {
+    let mut z = [0.0; 13];
+    let r0 = Reference {
+        yd: 0.0,
+        yd_dot: 1.0,
+    };
+    ctrl.initial_state(0.0, &[5.0, 0.2], r0, &mut z).unwrap();
+    for (j, th) in z[2..].iter_mut().enumerate() {
+        *th = 0.1 * j as f64;
+    }
+    let r = Reference {
+        yd: 0.5,
+        yd_dot: 0.8,
+    };
+    ([0.51, 0.7], r, z)
+}
+
+fn repeat_law<C: Controller<f64>>(ctrl: &C, n: usize) {
+    let (x, r, z) = law_point(ctrl);
+    let mut dz = [0.0; 13];
+    for _ in 0..n {
+        black_box(
+            ctrl.evaluate(black_box(16.0), black_box(&x), black_box(r), &z, &mut dz)
+                .unwrap(),
+        );
+    }
+}
+
+fn repeat_control<C: Controller<f64>>(ctrl: &C, n: usize) {
+    let (x, r, z) = law_point(ctrl);
+    let mut dz = [0.0; 13];
+    for _ in 0..n {
+        black_box(
+            ctrl.control(black_box(16.0), black_box(&x), black_box(r), &z, &mut dz)
+                .unwrap(),
+        );
+        black_box(&mut dz);
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    // `cargo bench` runs every bench target with `--bench`; do nothing then.
+    let Some(which) = args.get(1).filter(|a| !a.starts_with("--")) else {
+        return;
+    };
+    let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    match which.as_str() {
+        "law" => repeat_law(&ProposedController::<f64>::paper(15.0).unwrap(), n),
+        "control" => repeat_control(&ProposedController::<f64>::paper(15.0).unwrap(), n),
+        "qiu" => repeat_law(&QiuController::<f64>::paper(10.0).unwrap(), n),
+        "rk4" => {
+            let s = paper::default_settings();
+            let run = paper::run(PaperCase::Proposed, &s).unwrap();
+            assert!(run.is_complete(), "{:?}", run.outcome);
+            eprintln!("{:?}", run.stats);
+        }
+        "dopri5" => {
+            let mut s = paper::default_settings();
+            s.method = Method::Dopri5(Dopri5Settings {
+                rtol: 1e-8,
+                atol: 1e-10,
+                ..Dopri5Settings::default()
+            });
+            let run = paper::run(PaperCase::Proposed, &s).unwrap();
+            assert!(run.is_complete(), "{:?}", run.outcome);
+            eprintln!("{:?}", run.stats);
+        }
+        other => panic!("unknown workload {other}: law, qiu, rk4, dopri5"),
+    }
+}
