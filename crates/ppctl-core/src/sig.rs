@@ -26,8 +26,7 @@ pub fn sig_pair<F: Real>(x: F, p: F, q: F) -> (F, F) {
         return (F::zero(), F::zero());
     }
     let ln = x.abs().ln();
-    let s = x.signum();
-    (s * (p * ln).exp(), s * (q * ln).exp())
+    ((p * ln).exp().copysign(x), (q * ln).exp().copysign(x))
 }
 
 #[cfg(test)]

@@ -120,8 +120,8 @@ fn rhs(a: &AtTime, y: &[f64; DIM], dy: &mut [f64; DIM]) {
     } else {
         let ln = sigma.abs().ln();
         (
-            sigma.signum() * (P1 * ln).exp(),
-            sigma.signum() * (Q1 * ln).exp(),
+            (P1 * ln).exp().copysign(sigma),
+            (Q1 * ln).exp().copysign(sigma),
         )
     };
     let fhat = -5.0 * sp - 5.0 * sq - 0.5 * sigma + theta_phi;

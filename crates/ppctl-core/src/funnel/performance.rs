@@ -147,8 +147,9 @@ impl<F: Real> PerformanceFunction<F> for PolynomialFunnel<F> {
             };
         }
         let r = F::one() - t * self.inv_ts;
-        // (1 - t/ts)^(m-1) by multiplication: m is small, and `powi` is a library call.
-        let rm1 = (1..self.order).fold(F::one(), |p, _| p * r);
+        // (1 - t/ts)^(m-1) by multiplication: m is small, and `powi` is a library call. From r,
+        // so the paper's m = 2 takes no turn of the loop.
+        let rm1 = (2..self.order).fold(r, |p, _| p * r);
         let m = F::lit(f64::from(self.order));
         let d = self.a0 - self.a_inf;
         Bound {
