@@ -6,7 +6,7 @@ use ppctl_core::funnel::ErrorTransform;
 use ppctl_sim::closed_loop::{simulate, Run, RunSettings};
 use ppctl_sim::integrate::{Dopri5Settings, Method};
 use ppctl_sim::metrics::{compute, Metrics};
-use ppctl_sim::paper::{self, PaperCase, INITIAL_STATE};
+use ppctl_sim::paper::{self, PaperCase};
 
 fn run_with(case: PaperCase, settings: &RunSettings) -> (Run, Metrics) {
     let run = paper::run(case, settings).unwrap();
@@ -137,5 +137,4 @@ fn an_initial_error_outside_the_funnel_is_refused() {
     let mut cl = PaperCase::Proposed.closed_loop();
     let err = simulate(&mut cl, &[7.0, 0.0], &paper::default_settings()).unwrap_err();
     assert!(err.to_string().contains("funnel violated"), "{err}");
-    let _ = INITIAL_STATE;
 }
