@@ -13,6 +13,10 @@ pub trait Real: Float + FloatConst + Debug + Default + Send + Sync + 'static {
     fn lit(x: f64) -> Self;
     /// Widens to `f64`, for error reports and recording.
     fn as_f64(self) -> f64;
+    /// Truncates towards zero to an index, saturating: negative and NaN give 0. For values
+    /// already clamped to an index range, where [`num_traits::ToPrimitive::to_usize`]'s range
+    /// checks are wasted work.
+    fn to_index(self) -> usize;
 }
 
 impl Real for f64 {
@@ -24,6 +28,10 @@ impl Real for f64 {
     fn as_f64(self) -> f64 {
         self
     }
+    #[inline(always)]
+    fn to_index(self) -> usize {
+        self as usize
+    }
 }
 
 impl Real for f32 {
@@ -34,5 +42,9 @@ impl Real for f32 {
     #[inline(always)]
     fn as_f64(self) -> f64 {
         f64::from(self)
+    }
+    #[inline(always)]
+    fn to_index(self) -> usize {
+        self as usize
     }
 }

@@ -29,6 +29,20 @@ pub fn sig_pair<F: Real>(x: F, p: F, q: F) -> (F, F) {
     ((p * ln).exp().copysign(x), (q * ln).exp().copysign(x))
 }
 
+/// $\operatorname{sig}^{p}(x)$ and $\operatorname{sig}^{2-p}(x)$ from one $\ln|x|$ and one
+/// exponential, as $|x|^{2-p} = |x| \cdot |x| / |x|^p$: the observer's pair when
+/// $p_1 + q_1 = 2$, as in the paper's (4.5), $47/51 + 55/51$. Each factor of the product is at
+/// most $|x|^{2-p}$'s size, so it overflows or underflows only where that does.
+#[inline]
+pub fn sig_pair_reflected<F: Real>(x: F, p: F) -> (F, F) {
+    if x == F::zero() {
+        return (F::zero(), F::zero());
+    }
+    let a = x.abs();
+    let ap = (p * a.ln()).exp();
+    (ap.copysign(x), (a * (a / ap)).copysign(x))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -39,6 +53,7 @@ mod tests {
         for a in [0.0, 0.5, 47.0 / 51.0, 1.0, 55.0 / 51.0, 3.0] {
             assert_eq!(sig(0.0_f64, a), 0.0);
             assert_eq!(sig_pair(0.0_f64, a, a + 1.0), (0.0, 0.0));
+            assert_eq!(sig_pair_reflected(0.0_f64, a), (0.0, 0.0));
         }
     }
 
@@ -71,6 +86,18 @@ mod tests {
             let tol = |v: f64| 1e-12 * (1.0 + v.abs());
             prop_assert!((sp - sig(x, p)).abs() <= tol(sp));
             prop_assert!((sq - sig(x, q)).abs() <= tol(sq));
+        }
+
+        #[test]
+        fn reflected_pair_matches_two_sigs(x in -1e3f64..1e3, p in 0.01f64..1.0, scale in -200i32..200) {
+            let x = x * 10f64.powi(scale);
+            let (sp, sq) = sig_pair_reflected(x, p);
+            let q = 2.0 - p;
+            // Relative, where the exact value is a normal number.
+            let close = |a: f64, b: f64| !b.is_normal() || (a - b).abs() <= 1e-13 * b.abs();
+            prop_assert!(close(sp, sig(x, p)), "{} vs {}", sp, sig(x, p));
+            prop_assert!(close(sq, sig(x, q)), "{} vs {}", sq, sig(x, q));
+            prop_assert_eq!(sig_pair_reflected(-x, p), (-sp, -sq));
         }
     }
 }

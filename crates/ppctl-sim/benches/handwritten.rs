@@ -6,8 +6,9 @@
 //! The hand loop is fused into one function: $n = 2$, 11 paired rules, the paper's numbers as
 //! constants, no traits, no checks, no recording, and what depends on $t$ alone (reference,
 //! disturbance, funnel bounds) computed once per distinct time, the end of a step reused as
-//! the start of the next. It uses the same algorithms as the library (the two-exponential
-//! basis, one $\ln|\sigma|$ for both powers), so the comparison measures the cost of the
+//! the start of the next. It uses the same algorithms as the library (the basis by one
+//! exponential and its geometric ladder, $|\sigma|^{q_1} = |\sigma|^2/|\sigma|^{p_1}$ as
+//! $p_1 + q_1 = 2$, $s_1$ from one division), so the comparison measures the cost of the
 //! general code's structure, not of a different method.
 //!
 //! Before benchmarking, the binary checks that the hand loop and the general code
@@ -31,8 +32,8 @@ const TS: f64 = 15.0;
 /// Funnel (4.5): $h = a_\infty + (a_0 - a_\infty)(1 - t/t_s)^2$ for each bound.
 const LOW: (f64, f64) = (3.6, -0.05);
 const UP: (f64, f64) = (6.4, 0.05);
+/// $p_1 = 47/51$; $q_1 = 55/51 = 2 - p_1$.
 const P1: f64 = 47.0 / 51.0;
-const Q1: f64 = 55.0 / 51.0;
 
 /// What depends on $t$ alone.
 #[derive(Clone, Copy)]
@@ -73,8 +74,9 @@ fn at_time(t: f64) -> AtTime {
 /// $s_1$ and $c$ of (2.11)–(2.12), then $\bar\xi_2$ of (3.1).
 fn virtual_control(a: &AtTime, x1: f64) -> (f64, f64) {
     let width = a.up - a.lo;
-    let nu = (x1 - a.yd - a.lo) / width;
-    let s1 = (nu / (1.0 - nu)).ln();
+    let e = x1 - a.yd;
+    let nu = (e - a.lo) / width;
+    let s1 = ((e - a.lo) / (a.up - e)).ln();
     let c = -a.lo_rate - nu * (a.up_rate - a.lo_rate);
     (s1, -5.0 * s1 - c + a.yd_dot)
 }
@@ -95,7 +97,8 @@ fn rhs(a: &AtTime, y: &[f64; DIM], dy: &mut [f64; DIM]) {
     phi[j] = 1.0;
     let (mut total, mut theta_w) = (1.0, theta[j]);
     let q = (-2.0f64).exp();
-    let (mut ratio, mut weight) = ((v - 1.0).exp(), 1.0);
+    let up = (v - 1.0).exp();
+    let (mut ratio, mut weight) = (up, 1.0);
     for (p, th) in phi[j + 1..].iter_mut().zip(&theta[j + 1..]) {
         weight *= ratio;
         *p = weight;
@@ -103,7 +106,8 @@ fn rhs(a: &AtTime, y: &[f64; DIM], dy: &mut [f64; DIM]) {
         theta_w += th * weight;
         ratio *= q;
     }
-    let (mut ratio, mut weight) = ((-v - 1.0).exp(), 1.0);
+    // e^{-v-1} = q / e^{v-1}.
+    let (mut ratio, mut weight) = (q / up, 1.0);
     for (p, th) in phi[..j].iter_mut().rev().zip(theta[..j].iter().rev()) {
         weight *= ratio;
         *p = weight;
@@ -118,11 +122,9 @@ fn rhs(a: &AtTime, y: &[f64; DIM], dy: &mut [f64; DIM]) {
     let (sp, sq) = if sigma == 0.0 {
         (0.0, 0.0)
     } else {
-        let ln = sigma.abs().ln();
-        (
-            (P1 * ln).exp().copysign(sigma),
-            (Q1 * ln).exp().copysign(sigma),
-        )
+        let a = sigma.abs();
+        let ap = (P1 * a.ln()).exp();
+        (ap.copysign(sigma), (a * (a / ap)).copysign(sigma))
     };
     let fhat = -5.0 * sp - 5.0 * sq - 0.5 * sigma + theta_phi;
     let s2 = x2 - zeta + sigma;

@@ -2,15 +2,16 @@
 //! not depend on the machine's load the way timings do.
 //!
 //! ```text
-//! cargo bench -p ppctl-sim --bench workload --no-run
-//! valgrind --tool=callgrind target/release/deps/workload-<hash> law 100000
+//! cargo bench -p ppctl-sim --bench workload --no-run     # prints the binary's path
+//! valgrind --tool=callgrind <that path> control 100000
+//! valgrind --tool=callgrind <that path> control 200000   # the difference / 100000: one call
 //! ```
 //!
-//! Workloads: `law` (proposed control law with every term, `evaluate`), `control` (the same,
-//! μ and ż only), `qiu` (Qiu's law), `rk4` (the proposed case,
-//! RK4 dt = 1e-4, 0–30 s, recorded), `dopri5` (the same at rtol 1e-8). The second argument
-//! repeats the law that many times (default 100 000); callgrind's total divided by it is
-//! the cost of one evaluation plus a small fixed start-up.
+//! Workloads: `law` (the proposed law with every term, `evaluate`), `control` (the same, μ and
+//! ż only), `qiu` (Qiu's law, `evaluate`), each repeated as many times as the second argument
+//! says (default 100 000) at the point of `benches/paper.rs`; `rk4` and `dopri5`, the
+//! proposed case 0–30 s as `paper::run` records it (RK4 at dt = 1e-4; Dormand–Prince at
+//! rtol 1e-8). `cargo bench` runs this target with `--bench` only, and then it does nothing.
 
 #![allow(missing_docs)]
 
@@ -88,6 +89,6 @@ fn main() {
             assert!(run.is_complete(), "{:?}", run.outcome);
             eprintln!("{:?}", run.stats);
         }
-        other => panic!("unknown workload {other}: law, qiu, rk4, dopri5"),
+        other => panic!("unknown workload {other}: law, control, qiu, rk4, dopri5"),
     }
 }

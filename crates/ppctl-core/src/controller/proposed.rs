@@ -144,7 +144,7 @@ impl<F: Real> ProposedController<F> {
         self.order - 1
     }
 
-    /// The backstepping chain (3.1)–(3.5) with the filter states `zeta`, their rates into
+    /// The backstepping chain (3.1)–(3.5) for order $n$ = `x.len()` with the filter states `zeta`, their rates into
     /// `zeta_rate`; returns $(s_{n-1}, \dot\zeta_{n-1})$ for (3.6)–(3.7). With `None` each
     /// $\zeta_i$ sits on its input, so that $\dot\zeta_i = 0$: the initial state of (3.2), (3.5).
     #[inline(always)]
@@ -157,7 +157,7 @@ impl<F: Real> ProposedController<F> {
         zeta_rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(F, F), CoreError> {
-        let n = self.order;
+        let n = x.len();
         let tr = self.funnel.transform(t, x[0] - r.yd)?;
         out.error = tr;
         out.s[0] = tr.s;
@@ -181,8 +181,28 @@ impl<F: Real> ProposedController<F> {
         Ok((s_prev, dz))
     }
 
-    /// (3.1)–(3.7) and the observer's rates, on inputs of the right lengths; `out.mu` may be
-    /// non-finite, and non-finite inputs are not checked (see [`diagnose`]).
+    /// [`law`](Self::law) with the order as a constant for $n = 2, 3$: its loops (and the
+    /// basis's over the inputs) then have constant trip counts and unroll.
+    #[inline(always)]
+    fn law_at_order(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError> {
+        match self.order {
+            2 => self.law(t, &x[..2], r, state, rate, out),
+            3 => self.law(t, &x[..3], r, state, rate, out),
+            _ => self.law(t, x, r, state, rate, out),
+        }
+    }
+
+    /// (3.1)–(3.7) and the observer's rates for order $n$ = `x.len()`, on inputs of the right
+    /// lengths; `out.mu` may be non-finite, and non-finite inputs are not checked (see
+    /// [`diagnose`]).
     #[inline(always)]
     fn law(
         &self,
@@ -193,8 +213,8 @@ impl<F: Real> ProposedController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        let n = self.order;
-        let off = self.observer_offset();
+        let n = x.len();
+        let off = n - 1;
         let (zeta, obs_state) = state.split_at(off);
         let (zeta_rate, obs_rate) = rate.split_at_mut(off);
         let (s_prev, dz) = self.chain(t, x, r, Some(zeta), zeta_rate, out)?;
@@ -272,7 +292,7 @@ impl<F: Real> Controller<F> for ProposedController<F> {
     ) -> Result<ControlOutput<F>, CoreError> {
         check_lengths(self.order, self.state_len(), x, state, Some(rate))?;
         let mut out = ControlOutput::default();
-        match self.law(t, x, r, state, rate, &mut out) {
+        match self.law_at_order(t, x, r, state, rate, &mut out) {
             Ok(()) if out.mu.is_finite() => Ok(out),
             failed => Err(diagnose(t, x, r, state, failed.err())),
         }
@@ -290,7 +310,7 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         check_lengths(self.order, self.state_len(), x, state, Some(rate))?;
         // `law` inlined here: the terms only `evaluate` returns are dead stores, removed.
         let mut out = ControlOutput::default();
-        match self.law(t, x, r, state, rate, &mut out) {
+        match self.law_at_order(t, x, r, state, rate, &mut out) {
             Ok(()) if out.mu.is_finite() => Ok(out.mu),
             failed => Err(diagnose(t, x, r, state, failed.err())),
         }

@@ -131,7 +131,8 @@ impl<F: Real> ErrorTransform<F> for LogTransform<F> {
             return Err(violated(t, e, lo.value, up.value));
         }
         let one_minus = F::one() - nu;
-        let s = (nu / one_minus).ln();
+        // ν/(1-ν) = (e - h_low)/(h_up - e): a division beside ν's, not after it.
+        let s = ((e - lo.value) / (up.value - e)).ln();
         if !s.is_finite() {
             return Err(violated(t, e, lo.value, up.value));
         }

@@ -12,17 +12,20 @@
 //! The exponents are shifted by their maximum before exponentiating, so far from every centre
 //! the basis is still finite and sums to one (no 0/0).
 //!
-//! **Evenly spaced sets cost two exponentials, not one per set.** When every input's sets have
+//! **Evenly spaced sets cost one exponential, not one per set.** When every input's sets have
 //! one width and centres $c_{ij} = c_{i0} + j\Delta_i$ (the paper's (4.4)), the exponent of
 //! rule $j$ (paired rules) is a concave quadratic in $j$,
 //! $E_j = \sum_i a_i (\xi_i - c_{ij})^2 = E_{j^*} + k\,g + k(k-1)\,C$ at $j = j^* + k$, with
 //! $a_i = -1/(2w_i^2)$ and $C = \sum_i a_i \Delta_i^2 < 0$. Relative to the rule $j^*$ nearest
 //! to $\xi$ the weights are therefore products of ratios in geometric progression,
 //! $$w_{j^*} = 1,\qquad w_{j^*+k+1} = w_{j^*+k}\, r_k,\qquad r_0 = e^{g},\quad r_{k+1} = q\,r_k,\quad q = e^{2C},$$
-//! one $e^{g}$ upwards, one downwards, $q$ precomputed. Every ratio is at most one, so far from
-//! every centre weights underflow to zero one by one, but $w_{j^*} = 1$ keeps the sum at least
-//! one: no overflow, no 0/0. (The full grid does the same per input.) Other sets, or an input
-//! beyond the clamp distance below, take the direct route.
+//! with $q$ precomputed. Upwards $g = E_{j^*+1} - E_{j^*}$, downwards
+//! $g' = E_{j^*-1} - E_{j^*}$, and $g + g' = 2C$, so the downward $e^{g'} = q / e^{g}$: one
+//! exponential and one division for the whole basis (two exponentials when $q$ or $e^g$ is
+//! below the smallest normal number, where the division would lose the value). Every ratio
+//! is at most one, so far from every centre weights underflow to zero one by one, but
+//! $w_{j^*} = 1$ keeps the sum at least one: no overflow, no 0/0. (The full grid does the same
+//! per input.) Other sets, or an input beyond the clamp distance below, take the direct route.
 
 use crate::error::positive;
 use crate::{CoreError, Real, Requirement};
@@ -88,6 +91,8 @@ struct Ladder<F> {
     inv_curvature: F,
     /// $q = e^{2C}$, the factor between consecutive ratios.
     q: F,
+    /// $q$ is at least the smallest normal number, so $q / e^g$ keeps its precision.
+    q_is_normal: bool,
 }
 
 impl<F: Real> GaussianBasis<F> {
@@ -276,14 +281,19 @@ impl<F: Real> GaussianBasis<F> {
             bound = bound + e.a_step.abs() * (e.step.abs() + F::lit(2.0) * self.max_distance[i][0]);
         }
         let (q, inv_curvature) = ((F::lit(2.0) * curvature).exp(), F::one() / curvature);
-        (bound.is_finite() && curvature < F::zero() && inv_curvature.is_finite())
-            .then_some(Ladder { inv_curvature, q })
+        (bound.is_finite() && curvature < F::zero() && inv_curvature.is_finite()).then_some(
+            Ladder {
+                inv_curvature,
+                q,
+                q_is_normal: q >= F::min_positive_value(),
+            },
+        )
     }
 
-    /// Weights $w_j = e^{E_j - E_{j^*}}$ of the `k` rules of a ladder over the inputs `x` with
-    /// sets `even` (all inputs, paired; one input, grid) into `out[..k]`, with $\sum_j w_j$ and
-    /// $\sum_j \theta_j w_j$; `None` if some input lies beyond its clamp distance (or is NaN):
-    /// the direct route's case.
+    /// Weights $w_j = e^{E_j - E_{j^*}}$ of the rules of a ladder over the inputs `x` with sets
+    /// `even` (all inputs, paired; one input, grid) into `out`, one per rule, with
+    /// $\sum_j w_j$ and $\sum_j \theta_j w_j$; `None` if some input lies beyond its clamp
+    /// distance (or is NaN): the direct route's case.
     #[inline(always)]
     fn ladder_weights(
         ladder: &Ladder<F>,
@@ -305,7 +315,7 @@ impl<F: Real> GaussianBasis<F> {
         let vertex = (num * ladder.inv_curvature)
             .max(F::zero())
             .min(F::lit(last as f64));
-        let j = (vertex + F::lit(0.5)).to_usize().unwrap_or(0).min(last);
+        let j = (vertex + F::lit(0.5)).to_index().min(last);
         // g = E_{j±1} - E_j = Σ a_i Δ_i (Δ_i ∓ 2 (x_i - c_ij)).
         let jf = F::lit(j as f64);
         let (mut up, mut down) = (F::zero(), F::zero());
@@ -314,12 +324,20 @@ impl<F: Real> GaussianBasis<F> {
             up = up + e.a_step * (e.step - v2);
             down = down + e.a_step * (e.step + v2);
         }
+        // up + down = 2C: the downward ratio is q / e^up unless that would divide by (or
+        // leave) a subnormal.
+        let ratio_up = up.exp();
+        let ratio_down = if ratio_up >= F::min_positive_value() && ladder.q_is_normal {
+            ladder.q / ratio_up
+        } else {
+            exp_off_the_ladder(down)
+        };
         out[j] = F::one();
         let (theta_below, theta_above) = (&theta[..j], &theta[j + 1..k]);
         let (out_below, rest) = out.split_at_mut(j);
-        let above = geometric(up, ladder.q, rest[1..].iter_mut().zip(theta_above));
+        let above = geometric(ratio_up, ladder.q, rest[1..].iter_mut().zip(theta_above));
         let below = geometric(
-            down,
+            ratio_down,
             ladder.q,
             out_below.iter_mut().rev().zip(theta_below.iter().rev()),
         );
@@ -378,14 +396,17 @@ impl<F: Real> GaussianBasis<F> {
     /// the critical path of every control step).
     #[inline(always)]
     fn weights(&self, x: &[F], theta: Option<&[F]>, w: &mut [F]) -> BasisWeights<F> {
-        debug_assert_eq!(x.len(), self.inputs);
+        // The inputs counted by `x`: a caller that slices `x` to a constant length gets loops
+        // of constant length.
+        let inputs = x.len();
+        debug_assert_eq!(inputs, self.inputs);
         let n = self.num_rules;
         let w = &mut w[..n];
         let mut on_ladder = None;
         if let Some(ladder) = &self.paired_ladder {
             let zeros = [F::zero(); MAX_SETS];
             let theta = theta.map_or(&zeros[..n], |t| &t[..n]);
-            on_ladder = Self::ladder_weights(ladder, &self.even[..self.inputs], x, theta, w);
+            on_ladder = Self::ladder_weights(ladder, &self.even[..inputs], x, theta, w);
         }
         let sums = match on_ladder {
             Some(sums) => sums,
@@ -481,23 +502,28 @@ struct Sums<F> {
     theta_w: F,
 }
 
+/// $e^x$ out of line: an inline `exp` is an intrinsic LLVM may compute on both sides of a
+/// branch and select, which would cost the exponential the ladder saves.
+#[cold]
+#[inline(never)]
+fn exp_off_the_ladder<F: Real>(x: F) -> F {
+    x.exp()
+}
+
 /// Writes $w_1 = r$, $w_{k+1} = w_k\,r q^k$ (so $w_k = e^{kg + k(k-1)C}$ for $r = e^g$,
 /// $q = e^{2C}$) into the slots of `out` in order, and returns $\sum w_k$ and
-/// $\sum \theta_k w_k$ with the $\theta_k$ paired with the slots; one `exp`, none for no entries.
+/// $\sum \theta_k w_k$ with the $\theta_k$ paired with the slots.
 #[inline(always)]
 fn geometric<'a, F: Real>(
-    g: F,
+    ratio: F,
     q: F,
-    out: impl ExactSizeIterator<Item = (&'a mut F, &'a F)>,
+    out: impl Iterator<Item = (&'a mut F, &'a F)>,
 ) -> Sums<F> {
     let mut sums = Sums {
         w: F::zero(),
         theta_w: F::zero(),
     };
-    if out.len() == 0 {
-        return sums;
-    }
-    let (mut ratio, mut w) = (g.exp(), F::one());
+    let (mut ratio, mut w) = (ratio, F::one());
     for (o, &th) in out {
         w = w * ratio;
         *o = w;
@@ -678,6 +704,32 @@ mod tests {
             b.eval(&x, &mut fast_phi);
             slow.eval(&x, &mut slow_phi);
             assert_relative(&fast_phi, &slow_phi, 1e-12, &format!("{x:?}"));
+        }
+    }
+
+    #[test]
+    fn narrow_sets_keep_the_downward_ratio() {
+        // Width 0.05 on unit spacing: C = -2·200 = -400, q = e^{-800} underflows to 0, so the
+        // downward ratio q / e^g would be 0/0 or 0; it is taken by its own exponential. Width
+        // 0.1 (C = -100, q = e^{-200}) stays normal and takes the division.
+        let c: [f64; 11] = core::array::from_fn(|j| j as f64 - 5.0);
+        for (width, normal) in [(0.05, false), (0.1, true)] {
+            let b = GaussianBasis::<f64>::uniform(2, &c, &[width], RuleBase::Paired).unwrap();
+            assert_eq!(
+                b.paired_ladder.unwrap().q_is_normal,
+                normal,
+                "width {width}"
+            );
+            let slow = direct_route(&b);
+            let (mut fast_phi, mut slow_phi) = ([0.0; 11], [0.0; 11]);
+            // Between two centres, nearer the upper one: the rule below still weighs.
+            for x in [[0.45, 0.45], [0.49, 0.5], [-2.52, -2.47], [0.5, 0.5]] {
+                b.eval(&x, &mut fast_phi);
+                slow.eval(&x, &mut slow_phi);
+                assert!(fast_phi.iter().all(|p| p.is_finite()), "{x:?}");
+                assert_relative(&fast_phi, &slow_phi, 1e-11, &format!("w {width}, {x:?}"));
+                assert!(slow_phi.iter().filter(|p| p.is_normal()).count() >= 2);
+            }
         }
     }
 

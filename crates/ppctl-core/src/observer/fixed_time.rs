@@ -7,7 +7,7 @@
 
 use crate::error::positive;
 use crate::fuzzy::GaussianBasis;
-use crate::sig::sig_pair;
+use crate::sig::{sig_pair, sig_pair_reflected};
 use crate::{CoreError, Real, Requirement};
 
 /// The terms of one observer evaluation.
@@ -41,6 +41,9 @@ pub struct FixedTimeObserver<F> {
     q1: F,
     gamma: F,
     basis: GaussianBasis<F>,
+    /// $p_1 + q_1 = 2$ (to rounding), so the pair costs one exponential
+    /// ([`sig_pair_reflected`]).
+    reflected: bool,
 }
 
 impl<F: Real> FixedTimeObserver<F> {
@@ -75,6 +78,7 @@ impl<F: Real> FixedTimeObserver<F> {
                 requirement: Requirement::GreaterThanOne,
             });
         }
+        let two = F::lit(2.0);
         Ok(Self {
             c1,
             c2,
@@ -82,6 +86,7 @@ impl<F: Real> FixedTimeObserver<F> {
             q1,
             gamma,
             basis,
+            reflected: (p1 + q1 - two).abs() <= two * two * F::epsilon(),
         })
     }
 
@@ -103,12 +108,16 @@ impl<F: Real> FixedTimeObserver<F> {
 
     /// $\sigma$, $\hat f$ and $\hat\theta^T\varphi$; leaves the basis weights ($\varphi$ up to
     /// [`phi_scale`](FixedTimeEstimate::phi_scale)) in `rate[1..]` for [`rates`](Self::rates).
-    #[inline]
+    #[inline(always)]
     pub fn estimate(&self, x: &[F], state: &[F], rate: &mut [F]) -> FixedTimeEstimate<F> {
         let xn = x[x.len() - 1];
         let sigma = state[0] - xn;
         let w = self.basis.eval_weights(x, &state[1..], &mut rate[1..]);
-        let (sp, sq) = sig_pair(sigma, self.p1, self.q1);
+        let (sp, sq) = if self.reflected {
+            sig_pair_reflected(sigma, self.p1)
+        } else {
+            sig_pair(sigma, self.p1, self.q1)
+        };
         let half = F::lit(0.5);
         FixedTimeEstimate {
             sigma,
@@ -158,6 +167,37 @@ mod tests {
             err,
             CoreError::InvalidParameter { name: "p1", .. }
         ));
+    }
+
+    #[test]
+    fn reflected_exponents_take_one_exponential_and_agree() {
+        let b = GaussianBasis::paper(2, RuleBase::Paired).unwrap();
+        let fast = paper();
+        assert!(fast.reflected, "47/51 + 55/51 = 2");
+        let mut slow = fast;
+        slow.reflected = false;
+        assert!(
+            !FixedTimeObserver::new(5.0, 5.0, 0.5, 1.7, 0.5, b)
+                .unwrap()
+                .reflected
+        );
+        let f32_paper = FixedTimeObserver::<f32>::new(
+            5.0,
+            5.0,
+            47.0 / 51.0,
+            55.0 / 51.0,
+            0.5,
+            GaussianBasis::paper(2, RuleBase::Paired).unwrap(),
+        );
+        assert!(f32_paper.unwrap().reflected);
+        let mut state = [0.0; 12];
+        let mut rate = [0.0; 12];
+        for sigma in [-3.7, -1e-9, 2e-300, 0.4, 1e6] {
+            state[0] = sigma + 0.25;
+            let a = fast.estimate(&[0.1, 0.25], &state, &mut rate).fhat;
+            let b = slow.estimate(&[0.1, 0.25], &state, &mut rate).fhat;
+            assert!((a - b).abs() <= 1e-14 * b.abs(), "σ = {sigma}: {a} vs {b}");
+        }
     }
 
     /// (2.18): with ξ_n driven by f̄ + mμ and w by (2.17), σ̇ = f̂ − f̄. For a constant f̄ the
