@@ -369,8 +369,18 @@ fn integrate_dopri5<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), Si
 
 /// [`SimError::NonFiniteState`] for the first non-finite component of `y`, named `y[i]`.
 fn check_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
-    // Branch-free (it vectorises); only a failure looks for the entry to name.
-    if y.iter().fold(true, |ok, v| ok & v.is_finite()) {
+    // y·0 is ±0 for a finite y and NaN otherwise, so the sum is 0 exactly when every entry is
+    // finite; four partial sums vectorise. Only a failure looks for the entry to name.
+    let mut acc = [0.0f64; 4];
+    let chunks = y.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, v) in acc.iter_mut().zip(c) {
+            *a += v * 0.0;
+        }
+    }
+    let tail: f64 = rest.iter().map(|v| v * 0.0).sum();
+    if acc.iter().sum::<f64>() + tail == 0.0 {
         return Ok(());
     }
     match y.iter().position(|v| !v.is_finite()) {
@@ -560,6 +570,29 @@ mod tests {
                 n == 6 || (n == 5 && matches!(method, Method::Dopri5(_))),
                 "{method:?}: {n}"
             );
+        }
+    }
+
+    #[test]
+    fn check_finite_finds_every_non_finite_entry_and_passes_extreme_finite_ones() {
+        for len in 1..=9 {
+            let mut y: Vec<f64> = (0..len)
+                .map(|i| [1e308, -1e308, -0.0, 5e-324][i % 4])
+                .collect();
+            assert_eq!(check_finite(0.0, &y), Ok(()), "len {len}");
+            for i in 0..len {
+                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                    let keep = y[i];
+                    y[i] = bad;
+                    match check_finite(1.5, &y) {
+                        Err(SimError::NonFiniteState { t, name, .. }) => {
+                            assert_eq!((t, name), (1.5, format!("y[{i}]")));
+                        }
+                        other => panic!("len {len}, y[{i}] = {bad}: {other:?}"),
+                    }
+                    y[i] = keep;
+                }
+            }
         }
     }
 
