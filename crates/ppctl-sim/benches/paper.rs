@@ -6,7 +6,8 @@
 //!   state, $\xi_d$, $\dot\xi_d$ ($n = 2$, 11 rules), after $t_s$ and mid-funnel ($t = 5$);
 //!   `every term` is [`Controller::evaluate`], which also returns the terms for recording.
 //! - `proposed case 0-30 s`: [`paper::run`], the whole run with 3001 samples recorded, by RK4 at
-//!   $dt = 10^{-4}$ and by Dormand–Prince at $r_{tol} = 10^{-8}$, $a_{tol} = 10^{-10}$.
+//!   $dt = 10^{-4}$ and by Dormand–Prince at $r_{tol} = 10^{-8}$ with $a_{tol} = 10^{-10}$ and
+//!   with scipy's default $a_{tol} = 10^{-6}$ (`benches/scipy_proposed.py` is the scipy side).
 //!
 //! `benches/handwritten.rs` compares the RK4 run with a loop hand-specialised to the case;
 //! `benches/workload.rs` runs the same workloads once, for callgrind.
@@ -110,15 +111,19 @@ fn whole_case(c: &mut Criterion) {
         let s = paper::default_settings();
         b.iter(|| black_box(paper::run(PaperCase::Proposed, &s).unwrap()))
     });
-    g.bench_function("dopri5 rtol=1e-8", |b| {
-        let mut s = paper::default_settings();
-        s.method = Method::Dopri5(Dopri5Settings {
-            rtol: 1e-8,
-            atol: 1e-10,
-            ..Dopri5Settings::default()
+    // atol 1e-10 is ppctl's tight setting; 1e-6 is scipy's default, what `solve_ivp(...,
+    // rtol=1e-8)` does (benches/scipy_proposed.py runs both).
+    for atol in [1e-10, 1e-6] {
+        g.bench_function(format!("dopri5 rtol=1e-8 atol={atol:e}"), |b| {
+            let mut s = paper::default_settings();
+            s.method = Method::Dopri5(Dopri5Settings {
+                rtol: 1e-8,
+                atol,
+                ..Dopri5Settings::default()
+            });
+            b.iter(|| black_box(paper::run(PaperCase::Proposed, &s).unwrap()))
         });
-        b.iter(|| black_box(paper::run(PaperCase::Proposed, &s).unwrap()))
-    });
+    }
     g.finish();
 }
 

@@ -262,7 +262,13 @@ where
         let u = self.actuator.output(mu);
         let f = self.plant.drift(t, x);
         Self::check_terms(t, f, d, u)?;
-        dx[..n - 1].copy_from_slice(&x[1..]);
+        // ξ̇_i = ξ_{i+1}. For the small orders element by element: a copy of unknown length is
+        // a call to memcpy, which costs more than the copy.
+        match (&mut dx[..n - 1], &x[1..]) {
+            ([d1], [x2]) => *d1 = *x2,
+            ([d1, d2], [x2, x3]) => (*d1, *d2) = (*x2, *x3),
+            (dx, x) => dx.copy_from_slice(x),
+        }
         dx[n - 1] = f + u + d;
         Ok(())
     }
