@@ -84,7 +84,7 @@ struct EvenSets<F> {
     within: (F, F),
 }
 
-/// What the two-exponential evaluation of evenly spaced sets precomputes (module docs).
+/// What the one-exponential evaluation of evenly spaced sets precomputes (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Ladder<F> {
     /// $1/C$, with $C = \sum_i a_i \Delta_i^2 < 0$ the curvature of $E_j$ in $j$.
