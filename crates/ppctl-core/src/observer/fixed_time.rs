@@ -192,10 +192,11 @@ mod tests {
         assert!(f32_paper.unwrap().reflected);
         let mut state = [0.0; 12];
         let mut rate = [0.0; 12];
+        // ξ_2 = 0, so σ = w exactly, tiny ones included.
         for sigma in [-3.7, -1e-9, 2e-300, 0.4, 1e6] {
-            state[0] = sigma + 0.25;
-            let a = fast.estimate(&[0.1, 0.25], &state, &mut rate).fhat;
-            let b = slow.estimate(&[0.1, 0.25], &state, &mut rate).fhat;
+            state[0] = sigma;
+            let a = fast.estimate(&[0.1, 0.0], &state, &mut rate).fhat;
+            let b = slow.estimate(&[0.1, 0.0], &state, &mut rate).fhat;
             assert!((a - b).abs() <= 1e-14 * b.abs(), "σ = {sigma}: {a} vs {b}");
         }
     }
