@@ -144,9 +144,10 @@ impl<F: Real> ProposedController<F> {
         self.order - 1
     }
 
-    /// The backstepping chain (3.1)–(3.5) for order $n$ = `x.len()` with the filter states `zeta`, their rates into
-    /// `zeta_rate`; returns $(s_{n-1}, \dot\zeta_{n-1})$ for (3.6)–(3.7). With `None` each
-    /// $\zeta_i$ sits on its input, so that $\dot\zeta_i = 0$: the initial state of (3.2), (3.5).
+    /// The backstepping chain (3.1)–(3.5) for order $n$ = `x.len()` with the filter states
+    /// `zeta`, their rates into `zeta_rate`; returns $(s_{n-1}, \dot\zeta_{n-1})$ for
+    /// (3.6)–(3.7). With `None` each $\zeta_i$ sits on its input, so that $\dot\zeta_i = 0$: the
+    /// initial state of (3.2), (3.5).
     #[inline(always)]
     fn chain(
         &self,
