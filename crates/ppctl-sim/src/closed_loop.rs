@@ -427,7 +427,7 @@ mod tests {
     use crate::plant::{IntegratorChain, OneLinkManipulator};
     use crate::signal::{NoDisturbance, Sinusoid};
     use ppctl_core::actuator::Saturation;
-    use ppctl_core::controller::{ProposedController, QiuController};
+    use ppctl_core::controller::{AnyController, ProposedController, QiuController};
 
     fn short() -> RunSettings {
         RunSettings {
@@ -514,6 +514,60 @@ mod tests {
             AnyActuator::Ideal,
         );
         assert!(r.is_err());
+    }
+
+    /// The right-hand side from the parts of `cl`, without its memory of past times: the
+    /// reference and the disturbance evaluated afresh.
+    fn fresh_rhs<P: Plant, R: ReferenceSignal, D: Disturbance>(
+        cl: &ClosedLoop<P, AnyController<f64>, R, D>,
+        t: f64,
+        y: &[f64],
+    ) -> Vec<f64> {
+        let (x, z) = y.split_at(2);
+        let mut dy = vec![0.0; y.len()];
+        let r = cl.reference.reference(t);
+        let mu = cl.controller.control(t, x, r, z, &mut dy[2..]).unwrap();
+        dy[0] = x[1];
+        dy[1] = cl.plant.drift(t, x) + cl.actuator.output(mu) + cl.disturbance.value(t, x);
+        dy
+    }
+
+    #[test]
+    fn remembered_time_signals_give_the_fresh_right_hand_side_bit_for_bit() {
+        // Times revisited in the pattern of RK4's stages and out of it, with other states at
+        // a remembered time.
+        for case in [PaperCase::Proposed, PaperCase::Qiu] {
+            let mut cl = case.closed_loop();
+            let y0 = cl.initial_state(0.0, &INITIAL_STATE).unwrap();
+            let mut dy = vec![0.0; y0.len()];
+            let times = [0.0, 0.05, 0.05, 0.1, 0.1, 0.15, 0.0, 0.1, 0.2, 0.1];
+            for (k, &t) in times.iter().enumerate() {
+                let mut y = y0.clone();
+                y[0] += 1e-3 * k as f64;
+                y[1] -= 2e-3 * k as f64;
+                cl.rhs(t, &y, &mut dy).unwrap();
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&dy),
+                    bits(&fresh_rhs(&cl, t, &y)),
+                    "{case:?} at t = {t}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_replaced_reference_is_seen_after_forgetting() {
+        let mut cl = PaperCase::Proposed.closed_loop();
+        let y = cl.initial_state(0.0, &INITIAL_STATE).unwrap();
+        let mut dy = vec![0.0; y.len()];
+        cl.rhs(0.1, &y, &mut dy).unwrap();
+        let before = dy.clone();
+        cl.reference = Sinusoid::new(0.5, 1.0);
+        cl.forget_time_signals();
+        cl.rhs(0.1, &y, &mut dy).unwrap();
+        assert_eq!(dy, fresh_rhs(&cl, 0.1, &y));
+        assert_ne!(dy, before, "the reference changed the law");
     }
 
     #[test]
