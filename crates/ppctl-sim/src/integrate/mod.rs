@@ -369,18 +369,8 @@ fn integrate_dopri5<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), Si
 
 /// [`SimError::NonFiniteState`] for the first non-finite component of `y`, named `y[i]`.
 fn check_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
-    // y·0 is ±0 for a finite y and NaN otherwise, so the sum is 0 exactly when every entry is
-    // finite; four partial sums vectorise. Only a failure looks for the entry to name.
-    let mut acc = [0.0f64; 4];
-    let chunks = y.chunks_exact(4);
-    let rest = chunks.remainder();
-    for c in chunks {
-        for (a, v) in acc.iter_mut().zip(c) {
-            *a += v * 0.0;
-        }
-    }
-    let tail: f64 = rest.iter().map(|v| v * 0.0).sum();
-    if acc.iter().sum::<f64>() + tail == 0.0 {
+    // Branch-free (it vectorises); only a failure looks for the entry to name.
+    if y.iter().fold(true, |ok, v| ok & v.is_finite()) {
         return Ok(());
     }
     match y.iter().position(|v| !v.is_finite()) {
