@@ -35,6 +35,7 @@
 //! $r_1 = y_n$, $r_2 = y_{n+1} - y_n$, $r_3 = h k_1 - r_2$, $r_4 = r_2 - h k_7 - r_3$,
 //! $r_5 = h\sum_j d_j k_j$ with the $d_j$ of `dopri5.f`.
 
+use super::const_len::with_const_len;
 use super::OdeSystem;
 use crate::integrate::{Dopri5Settings, IntegrationStats};
 use crate::SimError;
@@ -330,7 +331,8 @@ impl Dopri5 {
 
     /// Makes `k1` hold $F(t, y)$, reusing the last step's $k_7$ when it was taken there.
     fn ensure_k1<S: OdeSystem>(&mut self, sys: &mut S, t: f64, y: &[f64]) -> Result<(), SimError> {
-        if self.k1_valid && t == self.t_k1 && y == self.y_k1.as_slice() {
+        if self.k1_valid && t == self.t_k1 && with_const_len!(y.len(), |n| y[..n] == self.y_k1[..n])
+        {
             return Ok(());
         }
         self.k1_valid = false;
@@ -350,7 +352,21 @@ impl Dopri5 {
         y: &[f64],
         h: f64,
     ) -> Result<f64, SimError> {
-        let n = y.len();
+        with_const_len!(y.len(), |n| self.attempt_len(sys, t, y, h, n))
+    }
+
+    /// [`attempt`](Self::attempt) on the first `n` entries: [`with_const_len!`] calls it with
+    /// `n` a constant.
+    #[inline(always)]
+    fn attempt_len<S: OdeSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+        h: f64,
+        n: usize,
+    ) -> Result<f64, SimError> {
+        let y = &y[..n];
         let Self {
             k1,
             k2,
@@ -407,16 +423,33 @@ impl Dopri5 {
         }
         eval(t + h, y_new, k7)?;
         let (rtol, atol) = (settings.rtol, settings.atol);
-        Ok(rms(n, |i| {
+        // The RMS norm of the scaled error, in this loop rather than through `rms`'s closure:
+        // the slices' lengths are known here, so it runs without bounds checks.
+        let mut sum = 0.0;
+        for i in 0..n {
             let err =
                 h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-            err / (atol + rtol * y[i].abs().max(y_new[i].abs()))
-        }))
+            let scaled = err / (atol + rtol * y[i].abs().max(y_new[i].abs()));
+            sum += scaled * scaled;
+        }
+        Ok(if n == 0 { 0.0 } else { (sum / n as f64).sqrt() })
     }
 
     /// Builds the dense output of $[t, t+h]$, moves $y_{n+1}$ into `y` and $k_7$ into `k1`.
     fn accept(&mut self, t: f64, y: &mut [f64], h: f64) {
-        let n = y.len();
+        with_const_len!(y.len(), |n| self.accept_len(y, h, n));
+        std::mem::swap(&mut self.k1, &mut self.k7);
+        self.t_k1 = t + h;
+        self.k1_valid = true;
+        self.last_step = Some((t, h));
+        self.stats.steps += 1;
+    }
+
+    /// The dense output and the new `y` (and its copy `y_k1`) of [`accept`](Self::accept) on
+    /// the first `n` entries, `n` a constant from [`with_const_len!`].
+    #[inline(always)]
+    fn accept_len(&mut self, y: &mut [f64], h: f64, n: usize) {
+        let y = &mut y[..n];
         let [r1, r2, r3, r4, r5] = &mut self.rcont;
         let (r1, r2, r3, r4, r5) = (
             &mut r1[..n],
@@ -444,13 +477,8 @@ impl Dopri5 {
             r5[i] =
                 h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
         }
-        y.copy_from_slice(&self.y_new);
-        std::mem::swap(&mut self.k1, &mut self.k7);
-        self.y_k1.copy_from_slice(y);
-        self.t_k1 = t + h;
-        self.k1_valid = true;
-        self.last_step = Some((t, h));
-        self.stats.steps += 1;
+        y.copy_from_slice(y_new);
+        self.y_k1[..n].copy_from_slice(y);
     }
 
     /// The error for a step from `t` of size `h` whose estimate is not finite and that may not
@@ -495,8 +523,59 @@ fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::integrate::test_problems::{self, final_error, solve, Fault};
+    use crate::integrate::const_len::MAX_CONST_LEN;
+    use crate::integrate::test_problems::{self, final_error, solve, Fault, Ring};
     use crate::integrate::{integrate_dopri5, Method, Span};
+    use std::hint::black_box;
+
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    #[test]
+    fn every_length_steps_bit_for_bit_like_the_run_time_loops() {
+        // `attempt`, `accept` and `ensure_k1` give lengths up to MAX_CONST_LEN to their loops
+        // as constants; `attempt_len` and `accept_len` called with a length the compiler
+        // cannot see are the run-time loops.
+        let (t, h) = (0.3, 0.05);
+        for len in 1..=MAX_CONST_LEN + 3 {
+            let mut sys = Ring(len);
+            let y0 = sys.y0();
+            let new = || Dopri5::new(len, Dopri5Settings::default()).unwrap();
+            let (mut fixed, mut run_time) = (new(), new());
+            fixed.ensure_k1(&mut sys, t, &y0).unwrap();
+            run_time.ensure_k1(&mut sys, t, &y0).unwrap();
+            let err_fixed = fixed.attempt(&mut sys, t, &y0, h).unwrap();
+            let err_run_time = run_time
+                .attempt_len(&mut sys, t, &y0, h, black_box(len))
+                .unwrap();
+            assert!(err_fixed > 0.0, "len {len}");
+            assert_eq!(err_fixed.to_bits(), err_run_time.to_bits(), "len {len}");
+            for (a, b) in [
+                (&fixed.k7, &run_time.k7),
+                (&fixed.k6, &run_time.k6),
+                (&fixed.y_new, &run_time.y_new),
+            ] {
+                assert_eq!(bits(a), bits(b), "len {len}");
+            }
+            let (mut y_fixed, mut y_run_time) = (y0.clone(), y0.clone());
+            fixed.accept(t, &mut y_fixed, h);
+            run_time.accept_len(&mut y_run_time, h, black_box(len));
+            assert_ne!(y_fixed, y0, "len {len}");
+            assert_eq!(bits(&y_fixed), bits(&y_run_time), "len {len}");
+            assert_eq!(bits(&fixed.y_k1), bits(&y_fixed), "len {len}");
+            for (a, b) in fixed.rcont.iter().zip(&run_time.rcont) {
+                assert_eq!(bits(a), bits(b), "len {len}");
+            }
+            // The next step from where this one ended reuses k7; a changed last entry does not.
+            let evals = fixed.stats.rhs_evals;
+            fixed.ensure_k1(&mut sys, t + h, &y_fixed).unwrap();
+            assert_eq!(fixed.stats.rhs_evals, evals, "len {len}");
+            y_fixed[len - 1] += 1e-12;
+            fixed.ensure_k1(&mut sys, t + h, &y_fixed).unwrap();
+            assert_eq!(fixed.stats.rhs_evals, evals + 1, "len {len}");
+        }
+    }
 
     fn with_rtol(rtol: f64) -> Dopri5Settings {
         Dopri5Settings {

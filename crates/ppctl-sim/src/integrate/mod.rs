@@ -17,6 +17,8 @@
 
 use crate::SimError;
 
+mod const_len;
+use const_len::with_const_len;
 pub mod dopri5;
 pub mod euler;
 pub mod rk4;
@@ -369,8 +371,12 @@ fn integrate_dopri5<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), Si
 
 /// [`SimError::NonFiniteState`] for the first non-finite component of `y`, named `y[i]`.
 fn check_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
-    // Branch-free (it vectorises); only a failure looks for the entry to name.
-    if y.iter().fold(true, |ok, v| ok & v.is_finite()) {
+    // Branch-free (it vectorises, and unrolls for a constant length); only a failure looks for
+    // the entry to name.
+    let all_finite = with_const_len!(y.len(), |n| y[..n]
+        .iter()
+        .fold(true, |ok, v| ok & v.is_finite()));
+    if all_finite {
         return Ok(());
     }
     match y.iter().position(|v| !v.is_finite()) {
@@ -565,7 +571,8 @@ mod tests {
 
     #[test]
     fn check_finite_finds_every_non_finite_entry_and_passes_extreme_finite_ones() {
-        for len in 1..=9 {
+        // Every length with a constant-length loop, and some beyond.
+        for len in 1..=const_len::MAX_CONST_LEN + 3 {
             let mut y: Vec<f64> = (0..len)
                 .map(|i| [1e308, -1e308, -0.0, 5e-324][i % 4])
                 .collect();

@@ -11,7 +11,8 @@
 //! | [`relaxation`] | $y' = -50(y - 1.4)$, $y(0) = 0$ (stiff-ish; not in [`smooth`]) | $1.4(1 - e^{-50t})$ |
 //! | [`blow_up`] | $y' = y^2$, $y(0) = 1$ | $1/(1 - t)$, singular at $t = 1$ |
 //!
-//! A [`Fault`] turns any of them into a misbehaving system (rhs error, NaN).
+//! A [`Fault`] turns any of them into a misbehaving system (rhs error, NaN). [`Ring`], of any
+//! dimension and with no closed form, checks that a stepper treats every state length alike.
 
 use super::{integrate, IntegrationStats, Method, OdeSystem};
 use crate::SimError;
@@ -123,6 +124,30 @@ impl OdeSystem for Problem {
             if t > tf {
                 dy[index] = f64::NAN;
             }
+        }
+        Ok(())
+    }
+}
+
+/// $y_i' = -(1 + i/10)\,y_{(i+1) \bmod n} + \cos t$, $y_i(0) = 1/(i + 1)$: every entry coupled
+/// to the next, so that an entry a stepper mishandles spreads to all.
+pub(crate) struct Ring(pub usize);
+
+impl Ring {
+    pub fn y0(&self) -> Vec<f64> {
+        (0..self.0).map(|i| 1.0 / (i + 1) as f64).collect()
+    }
+}
+
+impl OdeSystem for Ring {
+    fn dim(&self) -> usize {
+        self.0
+    }
+
+    fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
+        let n = self.0;
+        for i in 0..n {
+            dy[i] = -(1.0 + i as f64 / 10.0) * y[(i + 1) % n] + t.cos();
         }
         Ok(())
     }

@@ -50,8 +50,8 @@ impl Plant for OneLinkManipulator {
 
     #[inline]
     fn drift(&self, _t: f64, x: &[f64]) -> f64 {
-        -(self.damping / self.inertia) * x[1]
-            - (self.mass * self.gravity * self.length / self.inertia) * x[0].sin()
+        // One division, not two: (−B ξ₂ − MGq sin ξ₁)/J.
+        (-self.damping * x[1] - self.mass * self.gravity * self.length * x[0].sin()) / self.inertia
     }
 }
 
