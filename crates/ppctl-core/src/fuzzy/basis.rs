@@ -404,9 +404,13 @@ impl<F: Real> GaussianBasis<F> {
         let w = &mut w[..n];
         let mut on_ladder = None;
         if let Some(ladder) = &self.paired_ladder {
-            let zeros = [F::zero(); MAX_SETS];
-            let theta = theta.map_or(&zeros[..n], |t| &t[..n]);
-            on_ladder = Self::ladder_weights(ladder, &self.even[..inputs], x, theta, w);
+            let even = &self.even[..inputs];
+            on_ladder = match theta {
+                Some(theta) => Self::ladder_weights(ladder, even, x, &theta[..n], w),
+                // Zeros only here: filling them on every call would cost more than the ladder's
+                // multiplications.
+                None => Self::ladder_weights(ladder, even, x, &[F::zero(); MAX_SETS][..n], w),
+            };
         }
         let sums = match on_ladder {
             Some(sums) => sums,
