@@ -396,31 +396,17 @@ impl Dopri5 {
             stats.rhs_evals += 1;
             sys.rhs(tc, ys, k)
         };
-        for i in 0..n {
-            stage[i] = y[i] + h * A21 * k1[i];
-        }
+        axpy(stage, y, h * A21, k1);
         eval(t + C2 * h, stage, k2)?;
-        for i in 0..n {
-            stage[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
-        }
+        stage_sum(stage, y, h, [A31, A32], [k1, k2]);
         eval(t + C3 * h, stage, k3)?;
-        for i in 0..n {
-            stage[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-        }
+        stage_sum(stage, y, h, [A41, A42, A43], [k1, k2, k3]);
         eval(t + C4 * h, stage, k4)?;
-        for i in 0..n {
-            stage[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-        }
+        stage_sum(stage, y, h, [A51, A52, A53, A54], [k1, k2, k3, k4]);
         eval(t + C5 * h, stage, k5)?;
-        for i in 0..n {
-            stage[i] =
-                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-        }
+        stage_sum(stage, y, h, [A61, A62, A63, A64, A65], [k1, k2, k3, k4, k5]);
         eval(t + h, stage, k6)?;
-        for i in 0..n {
-            y_new[i] =
-                y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
-        }
+        stage_sum(y_new, y, h, [A71, A73, A74, A75, A76], [k1, k3, k4, k5, k6]);
         eval(t + h, y_new, k7)?;
         let (rtol, atol) = (settings.rtol, settings.atol);
         // The RMS norm of the scaled error, in this loop rather than through `rms`'s closure:
@@ -513,7 +499,26 @@ fn rms(n: usize, v: impl Fn(usize) -> f64) -> f64 {
     (sum / n as f64).sqrt()
 }
 
+/// `out = y + h (a_1 k_1 + a_2 k_2 + \dots)`, the sum taken left to right.
+///
+/// A function of its own, as is [`axpy`]: a `&mut` argument tells the compiler that `out`
+/// overlaps none of the stages, so the loop vectorises without run-time overlap checks (a loop
+/// written inline over the stepper's own buffers does not know that).
+#[inline(always)]
+fn stage_sum<const M: usize>(out: &mut [f64], y: &[f64], h: f64, a: [f64; M], k: [&[f64]; M]) {
+    let n = out.len();
+    assert!(y.len() == n && k.iter().all(|k| k.len() == n));
+    for i in 0..n {
+        let mut sum = a[0] * k[0][i];
+        for j in 1..M {
+            sum += a[j] * k[j][i];
+        }
+        out[i] = y[i] + h * sum;
+    }
+}
+
 /// `out = y + a k`.
+#[inline(always)]
 fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
     for ((o, &yi), &ki) in out.iter_mut().zip(y).zip(k) {
         *o = yi + a * ki;
