@@ -14,6 +14,10 @@
 //!
 //! [`integrate`] is the one driver: it validates the settings, builds the stepper, steps to
 //! `t_end` and calls back at every sample time.
+//!
+//! RK4's and Dormand–Prince's stage loops, and the finite check of each step, run with the state
+//! length as a compile-time constant for states of up to 24 entries (the paper's loop has 15):
+//! see `const_len`. The results are the same bit for bit as with the length at run time.
 
 use crate::SimError;
 
