@@ -15,28 +15,13 @@
 
 #![allow(missing_docs)]
 
-use ppctl_core::controller::{Controller, ProposedController, QiuController, Reference};
+mod common;
+
+use common::law_point;
+use ppctl_core::controller::{Controller, ProposedController, QiuController};
 use ppctl_sim::integrate::{Dopri5Settings, Method};
 use ppctl_sim::paper::{self, PaperCase};
 use std::hint::black_box;
-
-/// The benchmark point of `benches/paper.rs`: after t_s, weights off zero.
-fn law_point<C: Controller<f64>>(ctrl: &C) -> ([f64; 2], Reference<f64>, [f64; 13]) {
-    let mut z = [0.0; 13];
-    let r0 = Reference {
-        yd: 0.0,
-        yd_dot: 1.0,
-    };
-    ctrl.initial_state(0.0, &[5.0, 0.2], r0, &mut z).unwrap();
-    for (j, th) in z[2..].iter_mut().enumerate() {
-        *th = 0.1 * j as f64;
-    }
-    let r = Reference {
-        yd: 0.5,
-        yd_dot: 0.8,
-    };
-    ([0.51, 0.7], r, z)
-}
 
 fn repeat_law<C: Controller<f64>>(ctrl: &C, n: usize) {
     let (x, r, z) = law_point(ctrl);

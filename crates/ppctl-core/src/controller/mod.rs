@@ -128,6 +128,28 @@ pub(crate) fn check_finite<F: Real>(t: F, v: &[F], quantity: Quantity) -> Result
     }
 }
 
+/// A law's output after the length checks, or its error: the law's own, or, when $\mu$ is not
+/// finite, the first non-finite input ([`diagnose`]). `law` writes the output and the rates
+/// into `rate`. Inlined into `control`, the terms only `evaluate` returns are dead stores,
+/// removed.
+#[inline(always)]
+pub(crate) fn checked_law<F: Real>(
+    (order, state_len): (usize, usize),
+    t: F,
+    x: &[F],
+    r: Reference<F>,
+    state: &[F],
+    rate: &mut [F],
+    law: impl FnOnce(&mut [F], &mut ControlOutput<F>) -> Result<(), CoreError>,
+) -> Result<ControlOutput<F>, CoreError> {
+    check_lengths(order, state_len, x, state, Some(rate))?;
+    let mut out = ControlOutput::default();
+    match law(rate, &mut out) {
+        Ok(()) if out.mu.is_finite() => Ok(out),
+        failed => Err(diagnose(t, x, r, state, failed.err())),
+    }
+}
+
 /// The error of a control step that failed (`failure`) or gave a non-finite $\mu$ (`None`).
 ///
 /// A non-finite input takes precedence, checked in the order plant state, reference,

@@ -6,7 +6,7 @@
 //! $$s_n = \xi_n - \zeta_{n-1} + \sigma,\qquad \mu = \frac{-k_n s_n - \hat f + \dot\zeta_{n-1} - s_{n-1}}{m}\tag{3.6–3.7}$$
 
 use super::{
-    check_finite, check_lengths, diagnose, ControlOutput, Controller, Reference, MAX_ORDER,
+    check_finite, check_lengths, checked_law, ControlOutput, Controller, Reference, MAX_ORDER,
 };
 use crate::error::{finite, positive};
 use crate::filter::FirstOrderFilter;
@@ -203,7 +203,7 @@ impl<F: Real> ProposedController<F> {
 
     /// (3.1)–(3.7) and the observer's rates for order $n$ = `x.len()`, on inputs of the right
     /// lengths; `out.mu` may be non-finite, and non-finite inputs are not checked (see
-    /// [`diagnose`]).
+    /// [`diagnose`](super::diagnose)).
     #[inline(always)]
     fn law(
         &self,
@@ -291,12 +291,15 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<ControlOutput<F>, CoreError> {
-        check_lengths(self.order, self.state_len(), x, state, Some(rate))?;
-        let mut out = ControlOutput::default();
-        match self.law_at_order(t, x, r, state, rate, &mut out) {
-            Ok(()) if out.mu.is_finite() => Ok(out),
-            failed => Err(diagnose(t, x, r, state, failed.err())),
-        }
+        checked_law(
+            (self.order, self.state_len()),
+            t,
+            x,
+            r,
+            state,
+            rate,
+            |rate, out| self.law_at_order(t, x, r, state, rate, out),
+        )
     }
 
     #[inline]
@@ -308,13 +311,17 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<F, CoreError> {
-        check_lengths(self.order, self.state_len(), x, state, Some(rate))?;
-        // `law` inlined here: the terms only `evaluate` returns are dead stores, removed.
-        let mut out = ControlOutput::default();
-        match self.law_at_order(t, x, r, state, rate, &mut out) {
-            Ok(()) if out.mu.is_finite() => Ok(out.mu),
-            failed => Err(diagnose(t, x, r, state, failed.err())),
-        }
+        // `checked_law` and `law` inlined here: the terms only `evaluate` returns are dead stores, removed.
+        checked_law(
+            (self.order, self.state_len()),
+            t,
+            x,
+            r,
+            state,
+            rate,
+            |rate, out| self.law_at_order(t, x, r, state, rate, out),
+        )
+        .map(|out| out.mu)
     }
 }
 

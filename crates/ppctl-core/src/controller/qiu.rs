@@ -10,7 +10,7 @@
 //! With $\eta = 1/2$ the power is 0 and $\operatorname{sig}^0$ is the sign function: the chatter
 //! of Fig. 6(a).
 
-use super::{check_finite, check_lengths, diagnose, ControlOutput, Controller, Reference};
+use super::{check_finite, check_lengths, checked_law, ControlOutput, Controller, Reference};
 use crate::error::{finite, positive};
 use crate::filter::FirstOrderFilter;
 use crate::funnel::{ErrorTransform, FractionalFunnel, Funnel, TanTransform};
@@ -171,12 +171,9 @@ impl<F: Real> Controller<F> for QiuController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<ControlOutput<F>, CoreError> {
-        check_lengths(2, self.state_len(), x, state, Some(rate))?;
-        let mut out = ControlOutput::default();
-        match self.law(t, x, r, state, rate, &mut out) {
-            Ok(()) if out.mu.is_finite() => Ok(out),
-            failed => Err(diagnose(t, x, r, state, failed.err())),
-        }
+        checked_law((2, self.state_len()), t, x, r, state, rate, |rate, out| {
+            self.law(t, x, r, state, rate, out)
+        })
     }
 
     #[inline]
@@ -188,19 +185,17 @@ impl<F: Real> Controller<F> for QiuController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<F, CoreError> {
-        check_lengths(2, self.state_len(), x, state, Some(rate))?;
-        // `law` inlined here: the terms only `evaluate` returns are dead stores, removed.
-        let mut out = ControlOutput::default();
-        match self.law(t, x, r, state, rate, &mut out) {
-            Ok(()) if out.mu.is_finite() => Ok(out.mu),
-            failed => Err(diagnose(t, x, r, state, failed.err())),
-        }
+        // `checked_law` and `law` inlined here: the terms only `evaluate` returns are dead stores, removed.
+        checked_law((2, self.state_len()), t, x, r, state, rate, |rate, out| {
+            self.law(t, x, r, state, rate, out)
+        })
+        .map(|out| out.mu)
     }
 }
 
 impl<F: Real> QiuController<F> {
     /// (4.3) and the observer's rates, on inputs of the right lengths; `out.mu` may be
-    /// non-finite, and non-finite inputs are not checked (see [`diagnose`]).
+    /// non-finite, and non-finite inputs are not checked (see [`diagnose`](super::diagnose)).
     #[inline(always)]
     fn law(
         &self,
