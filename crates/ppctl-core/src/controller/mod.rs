@@ -128,23 +128,43 @@ pub(crate) fn check_finite<F: Real>(t: F, v: &[F], quantity: Quantity) -> Result
     }
 }
 
+/// A control law on inputs already checked for length: what [`checked_law`] wraps, for the
+/// controllers' `evaluate` and `control` alike. A trait and not a closure, so that `write`
+/// (`#[inline(always)]` in each controller) is always inlined: into `control`, the terms only
+/// `evaluate` returns are then dead stores, removed. (A closure the size of the law is left out
+/// of line by LLVM in some binaries and not in others, and costs half again as much there.)
+pub(crate) trait UncheckedLaw<F: Real> {
+    /// The plant order and the controller's state length.
+    fn lengths(&self) -> (usize, usize);
+
+    /// Writes the output into `out` and the state's rates into `rate`; `out.mu` may be
+    /// non-finite, and non-finite inputs are not checked (see [`diagnose`]).
+    fn write(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError>;
+}
+
 /// A law's output after the length checks, or its error: the law's own, or, when $\mu$ is not
-/// finite, the first non-finite input ([`diagnose`]). `law` writes the output and the rates
-/// into `rate`. Inlined into `control`, the terms only `evaluate` returns are dead stores,
-/// removed.
+/// finite, the first non-finite input ([`diagnose`]).
 #[inline(always)]
 pub(crate) fn checked_law<F: Real>(
-    (order, state_len): (usize, usize),
+    law: &impl UncheckedLaw<F>,
     t: F,
     x: &[F],
     r: Reference<F>,
     state: &[F],
     rate: &mut [F],
-    law: impl FnOnce(&mut [F], &mut ControlOutput<F>) -> Result<(), CoreError>,
 ) -> Result<ControlOutput<F>, CoreError> {
+    let (order, state_len) = law.lengths();
     check_lengths(order, state_len, x, state, Some(rate))?;
     let mut out = ControlOutput::default();
-    match law(rate, &mut out) {
+    match law.write(t, x, r, state, rate, &mut out) {
         Ok(()) if out.mu.is_finite() => Ok(out),
         failed => Err(diagnose(t, x, r, state, failed.err())),
     }

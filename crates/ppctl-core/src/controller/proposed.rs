@@ -6,7 +6,8 @@
 //! $$s_n = \xi_n - \zeta_{n-1} + \sigma,\qquad \mu = \frac{-k_n s_n - \hat f + \dot\zeta_{n-1} - s_{n-1}}{m}\tag{3.6–3.7}$$
 
 use super::{
-    check_finite, check_lengths, checked_law, ControlOutput, Controller, Reference, MAX_ORDER,
+    check_finite, check_lengths, checked_law, ControlOutput, Controller, Reference, UncheckedLaw,
+    MAX_ORDER,
 };
 use crate::error::{finite, positive};
 use crate::filter::FirstOrderFilter;
@@ -291,15 +292,7 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<ControlOutput<F>, CoreError> {
-        checked_law(
-            (self.order, self.state_len()),
-            t,
-            x,
-            r,
-            state,
-            rate,
-            |rate, out| self.law_at_order(t, x, r, state, rate, out),
-        )
+        checked_law(self, t, x, r, state, rate)
     }
 
     #[inline]
@@ -311,17 +304,27 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<F, CoreError> {
-        // `checked_law` and `law` inlined here: the terms only `evaluate` returns are dead stores, removed.
-        checked_law(
-            (self.order, self.state_len()),
-            t,
-            x,
-            r,
-            state,
-            rate,
-            |rate, out| self.law_at_order(t, x, r, state, rate, out),
-        )
-        .map(|out| out.mu)
+        checked_law(self, t, x, r, state, rate).map(|out| out.mu)
+    }
+}
+
+impl<F: Real> UncheckedLaw<F> for ProposedController<F> {
+    #[inline(always)]
+    fn lengths(&self) -> (usize, usize) {
+        (self.order, self.state_len())
+    }
+
+    #[inline(always)]
+    fn write(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError> {
+        self.law_at_order(t, x, r, state, rate, out)
     }
 }
 

@@ -10,7 +10,9 @@
 //! With $\eta = 1/2$ the power is 0 and $\operatorname{sig}^0$ is the sign function: the chatter
 //! of Fig. 6(a).
 
-use super::{check_finite, check_lengths, checked_law, ControlOutput, Controller, Reference};
+use super::{
+    check_finite, check_lengths, checked_law, ControlOutput, Controller, Reference, UncheckedLaw,
+};
 use crate::error::{finite, positive};
 use crate::filter::FirstOrderFilter;
 use crate::funnel::{ErrorTransform, FractionalFunnel, Funnel, TanTransform};
@@ -171,9 +173,7 @@ impl<F: Real> Controller<F> for QiuController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<ControlOutput<F>, CoreError> {
-        checked_law((2, self.state_len()), t, x, r, state, rate, |rate, out| {
-            self.law(t, x, r, state, rate, out)
-        })
+        checked_law(self, t, x, r, state, rate)
     }
 
     #[inline]
@@ -185,11 +185,27 @@ impl<F: Real> Controller<F> for QiuController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<F, CoreError> {
-        // `checked_law` and `law` inlined here: the terms only `evaluate` returns are dead stores, removed.
-        checked_law((2, self.state_len()), t, x, r, state, rate, |rate, out| {
-            self.law(t, x, r, state, rate, out)
-        })
-        .map(|out| out.mu)
+        checked_law(self, t, x, r, state, rate).map(|out| out.mu)
+    }
+}
+
+impl<F: Real> UncheckedLaw<F> for QiuController<F> {
+    #[inline(always)]
+    fn lengths(&self) -> (usize, usize) {
+        (2, self.state_len())
+    }
+
+    #[inline(always)]
+    fn write(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError> {
+        self.law(t, x, r, state, rate, out)
     }
 }
 

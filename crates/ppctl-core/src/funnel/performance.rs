@@ -55,6 +55,9 @@ pub struct PolynomialFunnel<F> {
     order: u32,
     /// $1/t_s$: the bound is evaluated at every stage, a division is not free.
     inv_ts: F,
+    /// $a_0 - a_\infty$ and $m (a_0 - a_\infty) / t_s$, the factors of $h$ and $\dot h$.
+    span: F,
+    rate_scale: F,
 }
 
 impl<F: Real> PolynomialFunnel<F> {
@@ -73,12 +76,16 @@ impl<F: Real> PolynomialFunnel<F> {
                 requirement: Requirement::AtLeastTwo,
             });
         }
+        let inv_ts = F::one() / ts;
+        let span = a0 - a_inf;
         Ok(Self {
             a0,
             a_inf,
             ts,
             order,
-            inv_ts: F::one() / ts,
+            inv_ts,
+            span,
+            rate_scale: span * F::lit(f64::from(order)) * inv_ts,
         })
     }
 
@@ -150,11 +157,9 @@ impl<F: Real> PerformanceFunction<F> for PolynomialFunnel<F> {
         // (1 - t/ts)^(m-1) by multiplication: m is small, and `powi` is a library call. From r,
         // so the paper's m = 2 takes no turn of the loop.
         let rm1 = (2..self.order).fold(r, |p, _| p * r);
-        let m = F::lit(f64::from(self.order));
-        let d = self.a0 - self.a_inf;
         Bound {
-            value: self.a_inf + d * rm1 * r,
-            rate: -d * m * rm1 * self.inv_ts,
+            value: self.a_inf + self.span * rm1 * r,
+            rate: -self.rate_scale * rm1,
         }
     }
     fn initial(&self) -> F {
@@ -311,7 +316,7 @@ pub enum Performance<F> {
 }
 
 impl<F: Real> PerformanceFunction<F> for Performance<F> {
-    #[inline]
+    #[inline(always)]
     fn bound(&self, t: F) -> Bound<F> {
         match self {
             Performance::Polynomial(p) => p.bound(t),

@@ -128,7 +128,7 @@ impl<F: Real> FixedTimeObserver<F> {
     }
 
     /// $\dot w = \hat f + m\mu$ into `rate[0]`, $\dot{\hat\theta} = -\sigma\varphi - \gamma\hat\theta$ into `rate[1..]`.
-    #[inline]
+    #[inline(always)]
     pub fn rates(&self, est: &FixedTimeEstimate<F>, m_mu: F, state: &[F], rate: &mut [F]) {
         rate[0] = est.fhat + m_mu;
         // φ_j = phi_scale · w_j, the scale folded into σ: one pass over the weights.
