@@ -220,7 +220,7 @@ fn check_same_result() {
     );
 }
 
-/// Alternates the three variants for `rounds` rounds and prints the fastest run of each and
+/// Alternates the three variants for `rounds` rounds (every other round in reverse) and prints the fastest run of each and
 /// the ratios: on a shared machine, whose speed drifts over seconds, this comparison is steadier
 /// than criterion's one-group-after-another (round by round the three see the same machine).
 fn interleaved(rounds: usize) {
@@ -242,9 +242,15 @@ fn interleaved(rounds: usize) {
         }),
     ];
     let mut ms = vec![Vec::new(); 3];
-    for _ in 0..rounds {
-        for (v, (_, f)) in variants.iter().enumerate() {
-            ms[v].push(time(*f));
+    for round in 0..rounds {
+        // Every other round in reverse order: no variant always runs just after the same one.
+        for i in 0..variants.len() {
+            let v = if round % 2 == 0 {
+                i
+            } else {
+                variants.len() - 1 - i
+            };
+            ms[v].push(time(variants[v].1));
         }
     }
     let min = |v: &[f64]| v.iter().copied().fold(f64::INFINITY, f64::min);
@@ -280,7 +286,17 @@ fn main() {
     check_same_result();
     // `cargo bench` passes --bench; `cargo test --benches` runs only the check and one pass.
     if std::env::args().any(|a| a == "--bench") {
-        interleaved(10);
+        // 30 rounds by default: on a shared machine the fastest of fewer runs still varies by
+        // ±10% from one invocation to the next. `PPCTL_BENCH_ROUNDS=N` for another count.
+        let rounds = match std::env::var("PPCTL_BENCH_ROUNDS") {
+            Ok(v) => v
+                .parse()
+                .ok()
+                .filter(|&n: &usize| n > 0)
+                .unwrap_or_else(|| panic!("PPCTL_BENCH_ROUNDS={v:?}: expected a positive count")),
+            Err(_) => 30,
+        };
+        interleaved(rounds);
     }
     let mut c = Criterion::default().configure_from_args();
     let mut g = c.benchmark_group("proposed case rk4 dt=1e-4 0-30 s");

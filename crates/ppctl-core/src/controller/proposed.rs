@@ -184,7 +184,8 @@ impl<F: Real> ProposedController<F> {
     }
 
     /// [`law`](Self::law) with the order as a constant for $n = 2, 3$: its loops (and the
-    /// basis's over the inputs) then have constant trip counts and unroll.
+    /// basis's over the inputs) then have constant trip counts and unroll. $n = 2$, the paper's
+    /// case, inline; the others out of line ([`law_above_two`](Self::law_above_two)).
     #[inline(always)]
     fn law_at_order(
         &self,
@@ -195,11 +196,36 @@ impl<F: Real> ProposedController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        match self.order {
-            2 => self.law(t, &x[..2], r, state, rate, out),
-            3 => self.law(t, &x[..3], r, state, rate, out),
-            _ => self.law(t, x, r, state, rate, out),
+        if self.order == 2 {
+            return self.law(t, &x[..2], r, state, rate, out);
         }
+        // The other orders into an output of their own, copied whole. Inline, and into `out`,
+        // their loops would index `out`'s arrays at run time (n = 3 too, in `chain`'s loop),
+        // which keeps `out` in memory for n = 2 as well, where every index is a constant and
+        // the terms `control` does not return are otherwise removed: 623 instructions per
+        // `control` against 596 this way, `evaluate` 839 against 771 (callgrind).
+        let (outcome, own) = self.law_above_two(t, x, r, state, rate);
+        *out = own;
+        outcome
+    }
+
+    /// [`law`](Self::law) for $n \ge 3$ ($n = 3$ with the order a constant), out of line and
+    /// into an output of its own: see [`law_at_order`](Self::law_at_order).
+    #[inline(never)]
+    fn law_above_two(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+    ) -> (Result<(), CoreError>, ControlOutput<F>) {
+        let mut own = ControlOutput::default();
+        let outcome = match self.order {
+            3 => self.law(t, &x[..3], r, state, rate, &mut own),
+            _ => self.law(t, x, r, state, rate, &mut own),
+        };
+        (outcome, own)
     }
 
     /// (3.1)–(3.7) and the observer's rates for order $n$ = `x.len()`, on inputs of the right
@@ -424,6 +450,64 @@ mod tests {
         assert!(close(rate[1], fhat + 5.0 * mu));
         for l in 0..11 {
             assert!(close(rate[2 + l], -sigma * w[l] / sw - 0.5 * z[2 + l]));
+        }
+    }
+
+    /// `law_at_order`'s arms (n = 2 inline, n = 3 with the order a constant, out of line, and
+    /// the run-time order) give what the run-time-length `law` gives, bit for bit, every term.
+    #[test]
+    fn every_order_dispatch_matches_the_run_time_law_bit_for_bit() {
+        for n in 2..=5 {
+            let funnel = LogTransform::general(
+                PolynomialFunnel::quadratic(-2.0, -0.1, 5.0).unwrap().into(),
+                PolynomialFunnel::quadratic(2.0, 0.1, 5.0).unwrap().into(),
+            )
+            .unwrap();
+            let obs = FixedTimeObserver::new(
+                2.0_f64,
+                3.0,
+                0.5,
+                1.5,
+                0.5,
+                GaussianBasis::paper(n, RuleBase::Paired).unwrap(),
+            )
+            .unwrap();
+            let k: Vec<f64> = (0..n).map(|i| 2.0 + i as f64).collect();
+            let tau: Vec<f64> = (1..n).map(|i| 5.0 * (i + 1) as f64).collect();
+            let c = ProposedController::new(&k, &tau, funnel.into(), obs, 2.0, 0.1).unwrap();
+            let x: Vec<f64> = (0..n).map(|i| 0.3 - 0.17 * i as f64).collect();
+            let r = Reference {
+                yd: 0.25,
+                yd_dot: 0.4,
+            };
+            let len = c.state_len();
+            let mut z = vec![0.0; len];
+            c.initial_state(0.0, &x, r, &mut z).unwrap();
+            // Off the initial point: filters off their inputs, weights off zero.
+            for (j, zj) in z.iter_mut().enumerate() {
+                *zj += 0.01 * (j as f64 + 1.0);
+            }
+            for t in [0.5, 4.0] {
+                let mut rate = vec![0.0; len];
+                let out = c.evaluate(t, &x, r, &z, &mut rate).unwrap();
+                let mut rate_law = vec![0.0; len];
+                let mut out_law = ControlOutput::default();
+                c.law(t, &x, r, &z, &mut rate_law, &mut out_law).unwrap();
+                assert_eq!(out, out_law, "n = {n}, t = {t}");
+                assert_eq!(
+                    rate.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    rate_law.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    "n = {n}, t = {t}"
+                );
+                let mut rate_control = vec![0.0; len];
+                let mu = c.control(t, &x, r, &z, &mut rate_control).unwrap();
+                assert_eq!(mu.to_bits(), out_law.mu.to_bits(), "n = {n}, t = {t}");
+                assert_eq!(rate_control, rate_law, "n = {n}, t = {t}");
+                assert!(
+                    out.s[..n].iter().all(|s| *s != 0.0),
+                    "n = {n}: every s_i set"
+                );
+            }
         }
     }
 
