@@ -88,6 +88,11 @@ const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 10.0;
 /// Lund stabilisation exponent (`dopri5.f`'s default).
 const BETA: f64 = 0.04;
+/// The exponent of the error in the step-size factor, $1/5 - 0.75\beta$.
+const EXPO1: f64 = 0.2 - 0.75 * BETA;
+/// $\ln 10^{-4}$: the floor of the remembered error, as a logarithm (test
+/// `error_floor_is_ln_1e_minus_4`).
+const LN_ERR_FLOOR: f64 = -9.210340371976182;
 /// Shrink factor after a step whose stages failed to evaluate.
 const FAILURE_SHRINK: f64 = 0.25;
 
@@ -132,15 +137,31 @@ pub struct Dopri5 {
     y_k1: Vec<f64>,
     t_k1: f64,
     k1_valid: bool,
-    /// $r_1 \dots r_5$ of the last accepted step.
+    /// $r_1 \dots r_5$ of the last accepted step (see `dense`).
     rcont: [Vec<f64>; 5],
+    dense: Dense,
     /// $(t_n, h)$ of the last accepted step.
     last_step: Option<(f64, f64)>,
-    /// $\lVert\varepsilon\rVert$ of the last accepted step (floored at $10^{-4}$).
-    err_old: f64,
+    /// $\ln\lVert\varepsilon\rVert$ of the last accepted step (floored at $\ln 10^{-4}$): its power
+    /// $\lVert\varepsilon\rVert^{-\beta}$ joins the new error's in one exponential.
+    ln_err_old: f64,
     /// The previous attempt was rejected.
     after_rejection: bool,
     stats: IntegrationStats,
+}
+
+/// What `rcont` holds. Half of the paper's steps hold no sample, so the dense output is built
+/// only when asked for, from the stages the step leaves in place until the next one begins.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Dense {
+    /// No step accepted yet (or since [`Dopri5::reset`]).
+    None,
+    /// `rcont[0]` holds $y_n$ of the last accepted step, whose stages are still in place.
+    Pending,
+    /// `rcont` holds the last accepted step's coefficients.
+    Built,
+    /// The next step began before the last one's dense output was asked for.
+    Lost,
 }
 
 impl Dopri5 {
@@ -164,8 +185,9 @@ impl Dopri5 {
             t_k1: f64::NAN,
             k1_valid: false,
             rcont: [v(), v(), v(), v(), v()],
+            dense: Dense::None,
             last_step: None,
-            err_old: 1e-4,
+            ln_err_old: LN_ERR_FLOOR,
             after_rejection: false,
             stats: IntegrationStats::default(),
         })
@@ -196,7 +218,8 @@ impl Dopri5 {
     pub fn reset(&mut self) {
         self.k1_valid = false;
         self.last_step = None;
-        self.err_old = 1e-4;
+        self.dense = Dense::None;
+        self.ln_err_old = LN_ERR_FLOOR;
         self.after_rejection = false;
         self.stats = IntegrationStats::default();
     }
@@ -215,6 +238,9 @@ impl Dopri5 {
         y: &[f64],
     ) -> Result<f64, SimError> {
         assert_eq!(y.len(), self.dim(), "state length vs stepper dimension");
+        if self.dense == Dense::Pending {
+            self.dense = Dense::Lost;
+        }
         self.ensure_k1(sys, t, y)?;
         let Dopri5Settings {
             rtol, atol, h_max, ..
@@ -269,6 +295,9 @@ impl Dopri5 {
         h: f64,
     ) -> Result<StepOutcome, SimError> {
         assert_eq!(y.len(), self.dim(), "state length vs stepper dimension");
+        if self.dense == Dense::Pending {
+            self.dense = Dense::Lost;
+        }
         self.ensure_k1(sys, t, y)?;
         let Dopri5Settings { h_min, h_max, .. } = self.settings;
         let err = match self.attempt(sys, t, y, h) {
@@ -286,21 +315,24 @@ impl Dopri5 {
                 });
             }
         };
-        let fac11 = err.powf(0.2 - 0.75 * BETA);
+        // Hairer's fac11 = err^expo1 and fac = fac11 / err_old^β, through one logarithm and one
+        // exponential instead of two powers (ln 0 = -inf gives the factor 0 of 0^expo1).
+        let ln_err = err.ln();
         if err <= 1.0 {
-            let fac =
-                (fac11 / self.err_old.powf(BETA) / SAFETY).clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
+            let fac = ((EXPO1 * ln_err - BETA * self.ln_err_old).exp() / SAFETY)
+                .clamp(1.0 / FAC_MAX, 1.0 / FAC_MIN);
             let mut h_next = (h / fac).min(h_max);
             if self.after_rejection {
                 h_next = h_next.min(h);
             }
-            self.err_old = err.max(1e-4);
+            self.ln_err_old = ln_err.max(LN_ERR_FLOOR);
             self.after_rejection = false;
             self.accept(t, y, h);
             Ok(StepOutcome::Accepted { h_next })
         } else {
             self.stats.rejected += 1;
             self.after_rejection = true;
+            let fac11 = (EXPO1 * ln_err).exp();
             let h_next = h / (1.0 / FAC_MIN).min(fac11 / SAFETY);
             if h_next < h_min {
                 return Err(SimError::StepSizeTooSmall {
@@ -316,11 +348,26 @@ impl Dopri5 {
     /// Writes the dense-output approximation of $y(t)$ into `out`, for $t$ in the last
     /// accepted step $[t_n, t_n + h]$ (slightly outside extrapolates the same quartic).
     ///
+    /// The first call after an accepted step builds the step's coefficients from its stages,
+    /// which the next [`step`](Self::step) overwrites: ask before stepping on (every later
+    /// call, until the next accepted step, reuses them).
+    ///
     /// # Panics
-    /// Before the first accepted step, or if `out` has the wrong length.
-    pub fn dense_output(&self, t: f64, out: &mut [f64]) {
+    /// Before the first accepted step, if the next step began before the first call, or if
+    /// `out` has the wrong length.
+    pub fn dense_output(&mut self, t: f64, out: &mut [f64]) {
         let (t_old, h) = self.last_step.expect("dense output needs an accepted step");
         assert_eq!(out.len(), self.dim(), "output length vs stepper dimension");
+        match self.dense {
+            Dense::Built => {}
+            Dense::Pending => {
+                with_const_len!(out.len(), |n| self.build_dense_len(h, n));
+                self.dense = Dense::Built;
+            }
+            Dense::Lost | Dense::None => panic!(
+                "dense output of the step from t = {t_old} asked for after the next step began"
+            ),
+        }
         let theta = (t - t_old) / h;
         let theta1 = 1.0 - theta;
         let [r1, r2, r3, r4, r5] = &self.rcont;
@@ -421,50 +468,59 @@ impl Dopri5 {
         Ok(if n == 0 { 0.0 } else { (sum / n as f64).sqrt() })
     }
 
-    /// Builds the dense output of $[t, t+h]$, moves $y_{n+1}$ into `y` and $k_7$ into `k1`.
+    /// Keeps $y_n$ for the dense output of $[t, t+h]$, moves $y_{n+1}$ into `y` and $k_7$ into
+    /// `k1`.
     fn accept(&mut self, t: f64, y: &mut [f64], h: f64) {
-        with_const_len!(y.len(), |n| self.accept_len(y, h, n));
+        with_const_len!(y.len(), |n| self.accept_len(y, n));
         std::mem::swap(&mut self.k1, &mut self.k7);
         self.t_k1 = t + h;
         self.k1_valid = true;
         self.last_step = Some((t, h));
+        self.dense = Dense::Pending;
         self.stats.steps += 1;
     }
 
-    /// The dense output and the new `y` (and its copy `y_k1`) of [`accept`](Self::accept) on
+    /// $y_n$ into `rcont[0]`, the new `y` (and its copy `y_k1`) of [`accept`](Self::accept) on
     /// the first `n` entries, `n` a constant from [`with_const_len!`].
     #[inline(always)]
-    fn accept_len(&mut self, y: &mut [f64], h: f64, n: usize) {
+    fn accept_len(&mut self, y: &mut [f64], n: usize) {
         let y = &mut y[..n];
+        self.rcont[0][..n].copy_from_slice(y);
+        y.copy_from_slice(&self.y_new[..n]);
+        self.y_k1[..n].copy_from_slice(y);
+    }
+
+    /// $r_2 \dots r_5$ of the last accepted step (of size `h`) on the first `n` entries, from
+    /// $y_n$ in `r_1`, $y_{n+1}$ and the stages: after [`accept`](Self::accept)'s swap, that
+    /// step's $k_1$ is in `k7` and its $k_7$ in `k1`.
+    #[inline(always)]
+    fn build_dense_len(&mut self, h: f64, n: usize) {
         let [r1, r2, r3, r4, r5] = &mut self.rcont;
         let (r1, r2, r3, r4, r5) = (
-            &mut r1[..n],
+            &r1[..n],
             &mut r2[..n],
             &mut r3[..n],
             &mut r4[..n],
             &mut r5[..n],
         );
         let (k1, k3, k4, k5, k6, k7) = (
-            &self.k1[..n],
+            &self.k7[..n],
             &self.k3[..n],
             &self.k4[..n],
             &self.k5[..n],
             &self.k6[..n],
-            &self.k7[..n],
+            &self.k1[..n],
         );
         let y_new = &self.y_new[..n];
         for i in 0..n {
-            let ydiff = y_new[i] - y[i];
+            let ydiff = y_new[i] - r1[i];
             let bspl = h * k1[i] - ydiff;
-            r1[i] = y[i];
             r2[i] = ydiff;
             r3[i] = bspl;
             r4[i] = ydiff - h * k7[i] - bspl;
             r5[i] =
                 h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
         }
-        y.copy_from_slice(y_new);
-        self.y_k1[..n].copy_from_slice(y);
     }
 
     /// The error for a step from `t` of size `h` whose estimate is not finite and that may not
@@ -565,10 +621,14 @@ mod tests {
             }
             let (mut y_fixed, mut y_run_time) = (y0.clone(), y0.clone());
             fixed.accept(t, &mut y_fixed, h);
-            run_time.accept_len(&mut y_run_time, h, black_box(len));
+            run_time.accept_len(&mut y_run_time, black_box(len));
+            std::mem::swap(&mut run_time.k1, &mut run_time.k7);
             assert_ne!(y_fixed, y0, "len {len}");
             assert_eq!(bits(&y_fixed), bits(&y_run_time), "len {len}");
             assert_eq!(bits(&fixed.y_k1), bits(&y_fixed), "len {len}");
+            let mut sample = vec![0.0; len];
+            fixed.dense_output(t + 0.5 * h, &mut sample);
+            run_time.build_dense_len(h, black_box(len));
             for (a, b) in fixed.rcont.iter().zip(&run_time.rcont) {
                 assert_eq!(bits(a), bits(b), "len {len}");
             }
@@ -579,6 +639,22 @@ mod tests {
             y_fixed[len - 1] += 1e-12;
             fixed.ensure_k1(&mut sys, t + h, &y_fixed).unwrap();
             assert_eq!(fixed.stats.rhs_evals, evals + 1, "len {len}");
+        }
+    }
+
+    #[test]
+    fn error_floor_is_ln_1e_minus_4() {
+        assert_eq!(LN_ERR_FLOOR, 1e-4_f64.ln());
+        // The step-size factor through ln/exp is the powers' to rounding.
+        for err in [1e-12_f64, 1e-4, 0.3, 1.0, 7.0] {
+            for err_old in [1e-4_f64, 0.01, 0.9] {
+                let powers = err.powf(EXPO1) / err_old.powf(BETA);
+                let one_exp = (EXPO1 * err.ln() - BETA * err_old.ln()).exp();
+                assert!(
+                    (one_exp - powers).abs() <= 1e-14 * powers,
+                    "{err} {err_old}"
+                );
+            }
         }
     }
 
@@ -685,6 +761,49 @@ mod tests {
             assert!(4 * s.stats.steps < s.samples.len(), "{}", p.name);
             assert!(err < 1e-7, "{}: {err}", p.name);
         }
+    }
+
+    /// Built on the first request, the coefficients serve every later sample of the step,
+    /// also after a rejected attempt; a step left unasked is not interpolated from the stages
+    /// of a later attempt.
+    #[test]
+    fn dense_output_is_built_once_per_step_and_not_from_the_next_steps_stages() {
+        let mut sys = Ring(5);
+        let y0 = sys.y0();
+        let mut d = Dopri5::new(5, Dopri5Settings::default()).unwrap();
+        let (t, h) = (0.3, 0.01);
+        let mut y = y0.clone();
+        assert!(matches!(
+            d.step(&mut sys, t, &mut y, h).unwrap(),
+            StepOutcome::Accepted { .. }
+        ));
+        let (mut a, mut b, mut end) = (vec![0.0; 5], vec![0.0; 5], vec![0.0; 5]);
+        d.dense_output(t + 0.3 * h, &mut a);
+        d.dense_output(t + h, &mut end);
+        assert_eq!(end, y, "the quartic ends on y_(n+1)");
+        // A rejected attempt overwrites the stages, not the built coefficients.
+        let mut y_try = y.clone();
+        assert!(matches!(
+            d.step(&mut sys, t + h, &mut y_try, 1e3).unwrap(),
+            StepOutcome::Rejected { .. }
+        ));
+        d.dense_output(t + 0.3 * h, &mut b);
+        assert_eq!(bits(&a), bits(&b));
+        // Accepted and not asked for, then a rejected attempt: the step's stages are gone, and
+        // asking now panics rather than mix two steps.
+        assert!(matches!(
+            d.step(&mut sys, t + h, &mut y, h).unwrap(),
+            StepOutcome::Accepted { .. }
+        ));
+        let mut y_try = y.clone();
+        assert!(matches!(
+            d.step(&mut sys, t + 2.0 * h, &mut y_try, 1e3).unwrap(),
+            StepOutcome::Rejected { .. }
+        ));
+        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            d.dense_output(t + 1.5 * h, &mut a)
+        }));
+        assert!(caught.is_err());
     }
 
     #[test]
