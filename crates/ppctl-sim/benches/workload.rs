@@ -8,8 +8,9 @@
 //! ```
 //!
 //! Workloads: `law` (the proposed law with every term, `evaluate`), `control` (the same, μ and
-//! ż only), `qiu` (Qiu's law, `evaluate`), each repeated as many times as the second argument
-//! says (default 100 000) at the point of `benches/paper.rs`; `rk4` and `dopri5`, the
+//! ż only), `anycontrol` (`control` through [`AnyController`], as the closed loop calls it),
+//! `qiu` (Qiu's law, `evaluate`), each repeated as many times as the second argument says
+//! (default 100 000) at the point of `benches/paper.rs`; `rk4` and `dopri5`, the
 //! proposed case 0–30 s as `paper::run` records it (RK4 at dt = 1e-4; Dormand–Prince at
 //! rtol 1e-8). `cargo bench` runs this target with `--bench` only, and then it does nothing.
 
@@ -18,7 +19,7 @@
 mod common;
 
 use common::law_point;
-use ppctl_core::controller::{Controller, ProposedController, QiuController};
+use ppctl_core::controller::{AnyController, Controller, ProposedController, QiuController};
 use ppctl_sim::integrate::{Dopri5Settings, Method};
 use ppctl_sim::paper::{self, PaperCase};
 use std::hint::black_box;
@@ -56,6 +57,10 @@ fn main() {
     match which.as_str() {
         "law" => repeat_law(&ProposedController::<f64>::paper(15.0).unwrap(), n),
         "control" => repeat_control(&ProposedController::<f64>::paper(15.0).unwrap(), n),
+        "anycontrol" => repeat_control(
+            &AnyController::from(ProposedController::paper(15.0).unwrap()),
+            n,
+        ),
         "qiu" => repeat_law(&QiuController::<f64>::paper(10.0).unwrap(), n),
         "rk4" => {
             let s = paper::default_settings();
@@ -74,6 +79,6 @@ fn main() {
             assert!(run.is_complete(), "{:?}", run.outcome);
             eprintln!("{:?}", run.stats);
         }
-        other => panic!("unknown workload {other}: law, control, qiu, rk4, dopri5"),
+        other => panic!("unknown workload {other}: law, control, anycontrol, qiu, rk4, dopri5"),
     }
 }
