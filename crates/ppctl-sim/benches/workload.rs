@@ -9,8 +9,8 @@
 //!
 //! Workloads: `law` (the proposed law with every term, `evaluate`), `control` (the same, μ and
 //! ż only), `anycontrol` (`control` through [`AnyController`], as the closed loop calls it),
-//! `qiu` (Qiu's law, `evaluate`), each repeated as many times as the second argument says
-//! (default 100 000) at the point of `benches/paper.rs`; `rk4` and `dopri5`, the
+//! `qiu` (Qiu's law, `evaluate`), `qiucontrol` (its `control`), each repeated as many times
+//! as the second argument says (default 100 000) at the point of `benches/paper.rs`; `rk4` and `dopri5`, the
 //! proposed case 0–30 s as `paper::run` records it (RK4 at dt = 1e-4; Dormand–Prince at
 //! rtol 1e-8). `cargo bench` runs this target with `--bench` only, and then it does nothing.
 
@@ -62,6 +62,7 @@ fn main() {
             n,
         ),
         "qiu" => repeat_law(&QiuController::<f64>::paper(10.0).unwrap(), n),
+        "qiucontrol" => repeat_control(&QiuController::<f64>::paper(10.0).unwrap(), n),
         "rk4" => {
             let s = paper::default_settings();
             let run = paper::run(PaperCase::Proposed, &s).unwrap();
@@ -79,6 +80,8 @@ fn main() {
             assert!(run.is_complete(), "{:?}", run.outcome);
             eprintln!("{:?}", run.stats);
         }
-        other => panic!("unknown workload {other}: law, control, anycontrol, qiu, rk4, dopri5"),
+        other => panic!(
+            "unknown workload {other}: law, control, anycontrol, qiu, qiucontrol, rk4, dopri5"
+        ),
     }
 }
