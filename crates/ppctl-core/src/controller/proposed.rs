@@ -453,28 +453,34 @@ mod tests {
         }
     }
 
+    /// A controller of order `k.len()` in the funnel $\pm h(t; 2, 0.1, 5)$, observer gains
+    /// (2, 3, 0.5, 1.5, 0.5), the paper's paired rules, slope 2.
+    fn symmetric_funnel_controller(k: &[f64], tau: &[f64], w0: f64) -> ProposedController<f64> {
+        let funnel = LogTransform::general(
+            PolynomialFunnel::quadratic(-2.0, -0.1, 5.0).unwrap().into(),
+            PolynomialFunnel::quadratic(2.0, 0.1, 5.0).unwrap().into(),
+        )
+        .unwrap();
+        let obs = FixedTimeObserver::new(
+            2.0,
+            3.0,
+            0.5,
+            1.5,
+            0.5,
+            GaussianBasis::paper(k.len(), RuleBase::Paired).unwrap(),
+        )
+        .unwrap();
+        ProposedController::new(k, tau, funnel.into(), obs, 2.0, w0).unwrap()
+    }
+
     /// `law_at_order`'s arms (n = 2 inline, n = 3 with the order a constant, out of line, and
     /// the run-time order) give what the run-time-length `law` gives, bit for bit, every term.
     #[test]
     fn every_order_dispatch_matches_the_run_time_law_bit_for_bit() {
         for n in 2..=5 {
-            let funnel = LogTransform::general(
-                PolynomialFunnel::quadratic(-2.0, -0.1, 5.0).unwrap().into(),
-                PolynomialFunnel::quadratic(2.0, 0.1, 5.0).unwrap().into(),
-            )
-            .unwrap();
-            let obs = FixedTimeObserver::new(
-                2.0_f64,
-                3.0,
-                0.5,
-                1.5,
-                0.5,
-                GaussianBasis::paper(n, RuleBase::Paired).unwrap(),
-            )
-            .unwrap();
             let k: Vec<f64> = (0..n).map(|i| 2.0 + i as f64).collect();
             let tau: Vec<f64> = (1..n).map(|i| 5.0 * (i + 1) as f64).collect();
-            let c = ProposedController::new(&k, &tau, funnel.into(), obs, 2.0, 0.1).unwrap();
+            let c = symmetric_funnel_controller(&k, &tau, 0.1);
             let x: Vec<f64> = (0..n).map(|i| 0.3 - 0.17 * i as f64).collect();
             let r = Reference {
                 yd: 0.25,
@@ -513,29 +519,7 @@ mod tests {
 
     #[test]
     fn third_order_chain_follows_3_3_to_3_7() {
-        let funnel = LogTransform::general(
-            PolynomialFunnel::quadratic(-2.0, -0.1, 5.0).unwrap().into(),
-            PolynomialFunnel::quadratic(2.0, 0.1, 5.0).unwrap().into(),
-        )
-        .unwrap();
-        let obs = FixedTimeObserver::new(
-            2.0_f64,
-            3.0,
-            0.5,
-            1.5,
-            0.5,
-            GaussianBasis::paper(3, RuleBase::Paired).unwrap(),
-        )
-        .unwrap();
-        let c = ProposedController::new(
-            &[2.0, 3.0, 4.0],
-            &[10.0, 15.0],
-            funnel.into(),
-            obs,
-            2.0,
-            0.0,
-        )
-        .unwrap();
+        let c = symmetric_funnel_controller(&[2.0, 3.0, 4.0], &[10.0, 15.0], 0.0);
         assert_eq!(c.state_len(), 2 + 1 + 11);
         let x = [0.5_f64, -0.2, 0.3];
         let r = Reference {
