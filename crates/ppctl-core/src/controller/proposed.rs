@@ -183,34 +183,8 @@ impl<F: Real> ProposedController<F> {
         Ok((s_prev, dz))
     }
 
-    /// [`law`](Self::law) with the order as a constant for $n = 2, 3$: its loops (and the
-    /// basis's over the inputs) then have constant trip counts and unroll. $n = 2$, the paper's
-    /// case, inline; the others out of line ([`law_above_two`](Self::law_above_two)).
-    #[inline(always)]
-    fn law_at_order(
-        &self,
-        t: F,
-        x: &[F],
-        r: Reference<F>,
-        state: &[F],
-        rate: &mut [F],
-        out: &mut ControlOutput<F>,
-    ) -> Result<(), CoreError> {
-        if self.order == 2 {
-            return self.law(t, &x[..2], r, state, rate, out);
-        }
-        // The other orders into an output of their own, copied whole. Inline, and into `out`,
-        // their loops would index `out`'s arrays at run time (n = 3 too, in `chain`'s loop),
-        // which keeps `out` in memory for n = 2 as well, where every index is a constant and
-        // the terms `control` does not return are otherwise removed: 623 instructions per
-        // `control` against 596 this way, `evaluate` 839 against 771 (callgrind).
-        let (outcome, own) = self.law_above_two(t, x, r, state, rate);
-        *out = own;
-        outcome
-    }
-
     /// [`law`](Self::law) for $n \ge 3$ ($n = 3$ with the order a constant), out of line and
-    /// into an output of its own: see [`law_at_order`](Self::law_at_order).
+    /// into an output of its own: see [`UncheckedLaw::write`].
     #[inline(never)]
     fn law_above_two(
         &self,
@@ -340,6 +314,9 @@ impl<F: Real> UncheckedLaw<F> for ProposedController<F> {
         (self.order, self.state_len())
     }
 
+    /// [`law`](Self::law) with the order as a constant for $n = 2, 3$: its loops (and the
+    /// basis's over the inputs) then have constant trip counts and unroll. $n = 2$, the paper's
+    /// case, inline; the others out of line ([`law_above_two`](Self::law_above_two)).
     #[inline(always)]
     fn write(
         &self,
@@ -350,7 +327,17 @@ impl<F: Real> UncheckedLaw<F> for ProposedController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        self.law_at_order(t, x, r, state, rate, out)
+        if self.order == 2 {
+            return self.law(t, &x[..2], r, state, rate, out);
+        }
+        // The other orders into an output of their own, copied whole. Inline, and into `out`,
+        // their loops would index `out`'s arrays at run time (n = 3 too, in `chain`'s loop),
+        // which keeps `out` in memory for n = 2 as well, where every index is a constant and
+        // the terms `control` does not return are otherwise removed: 623 instructions per
+        // `control` against 596 this way, `evaluate` 839 against 771 (callgrind).
+        let (outcome, own) = self.law_above_two(t, x, r, state, rate);
+        *out = own;
+        outcome
     }
 }
 
@@ -473,7 +460,7 @@ mod tests {
         ProposedController::new(k, tau, funnel.into(), obs, 2.0, w0).unwrap()
     }
 
-    /// `law_at_order`'s arms (n = 2 inline, n = 3 with the order a constant, out of line, and
+    /// `write`'s arms (n = 2 inline, n = 3 with the order a constant, out of line, and
     /// the run-time order) give what the run-time-length `law` gives, bit for bit, every term.
     #[test]
     fn every_order_dispatch_matches_the_run_time_law_bit_for_bit() {

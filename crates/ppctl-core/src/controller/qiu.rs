@@ -195,25 +195,9 @@ impl<F: Real> UncheckedLaw<F> for QiuController<F> {
         (2, self.state_len())
     }
 
+    /// (4.3) and the observer's rates.
     #[inline(always)]
     fn write(
-        &self,
-        t: F,
-        x: &[F],
-        r: Reference<F>,
-        state: &[F],
-        rate: &mut [F],
-        out: &mut ControlOutput<F>,
-    ) -> Result<(), CoreError> {
-        self.law(t, x, r, state, rate, out)
-    }
-}
-
-impl<F: Real> QiuController<F> {
-    /// (4.3) and the observer's rates, on inputs of the right lengths; `out.mu` may be
-    /// non-finite, and non-finite inputs are not checked (see [`diagnose`](super::diagnose)).
-    #[inline(always)]
-    fn law(
         &self,
         t: F,
         x: &[F],
