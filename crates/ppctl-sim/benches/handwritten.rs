@@ -20,6 +20,7 @@
 use criterion::{black_box, Criterion};
 use ppctl_sim::integrate::{integrate, Method};
 use ppctl_sim::paper::{self, PaperCase, INITIAL_STATE};
+use ppctl_sim::trig;
 use std::f64::consts::PI;
 use std::time::{Duration, Instant};
 
@@ -57,13 +58,13 @@ fn bound(t: f64, (a0, a_inf): (f64, f64)) -> (f64, f64) {
 }
 
 fn at_time(t: f64) -> AtTime {
-    let (s, c) = t.sin_cos();
+    let (s, c) = trig::sin_cos(t);
     let (lo, lo_rate) = bound(t, LOW);
     let (up, up_rate) = bound(t, UP);
     AtTime {
         yd: s,
         yd_dot: c,
-        d: 3.0 * (2.0 * PI * t).sin(),
+        d: 3.0 * trig::sin(2.0 * PI * t),
         lo,
         lo_rate,
         up,
@@ -138,7 +139,7 @@ fn rhs(a: &AtTime, y: &[f64; DIM], dy: &mut [f64; DIM]) {
     };
 
     dy[0] = x2;
-    dy[1] = -2.0 * x2 - 10.0 * x1.sin() + u + a.d;
+    dy[1] = -2.0 * x2 - 10.0 * trig::sin(x1) + u + a.d;
     dy[2] = zeta_rate;
     dy[3] = fhat + 5.0 * mu;
     let c = -sigma * scale;

@@ -72,6 +72,7 @@
 // `2^3^2` as `(2^3)^2`, rejects `1e-3`, reports no error positions, numbers variables
 // alphabetically, and its evaluation allocates beyond 32 nodes.
 
+use crate::trig;
 use std::f64::consts;
 use std::fmt;
 
@@ -447,8 +448,8 @@ impl Func {
     #[inline(always)]
     fn apply(self, a: f64) -> f64 {
         match self {
-            Func::Sin => a.sin(),
-            Func::Cos => a.cos(),
+            Func::Sin => trig::sin(a),
+            Func::Cos => trig::cos(a),
             Func::Tan => a.tan(),
             Func::Asin => a.asin(),
             Func::Acos => a.acos(),
@@ -1220,14 +1221,14 @@ mod tests {
     fn eval_matches_rust_closures() {
         let cases: [(&str, Reference); 12] = [
             ("-2*x2 - 10*sin(x1)", |_, x1, x2| {
-                -2.0 * x2 - 10.0 * x1.sin()
+                -2.0 * x2 - 10.0 * trig::sin(x1)
             }),
             ("3*sin(2*pi*t)", |t, _, _| {
-                3.0 * (2.0 * consts::PI * t).sin()
+                3.0 * trig::sin(2.0 * consts::PI * t)
             }),
             ("x1^2*exp(-t)", |t, x1, _| x1.powi(2) * (-t).exp()),
             ("sin(cos(x1) + exp(-t^2)) / (1 + x2^2)", |t, x1, x2| {
-                (x1.cos() + (-(t * t)).exp()).sin() / (1.0 + x2 * x2)
+                trig::sin(trig::cos(x1) + (-(t * t)).exp()) / (1.0 + x2 * x2)
             }),
             ("sqrt(abs(x1)) - tanh(x2)*cosh(0.1*t)", |t, x1, x2| {
                 x1.abs().sqrt() - x2.tanh() * (0.1 * t).cosh()
@@ -1267,7 +1268,7 @@ mod tests {
         assert_eq!(e.eval(&[1.0, 2.0, 3.0]), 3.0 - 20.0 + 100.0);
         let e = parse("-2*x2 - 10*sin(x1)", &["t", "x2", "x1"]);
         for [t, x2, x1] in grid() {
-            assert_eq!(e.eval(&[t, x2, x1]), -2.0 * x2 - 10.0 * x1.sin());
+            assert_eq!(e.eval(&[t, x2, x1]), -2.0 * x2 - 10.0 * trig::sin(x1));
         }
     }
 
@@ -1628,7 +1629,7 @@ mod tests {
         }
         let e = parse("-2*x2 - 10*sin(x1)", &TXX);
         let interpreted = best_ns(|x1| e.eval(&[0.0, x1, black_box(0.5)]));
-        let native = best_ns(|x1| -2.0 * black_box(0.5) - 10.0 * x1.sin());
+        let native = best_ns(|x1| -2.0 * black_box(0.5) - 10.0 * trig::sin(x1));
         println!(
             "eval `{}`: {interpreted:.1} ns/call (native Rust {native:.1} ns)",
             e.text()

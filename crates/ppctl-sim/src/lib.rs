@@ -9,6 +9,7 @@
 //! | [`integrate`] | explicit Euler, RK4, Dormand–Prince 5(4) with dense output |
 //! | [`closed_loop`] | reference, disturbance, actuator, plant and controller as one ODE; the runner |
 //! | [`signal`] | references $\xi_d$ with $\dot\xi_d$, disturbances $d(t,\xi)$ |
+//! | [`trig`] | the $\sin$ and $\cos$ plants and signals use |
 //! | [`expr`] | user expressions $f(t,\xi)$, $d(t,\xi)$, $\xi_d(t)$ with derivatives |
 //! | [`sampled`] | the controller at a fixed rate, zero-order hold, seeded measurement noise |
 //! | [`scenario`] | scenario files: TOML, `--set` overrides, validation, building the loop |
@@ -27,5 +28,6 @@ pub mod record;
 pub mod sampled;
 pub mod scenario;
 pub mod signal;
+pub mod trig;
 
 pub use error::SimError;

@@ -2,6 +2,7 @@
 //! $\dot\xi_d(t)$, and the external disturbance $d(t, \xi)$.
 
 use crate::expr::Expr;
+use crate::trig;
 use ppctl_core::controller::Reference;
 
 /// A reference trajectory and its derivative.
@@ -47,14 +48,14 @@ impl Sinusoid {
     /// Its value at `t`.
     #[inline]
     pub fn at(&self, t: f64) -> f64 {
-        self.amplitude * (self.omega * t + self.phase).sin() + self.offset
+        self.amplitude * trig::sin(self.omega * t + self.phase) + self.offset
     }
 }
 
 impl ReferenceSignal for Sinusoid {
     #[inline]
     fn reference(&self, t: f64) -> Reference<f64> {
-        let (s, c) = (self.omega * t + self.phase).sin_cos();
+        let (s, c) = trig::sin_cos(self.omega * t + self.phase);
         Reference {
             yd: self.amplitude * s + self.offset,
             yd_dot: self.amplitude * self.omega * c,

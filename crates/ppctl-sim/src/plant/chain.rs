@@ -47,7 +47,7 @@ mod tests {
 
     #[test]
     fn closure_drift_reproduces_the_manipulator() {
-        let chain = IntegratorChain::new(2, |_t, x| -2.0 * x[1] - 10.0 * x[0].sin());
+        let chain = IntegratorChain::new(2, |_t, x| -2.0 * x[1] - 10.0 * crate::trig::sin(x[0]));
         let p = OneLinkManipulator::paper();
         for x in [[0.1, 0.2], [-3.0, 4.0]] {
             assert_eq!(chain.drift(1.0, &x), p.drift(1.0, &x));

@@ -6,6 +6,7 @@
 //! As in (4.2), the input enters $\dot\xi_2$ with unit gain (the paper's $J = 1$).
 
 use super::Plant;
+use crate::trig;
 
 /// The one-link manipulator (4.1).
 ///
@@ -51,7 +52,8 @@ impl Plant for OneLinkManipulator {
     #[inline]
     fn drift(&self, _t: f64, x: &[f64]) -> f64 {
         // One division, not two: (−B ξ₂ − MGq sin ξ₁)/J.
-        (-self.damping * x[1] - self.mass * self.gravity * self.length * x[0].sin()) / self.inertia
+        (-self.damping * x[1] - self.mass * self.gravity * self.length * trig::sin(x[0]))
+            / self.inertia
     }
 }
 
@@ -63,7 +65,7 @@ mod tests {
     fn matches_4_2() {
         let p = OneLinkManipulator::paper();
         let x = [0.7, -1.3];
-        assert_eq!(p.drift(0.0, &x), -2.0 * x[1] - 10.0 * x[0].sin());
+        assert_eq!(p.drift(0.0, &x), -2.0 * x[1] - 10.0 * trig::sin(x[0]));
         assert_eq!(p.order(), 2);
     }
 }

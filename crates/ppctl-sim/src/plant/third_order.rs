@@ -5,6 +5,7 @@
 //! It shows the proposed controller at $n = 3$: two command filters, $s_1, s_2, s_3$.
 
 use super::Plant;
+use crate::trig;
 
 /// The third-order example.
 ///
@@ -44,6 +45,7 @@ impl Plant for ThirdOrderExample {
 
     #[inline]
     fn drift(&self, _t: f64, x: &[f64]) -> f64 {
-        -self.a1 * x[0].sin() - self.a2 * x[1] - self.a3 * x[2] + self.b * (x[0] * x[1]).cos()
+        -self.a1 * trig::sin(x[0]) - self.a2 * x[1] - self.a3 * x[2]
+            + self.b * trig::cos(x[0] * x[1])
     }
 }
