@@ -17,6 +17,8 @@
 
 #![allow(missing_docs)]
 
+mod common;
+
 use criterion::{black_box, Criterion};
 use ppctl_sim::integrate::{integrate, Method};
 use ppctl_sim::paper::{self, PaperCase, INITIAL_STATE};
@@ -243,6 +245,7 @@ fn interleaved(rounds: usize) {
         }),
     ];
     let mut ms = vec![Vec::new(); 3];
+    let clock_before = common::clock_ghz();
     for round in 0..rounds {
         // Every other round in reverse order: no variant always runs just after the same one.
         for i in 0..variants.len() {
@@ -259,7 +262,11 @@ fn interleaved(rounds: usize) {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
-    eprintln!("interleaved, {rounds} rounds (fastest run):");
+    eprintln!(
+        "interleaved, {rounds} rounds (fastest run); clock {clock_before:.2} GHz before, {:.2} after \
+         (a chain of dependent 1-cycle operations: see benches/common)",
+        common::clock_ghz()
+    );
     for (v, (name, _)) in variants.iter().enumerate() {
         let pairwise: Vec<f64> = ms[v].iter().zip(&ms[0]).map(|(g, h)| g / h).collect();
         eprintln!(
