@@ -30,6 +30,13 @@ impl Trajectory {
         self.len() == 0
     }
 
+    /// Room for `rows` more rows.
+    pub fn reserve(&mut self, rows: usize) {
+        for c in &mut self.columns {
+            c.reserve(rows);
+        }
+    }
+
     /// Appends one row; `row` has one value per column.
     pub fn push(&mut self, row: &[f64]) {
         assert_eq!(row.len(), self.columns.len(), "row width");
