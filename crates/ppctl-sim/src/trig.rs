@@ -9,8 +9,8 @@
 //! less time; 95 against 127 for the pair. Over the paper's RK4 run (callgrind) the loop
 //! without recording went from 1393 M to 1372 M instructions.
 //!
-//! The same code on every platform also gives the same bits on every platform, which the
-//! platforms' own libraries do not promise.
+//! Being plain Rust arithmetic, the same code gives the same bits on every platform with IEEE
+//! `f64` arithmetic (x86-64, AArch64), which the platforms' own libraries do not promise.
 
 /// $\sin x$.
 #[inline]
