@@ -27,8 +27,9 @@ pub fn law_point<C: Controller<f64>>(ctrl: &C) -> ([f64; 2], Reference<f64>, [f6
 /// known latency, a rotate and an add (one cycle each on every x86-64 core) per turn.
 ///
 /// On this shared machine the benches' timings drift by up to 2× over minutes while this
-/// reading stays at 2.1–2.4 GHz: what the neighbours take is the core's other resources,
-/// which code executing several instructions per cycle needs and this chain does not.
+/// reading moves by 10–15% (2.1–2.5 GHz): what the neighbours take is mostly the core's
+/// other resources, which code executing several instructions per cycle needs and this chain
+/// does not.
 pub fn clock_ghz() -> f64 {
     const TURNS: u64 = 100_000_000;
     let mut x = std::hint::black_box(0x9E37_79B9_7F4A_7C15_u64);
