@@ -27,7 +27,7 @@ pub fn law_point<C: Controller<f64>>(ctrl: &C) -> ([f64; 2], Reference<f64>, [f6
 /// known latency, a rotate and an add (one cycle each on every x86-64 core) per turn.
 ///
 /// On this shared machine the benches' timings drift by up to 2× over minutes while this
-/// reading moves by 10–15% (2.1–2.5 GHz): what the neighbours take is mostly the core's
+/// reading moves by up to 20% (2.1–2.5 GHz): what the neighbours take is mostly the core's
 /// other resources, which code executing several instructions per cycle needs and this chain
 /// does not.
 pub fn clock_ghz() -> f64 {
