@@ -223,9 +223,10 @@ fn check_same_result() {
     );
 }
 
-/// Alternates the three variants for `rounds` rounds (every other round in reverse) and prints the fastest run of each and
-/// the ratios: on a shared machine, whose speed drifts over seconds, this comparison is steadier
-/// than criterion's one-group-after-another (round by round the three see the same machine).
+/// Alternates the three variants for `rounds` rounds (every other round in reverse) and prints
+/// the fastest run of each and the ratios: on a shared machine, whose speed drifts over seconds,
+/// this comparison is steadier than criterion's one-group-after-another (round by round the
+/// three see the same machine).
 fn interleaved(rounds: usize) {
     let time = |f: &dyn Fn()| {
         let start = Instant::now();

@@ -238,9 +238,6 @@ impl Dopri5 {
         y: &[f64],
     ) -> Result<f64, SimError> {
         assert_eq!(y.len(), self.dim(), "state length vs stepper dimension");
-        if self.dense == Dense::Pending {
-            self.dense = Dense::Lost;
-        }
         self.ensure_k1(sys, t, y)?;
         let Dopri5Settings {
             rtol, atol, h_max, ..
@@ -295,9 +292,6 @@ impl Dopri5 {
         h: f64,
     ) -> Result<StepOutcome, SimError> {
         assert_eq!(y.len(), self.dim(), "state length vs stepper dimension");
-        if self.dense == Dense::Pending {
-            self.dense = Dense::Lost;
-        }
         self.ensure_k1(sys, t, y)?;
         let Dopri5Settings { h_min, h_max, .. } = self.settings;
         let err = match self.attempt(sys, t, y, h) {
@@ -376,8 +370,13 @@ impl Dopri5 {
         }
     }
 
-    /// Makes `k1` hold $F(t, y)$, reusing the last step's $k_7$ when it was taken there.
+    /// Makes `k1` hold $F(t, y)$, reusing the last step's $k_7$ when it was taken there. Every
+    /// attempt begins here, and the stages it overwrites are what an unbuilt dense output of the
+    /// last step needed: that output is lost from here on.
     fn ensure_k1<S: OdeSystem>(&mut self, sys: &mut S, t: f64, y: &[f64]) -> Result<(), SimError> {
+        if self.dense == Dense::Pending {
+            self.dense = Dense::Lost;
+        }
         if self.k1_valid && t == self.t_k1 && with_const_len!(y.len(), |n| y[..n] == self.y_k1[..n])
         {
             return Ok(());
