@@ -36,6 +36,7 @@
 //! $r_5 = h\sum_j d_j k_j$ with the $d_j$ of `dopri5.f`.
 
 use super::const_len::with_const_len;
+use super::pairs::{axpy, fill_pairs};
 use super::OdeSystem;
 use crate::integrate::{Dopri5Settings, IntegrationStats};
 use crate::SimError;
@@ -131,6 +132,7 @@ pub struct Dopri5 {
     k5: Vec<f64>,
     k6: Vec<f64>,
     k7: Vec<f64>,
+    /// The state of the stage being evaluated; then the scaled error of the attempt.
     stage: Vec<f64>,
     y_new: Vec<f64>,
     /// `k1` holds $F$ at (`t_k1`, `y_k1`) when `k1_valid`.
@@ -455,15 +457,15 @@ impl Dopri5 {
         stage_sum(y_new, y, h, [A71, A73, A74, A75, A76], [k1, k3, k4, k5, k6]);
         eval(t + h, y_new, k7)?;
         let (rtol, atol) = (settings.rtol, settings.atol);
-        // The RMS norm of the scaled error, in this loop rather than through `rms`'s closure:
-        // the slices' lengths are known here, so it runs without bounds checks.
-        let mut sum = 0.0;
-        for i in 0..n {
+        // The scaled error entry by entry into `stage` (free now), two at a time, then its RMS
+        // norm: a sum in order, which the compiler may not reorder into vector lanes, so it is
+        // kept out of the element-wise loop.
+        fill_pairs!(stage, |i, _| {
             let err =
                 h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-            let scaled = err / (atol + rtol * y[i].abs().max(y_new[i].abs()));
-            sum += scaled * scaled;
-        }
+            err / (atol + rtol * y[i].abs().max(y_new[i].abs()))
+        });
+        let sum = stage.iter().fold(0.0, |sum, &e| sum + e * e);
         Ok(if n == 0 { 0.0 } else { (sum / n as f64).sqrt() })
     }
 
@@ -554,7 +556,8 @@ fn rms(n: usize, v: impl Fn(usize) -> f64) -> f64 {
     (sum / n as f64).sqrt()
 }
 
-/// `out = y + h (a_1 k_1 + a_2 k_2 + \dots)`, the sum taken left to right.
+/// `out = y + h (a_1 k_1 + a_2 k_2 + \dots)`, the sum taken left to right, two entries at a
+/// time ([`fill_pairs`]).
 ///
 /// A function of its own, as is [`axpy`]: a `&mut` argument tells the compiler that `out`
 /// overlaps none of the stages, so the loop vectorises without run-time overlap checks (a loop
@@ -563,21 +566,13 @@ fn rms(n: usize, v: impl Fn(usize) -> f64) -> f64 {
 fn stage_sum<const M: usize>(out: &mut [f64], y: &[f64], h: f64, a: [f64; M], k: [&[f64]; M]) {
     let n = out.len();
     assert!(y.len() == n && k.iter().all(|k| k.len() == n));
-    for i in 0..n {
+    fill_pairs!(out, |i, _| {
         let mut sum = a[0] * k[0][i];
         for j in 1..M {
             sum += a[j] * k[j][i];
         }
-        out[i] = y[i] + h * sum;
-    }
-}
-
-/// `out = y + a k`.
-#[inline(always)]
-fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
-    for ((o, &yi), &ki) in out.iter_mut().zip(y).zip(k) {
-        *o = yi + a * ki;
-    }
+        y[i] + h * sum
+    });
 }
 
 #[cfg(test)]

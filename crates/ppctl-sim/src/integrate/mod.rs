@@ -17,7 +17,9 @@
 //!
 //! RK4's and Dormand–Prince's stage loops, and the finite check of each step, run with the state
 //! length as a compile-time constant for states of up to 24 entries (the paper's loop has 15):
-//! see `const_len`. The results are the same bit for bit as with the length at run time.
+//! see `const_len`. The results are the same bit for bit as with the length at run time. Their
+//! element-wise loops are written two entries at a time, so that they become vector code
+//! (`pairs`), with the same operations on every entry as a plain loop.
 
 use crate::SimError;
 
@@ -25,6 +27,7 @@ mod const_len;
 use const_len::with_const_len;
 pub mod dopri5;
 pub mod euler;
+mod pairs;
 pub mod rk4;
 #[cfg(test)]
 mod test_problems;
@@ -376,10 +379,12 @@ fn integrate_dopri5<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), Si
 /// [`SimError::NonFiniteState`] for the first non-finite component of `y`, named `y[i]`.
 fn check_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
     // Branch-free (it vectorises, and unrolls for a constant length); only a failure looks for
-    // the entry to name.
+    // the entry to name. `v * 0 == 0` is `v.is_finite()` (±0 for every finite v, NaN for ±∞
+    // and NaN) in float operations: two per pair of entries, where `is_finite`'s integer test
+    // of the exponent bits takes ten (SSE2 has no 64-bit integer compare).
     let all_finite = with_const_len!(y.len(), |n| y[..n]
         .iter()
-        .fold(true, |ok, v| ok & v.is_finite()));
+        .fold(true, |ok, &v| ok & (v * 0.0 == 0.0)));
     if all_finite {
         return Ok(());
     }

@@ -18,6 +18,7 @@
 //! Global error $O(h^4)$.
 
 use super::const_len::with_const_len;
+use super::pairs::{axpy, fill_pairs};
 use super::{FixedStep, OdeSystem};
 use crate::SimError;
 
@@ -47,14 +48,6 @@ impl Rk4 {
     /// Dimension this stepper was built for.
     pub fn dim(&self) -> usize {
         self.k1.len()
-    }
-}
-
-/// `out = y + a k`.
-#[inline]
-fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
-    for ((o, &yi), &ki) in out.iter_mut().zip(y).zip(k) {
-        *o = yi + a * ki;
     }
 }
 
@@ -94,9 +87,9 @@ impl Rk4 {
         axpy(stage, y, h, k3);
         sys.rhs(t + h, stage, k4)?;
         let sixth = h / 6.0;
-        for i in 0..n {
-            y[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
+        let (k1, k2, k3, k4) = (&*k1, &*k2, &*k3, &*k4);
+        fill_pairs!(y, |i, yi| yi
+            + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]));
         Ok(())
     }
 }
