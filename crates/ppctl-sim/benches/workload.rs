@@ -12,7 +12,8 @@
 //! `qiu` (Qiu's law, `evaluate`), `qiucontrol` (its `control`), each repeated as many times
 //! as the second argument says (default 100 000) at the point of `benches/paper.rs`; `rk4`
 //! and `dopri5`, the proposed case 0–30 s as `paper::run` records it (RK4 at dt = 1e-4;
-//! Dormand–Prince at rtol 1e-8). `cargo bench` runs this target with `--bench` only, and then it does nothing.
+//! Dormand–Prince at rtol 1e-8). `cargo bench` runs this target with `--bench` only, and then
+//! it does nothing.
 
 #![allow(missing_docs)]
 
