@@ -131,24 +131,11 @@ where
 
     /// $\xi_d$, $\dot\xi_d$ and $d$ at $(t, x)$, from memory when $t$ is one of the last two
     /// times and $d$ depends on $t$ alone.
-    #[inline]
+    #[inline(always)]
     fn time_signals(&mut self, t: f64, x: &[f64]) -> (Reference<f64>, f64) {
         let at = match self.memo.iter().find(|m| m.t == t) {
             Some(m) => *m,
-            None => {
-                let at = AtTime {
-                    t,
-                    reference: self.reference.reference(t),
-                    d: if self.d_on_state {
-                        f64::NAN
-                    } else {
-                        self.disturbance.value(t, x)
-                    },
-                };
-                self.memo[self.memo_next] = at;
-                self.memo_next ^= 1;
-                at
-            }
+            None => self.remember_time(t, x),
         };
         let d = if self.d_on_state {
             self.disturbance.value(t, x)
@@ -156,6 +143,24 @@ where
             at.d
         };
         (at.reference, d)
+    }
+
+    /// The time-only signals at a time not in memory, which replace the older of the two
+    /// remembered. Out of line: the lookup before it is inlined into every stage of a step.
+    #[inline(never)]
+    fn remember_time(&mut self, t: f64, x: &[f64]) -> AtTime {
+        let at = AtTime {
+            t,
+            reference: self.reference.reference(t),
+            d: if self.d_on_state {
+                f64::NAN
+            } else {
+                self.disturbance.value(t, x)
+            },
+        };
+        self.memo[self.memo_next] = at;
+        self.memo_next ^= 1;
+        at
     }
 
     /// Plant order $n$.
@@ -252,7 +257,13 @@ where
         self.order + self.controller.state_len()
     }
 
-    #[inline]
+    /// Always inlined, into every stage of every stepper (and so into each of their copies by
+    /// state length, `integrate/const_len.rs`): called out of line, each evaluation paid for
+    /// its prologue, its arguments and the spills around it, and LLVM left the plant's drift
+    /// and the step's finite check out of line too. Inlined, with those two inlined as well,
+    /// the paper's RK4 loop went from 1359 M to 1280 M instructions (callgrind), at the cost of
+    /// a larger binary (`ppctl`'s code 3.6 MB → 5.5 MB) and a longer release build.
+    #[inline(always)]
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
         let n = self.order;
         let (x, z) = y.split_at(n);

@@ -145,7 +145,7 @@ impl<F: Real> PolynomialFunnel<F> {
 }
 
 impl<F: Real> PerformanceFunction<F> for PolynomialFunnel<F> {
-    #[inline]
+    #[inline(always)]
     fn bound(&self, t: F) -> Bound<F> {
         if t >= self.ts {
             return Bound {

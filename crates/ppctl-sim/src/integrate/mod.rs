@@ -377,18 +377,35 @@ fn integrate_dopri5<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), Si
 }
 
 /// [`SimError::NonFiniteState`] for the first non-finite component of `y`, named `y[i]`.
+#[inline(always)]
 fn check_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
     // Branch-free (it vectorises, and unrolls for a constant length); only a failure looks for
-    // the entry to name. `v * 0 == 0` is `v.is_finite()` (±0 for every finite v, NaN for ±∞
-    // and NaN) in float operations: two per pair of entries, where `is_finite`'s integer test
-    // of the exponent bits took about seven (SSE2 has no 64-bit integer compare); for the
-    // paper's 15 entries the check went from 81 to about 64 instructions a step.
-    let all_finite = with_const_len!(y.len(), |n| y[..n]
-        .iter()
-        .fold(true, |ok, &v| ok & (v * 0.0 == 0.0)));
-    if all_finite {
+    // the entry to name. `v * 0` is ±0 for every finite v and NaN for ±∞ and NaN, so a sum of
+    // them is zero exactly when every entry is finite. Two running sums, over the even and the
+    // odd entries, pair into one vector register: a multiplication and an addition per pair of
+    // entries (`is_finite`'s integer test of the exponent bits took about seven per pair).
+    let probe = with_const_len!(y.len(), |n| {
+        let mut pairs = y[..n].chunks_exact(2);
+        let (mut even, mut odd) = (0.0, 0.0);
+        for p in &mut pairs {
+            even += p[0] * 0.0;
+            odd += p[1] * 0.0;
+        }
+        pairs
+            .remainder()
+            .iter()
+            .fold(even + odd, |s, &v| s + v * 0.0)
+    });
+    if probe == 0.0 {
         return Ok(());
     }
+    name_non_finite(t, y)
+}
+
+/// The error of [`check_finite`] once it has seen a non-finite entry.
+#[cold]
+#[inline(never)]
+fn name_non_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
     match y.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(i) => Err(SimError::NonFiniteState {

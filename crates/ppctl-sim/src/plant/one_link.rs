@@ -49,7 +49,7 @@ impl Plant for OneLinkManipulator {
         2
     }
 
-    #[inline]
+    #[inline(always)]
     fn drift(&self, _t: f64, x: &[f64]) -> f64 {
         // One division, not two: (−B ξ₂ − MGq sin ξ₁)/J.
         (-self.damping * x[1] - self.mass * self.gravity * self.length * trig::sin(x[0]))
