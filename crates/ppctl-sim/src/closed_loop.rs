@@ -259,8 +259,8 @@ where
 
     /// Always inlined, into every stage of every stepper (and so into each of their copies by
     /// state length, `integrate/const_len.rs`): called out of line, each evaluation paid for
-    /// its prologue, its arguments and the spills around it, and LLVM left the plant's drift
-    /// and the step's finite check out of line too. Inlined, with those two inlined as well,
+    /// its prologue, its arguments and the spills around it, and LLVM left the manipulator's
+    /// drift and the step's finite check out of line too. Inlined, with those two as well,
     /// the paper's RK4 loop went from 1359 M to 1280 M instructions (callgrind), at the cost of
     /// a larger binary (`ppctl`'s code 3.6 MB → 5.5 MB) and a longer release build.
     #[inline(always)]
