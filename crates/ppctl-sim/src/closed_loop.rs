@@ -257,12 +257,13 @@ where
         self.order + self.controller.state_len()
     }
 
-    /// Always inlined, into every stage of every stepper (and so into each of their copies by
-    /// state length, `integrate/const_len.rs`): called out of line, each evaluation paid for
-    /// its prologue, its arguments and the spills around it, and LLVM left the manipulator's
-    /// drift and the step's finite check out of line too. Inlined, with those two as well,
-    /// the paper's RK4 loop went from 1359 M to 1280 M instructions (callgrind), at the cost of
-    /// a larger binary (`ppctl`'s code 3.6 MB → 5.5 MB) and a longer release build.
+    /// Always inlined, into every stage of RK4 (in each of its copies by state length,
+    /// `integrate/const_len.rs`) and Euler; Dormand–Prince calls it through a function of its
+    /// own. Called out of line, each evaluation paid for its prologue, its arguments and
+    /// the spills around it, and LLVM left the manipulator's drift and the step's finite check
+    /// out of line too. Inlined, with those two as well, the paper's RK4 loop went from
+    /// 1359 M to 1280 M instructions (callgrind), at the cost of a larger binary (`ppctl`'s
+    /// code 3.6 MB → 4.4 MB) and a longer release build (107 s → 177 s).
     #[inline(always)]
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
         let n = self.order;

@@ -442,7 +442,7 @@ impl Dopri5 {
         let (stage, y_new) = (&mut stage[..n], &mut y_new[..n]);
         let mut eval = |tc: f64, ys: &[f64], k: &mut [f64]| {
             stats.rhs_evals += 1;
-            sys.rhs(tc, ys, k)
+            rhs_out_of_line(sys, tc, ys, k)
         };
         axpy(stage, y, h * A21, k1);
         eval(t + C2 * h, stage, k2)?;
@@ -540,6 +540,21 @@ impl Dopri5 {
             },
         }
     }
+}
+
+/// `sys.rhs(t, y, dy)` in a function of its own. A closed loop's right-hand side is always
+/// inlined ([`ClosedLoop`](crate::closed_loop::ClosedLoop)); inlined into the attempt's six
+/// stages, in each of its copies by state length, it made the scenario loop's attempt 1.25 MB
+/// of code and the clean release build of `ppctl` 280 s instead of 177 s, for 2.8% of the
+/// paper's Dormand–Prince run (59.2 M instructions against 60.9 M this way).
+#[inline(never)]
+fn rhs_out_of_line<S: OdeSystem>(
+    sys: &mut S,
+    t: f64,
+    y: &[f64],
+    dy: &mut [f64],
+) -> Result<(), SimError> {
+    sys.rhs(t, y, dy)
 }
 
 /// $\sqrt{\frac1n\sum_i v_i^2}$ (zero for $n = 0$).
