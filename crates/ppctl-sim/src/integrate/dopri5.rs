@@ -258,7 +258,7 @@ impl Dopri5 {
         h0 = h0.min(h_max);
         axpy(&mut self.stage, y, h0, &self.k1);
         self.stats.rhs_evals += 1;
-        if sys.rhs(t + h0, &self.stage, &mut self.k2).is_err() {
+        if rhs_out_of_line(sys, t + h0, &self.stage, &mut self.k2).is_err() {
             return Ok(h0);
         }
         let d2 = rms(y.len(), |i| (self.k2[i] - self.k1[i]) / scale(i)) / h0;
@@ -385,7 +385,7 @@ impl Dopri5 {
         }
         self.k1_valid = false;
         self.stats.rhs_evals += 1;
-        sys.rhs(t, y, &mut self.k1)?;
+        rhs_out_of_line(sys, t, y, &mut self.k1)?;
         self.t_k1 = t;
         self.y_k1.copy_from_slice(y);
         self.k1_valid = true;
@@ -542,8 +542,9 @@ impl Dopri5 {
     }
 }
 
-/// `sys.rhs(t, y, dy)` in a function of its own. A closed loop's right-hand side is always
-/// inlined ([`ClosedLoop`](crate::closed_loop::ClosedLoop)); inlined into the attempt's six
+/// `sys.rhs(t, y, dy)` in a function of its own, for every evaluation Dormand–Prince makes. A
+/// closed loop's right-hand side is always inlined
+/// ([`ClosedLoop`](crate::closed_loop::ClosedLoop)); inlined into the attempt's six
 /// stages, in each of its copies by state length, it made the scenario loop's attempt 1.25 MB
 /// of code and the clean release build of `ppctl` 280 s instead of 177 s, for 2.8% of the
 /// paper's Dormand–Prince run (59.2 M instructions against 60.9 M this way).
