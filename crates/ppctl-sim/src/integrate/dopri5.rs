@@ -365,11 +365,21 @@ impl Dopri5 {
             ),
         }
         let theta = (t - t_old) / h;
+        with_const_len!(out.len(), |n| self.dense_len(theta, &mut out[..n]));
+    }
+
+    /// The quartic of [`dense_output`](Self::dense_output) at `theta` into `out`, whose
+    /// length [`with_const_len!`] makes a constant: the loop then needs no bounds checks and
+    /// goes two entries at a time.
+    #[inline(always)]
+    fn dense_len(&self, theta: f64, out: &mut [f64]) {
+        let n = out.len();
         let theta1 = 1.0 - theta;
         let [r1, r2, r3, r4, r5] = &self.rcont;
-        for i in 0..out.len() {
-            out[i] = r1[i] + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])));
-        }
+        let (r1, r2, r3, r4, r5) = (&r1[..n], &r2[..n], &r3[..n], &r4[..n], &r5[..n]);
+        fill_pairs!(out, |i, _| r1[i]
+            + theta
+                * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i]))));
     }
 
     /// Makes `k1` hold $F(t, y)$, reusing the last step's $k_7$ when it was taken there. Every
@@ -642,6 +652,11 @@ mod tests {
             for (a, b) in fixed.rcont.iter().zip(&run_time.rcont) {
                 assert_eq!(bits(a), bits(b), "len {len}");
             }
+            let mut sample_run_time = vec![0.0; len];
+            let n = black_box(len);
+            run_time.dense_len((t + 0.5 * h - t) / h, &mut sample_run_time[..n]);
+            assert_ne!(sample, vec![0.0; len], "len {len}");
+            assert_eq!(bits(&sample), bits(&sample_run_time), "len {len}");
             // The next step from where this one ended reuses k7; a changed last entry does not.
             let evals = fixed.stats.rhs_evals;
             fixed.ensure_k1(&mut sys, t + h, &y_fixed).unwrap();
