@@ -615,9 +615,9 @@ mod tests {
 
     #[test]
     fn every_length_steps_bit_for_bit_like_the_run_time_loops() {
-        // `attempt`, `accept` and `ensure_k1` give lengths up to MAX_CONST_LEN to their loops
-        // as constants; `attempt_len` and `accept_len` called with a length the compiler
-        // cannot see are the run-time loops.
+        // `attempt`, `accept`, `ensure_k1` and `dense_output` give lengths up to MAX_CONST_LEN
+        // to their loops as constants; `attempt_len`, `accept_len`, `build_dense_len` and
+        // `dense_len` called with a length the compiler cannot see are the run-time loops.
         let (t, h) = (0.3, 0.05);
         for len in 1..=MAX_CONST_LEN + 3 {
             let mut sys = Ring(len);
