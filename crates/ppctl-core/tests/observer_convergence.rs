@@ -26,7 +26,7 @@ proptest! {
         let mut history = Vec::new();
         for _ in 0..40_000 {
             let est = obs.estimate(&x, &state, &mut rate);
-            obs.rates(&est, m_mu, &state, &mut rate);
+            rate[0] = obs.w_dot(&est, m_mu);
             for (s, r) in state.iter_mut().zip(&rate) {
                 *s += dt * r;
             }

@@ -3,7 +3,7 @@
 //! $$u_\mu = \begin{cases} m(\mu - b_r) & \mu \ge b_r\\ 0 & -b_l < \mu < b_r\\ m(\mu + b_l) & \mu \le -b_l\end{cases}
 //! \qquad \Delta\mu = \begin{cases} -m b_r & \mu \ge b_r\\ -m\mu & -b_l < \mu < b_r\\ m b_l & \mu \le -b_l\end{cases}$$
 //!
-//! (The OCR of (2.2) dropped the sign of the third case; EQUATIONS.md §1.)
+//! (The printed (2.2) lost the sign of the third case; `docs/method.md` §10.)
 
 use super::Actuator;
 use crate::error::positive;

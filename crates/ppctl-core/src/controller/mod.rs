@@ -12,6 +12,7 @@ mod qiu;
 pub use proposed::ProposedController;
 pub use qiu::QiuController;
 
+use crate::filter::FirstOrderFilter;
 use crate::funnel::{Funnel, TransformedError};
 use crate::{CoreError, Quantity, Real};
 
@@ -79,8 +80,7 @@ pub trait Controller<F: Real> {
     ) -> Result<ControlOutput<F>, CoreError>;
 
     /// $\mu$ alone, and $\dot z$ into `rate`: what an integrator needs of
-    /// [`evaluate`](Self::evaluate), with the same errors. The default discards the terms;
-    /// once inlined, nothing that only fills them is computed or copied.
+    /// [`evaluate`](Self::evaluate), with the same errors. The default discards the terms.
     #[inline]
     fn control(
         &self,
@@ -116,6 +116,28 @@ pub trait Controller<F: Real> {
     }
 }
 
+/// The command filters of (3.2), (3.5) (or Qiu's one), one per entry of `tau`; a bad
+/// bandwidth is reported as `tau[i]`.
+pub(crate) fn command_filters<F: Real>(
+    tau: &[F],
+) -> Result<[FirstOrderFilter<F>; MAX_ORDER], CoreError> {
+    let mut filters = [FirstOrderFilter::new(F::one())?; MAX_ORDER];
+    for (i, &ti) in tau.iter().enumerate() {
+        filters[i] = FirstOrderFilter::new(ti).map_err(|e| match e {
+            CoreError::InvalidParameter {
+                value, requirement, ..
+            } => CoreError::InvalidParameter {
+                name: "tau",
+                index: Some(i),
+                value,
+                requirement,
+            },
+            other => other,
+        })?;
+    }
+    Ok(filters)
+}
+
 /// Rejects a NaN or infinite entry, naming which.
 pub(crate) fn check_finite<F: Real>(t: F, v: &[F], quantity: Quantity) -> Result<(), CoreError> {
     match v.iter().position(|x| !x.is_finite()) {
@@ -128,44 +150,31 @@ pub(crate) fn check_finite<F: Real>(t: F, v: &[F], quantity: Quantity) -> Result
     }
 }
 
-/// A control law on inputs already checked for length: what [`checked_law`] wraps, for the
-/// controllers' `evaluate` and `control` alike. A trait and not a closure, so that `write`
-/// (`#[inline(always)]` in each controller) is always inlined: into `control`, the terms only
-/// `evaluate` returns are then dead stores, removed. (A closure the size of the law is left out
-/// of line by LLVM in some binaries and not in others, and costs half again as much there.)
-pub(crate) trait UncheckedLaw<F: Real> {
-    /// The plant order and the controller's state length.
-    fn lengths(&self) -> (usize, usize);
-
-    /// Writes the output into `out` and the state's rates into `rate`; `out.mu` may be
-    /// non-finite, and non-finite inputs are not checked (see [`diagnose`]).
-    fn write(
-        &self,
-        t: F,
-        x: &[F],
-        r: Reference<F>,
-        state: &[F],
-        rate: &mut [F],
-        out: &mut ControlOutput<F>,
-    ) -> Result<(), CoreError>;
-}
-
-/// A law's output after the length checks, or its error: the law's own, or, when $\mu$ is not
-/// finite, the first non-finite input ([`diagnose`]).
-#[inline(always)]
-pub(crate) fn checked_law<F: Real>(
-    law: &impl UncheckedLaw<F>,
+/// What `initial_state` checks: the slices' lengths, a finite plant state and reference.
+pub(crate) fn check_initial_inputs<F: Real>(
+    c: &impl Controller<F>,
     t: F,
     x: &[F],
     r: Reference<F>,
     state: &[F],
-    rate: &mut [F],
-) -> Result<ControlOutput<F>, CoreError> {
-    let (order, state_len) = law.lengths();
-    check_lengths(order, state_len, x, state, Some(rate))?;
-    let mut out = ControlOutput::default();
-    match law.write(t, x, r, state, rate, &mut out) {
-        Ok(()) if out.mu.is_finite() => Ok(out),
+) -> Result<(), CoreError> {
+    check_lengths(c.order(), c.state_len(), x, state, None)?;
+    check_finite(t, x, Quantity::PlantState)?;
+    check_finite(t, &[r.yd, r.yd_dot], Quantity::Reference)
+}
+
+/// `law`'s outcome if it succeeded with a finite $\mu$; else the error ([`diagnose`]).
+#[inline(always)]
+pub(crate) fn finite_output<F: Real>(
+    law: Result<(), CoreError>,
+    mu: F,
+    t: F,
+    x: &[F],
+    r: Reference<F>,
+    state: &[F],
+) -> Result<(), CoreError> {
+    match law {
+        Ok(()) if mu.is_finite() => Ok(()),
         failed => Err(diagnose(t, x, r, state, failed.err())),
     }
 }
@@ -173,8 +182,8 @@ pub(crate) fn checked_law<F: Real>(
 /// The error of a control step that failed (`failure`) or gave a non-finite $\mu$ (`None`).
 ///
 /// A non-finite input takes precedence, checked in the order plant state, reference,
-/// controller state; then `failure`; else [`CoreError::NonFinite`] for $\mu$. Each law checks
-/// its inputs only here, after the fact: every input reaches $\mu$ through sums and products
+/// controller state; then `failure`; else [`CoreError::NonFinite`] for $\mu$. The laws check
+/// their inputs only here, after the fact: every input reaches $\mu$ through sums and products
 /// (none only through a comparison or a saturating function), so a NaN or infinite input never
 /// gives a finite $\mu$, and the result is what checking first would have returned.
 #[cold]
@@ -295,11 +304,7 @@ impl<F: Real> Controller<F> for AnyController<F> {
             AnyController::Qiu(c) => c.initial_state(t, x, r, state),
         }
     }
-    // Always inline, as `control`: where LLVM left the dispatch out of line (in some binaries,
-    // not others), the law it holds could not be fitted to its caller, and the closed loop's
-    // evaluation cost ~140 instructions more (callgrind: Dormand–Prince run 66.9 M -> 65.6 M
-    // with both inline).
-    #[inline(always)]
+    #[inline]
     fn evaluate(
         &self,
         t: F,
@@ -313,7 +318,7 @@ impl<F: Real> Controller<F> for AnyController<F> {
             AnyController::Qiu(c) => c.evaluate(t, x, r, state, rate),
         }
     }
-    #[inline(always)]
+    #[inline]
     fn control(
         &self,
         t: F,

@@ -6,15 +6,15 @@
 //! $$s_n = \xi_n - \zeta_{n-1} + \sigma,\qquad \mu = \frac{-k_n s_n - \hat f + \dot\zeta_{n-1} - s_{n-1}}{m}\tag{3.6–3.7}$$
 
 use super::{
-    check_finite, check_lengths, checked_law, ControlOutput, Controller, Reference, UncheckedLaw,
-    MAX_ORDER,
+    check_initial_inputs, check_lengths, command_filters, finite_output, ControlOutput, Controller,
+    Reference, MAX_ORDER,
 };
 use crate::error::{finite, positive};
 use crate::filter::FirstOrderFilter;
 use crate::funnel::{ErrorTransform, Funnel, LogTransform, PolynomialFunnel};
 use crate::fuzzy::{GaussianBasis, RuleBase};
 use crate::observer::FixedTimeObserver;
-use crate::{CoreError, Quantity, Real, Requirement};
+use crate::{CoreError, Real, Requirement};
 
 /// The proposed controller. State: `[ζ_1, …, ζ_{n−1}, w, θ̂_1, …, θ̂_R]`.
 ///
@@ -83,24 +83,10 @@ impl<F: Real> ProposedController<F> {
         for (i, &ki) in k.iter().enumerate() {
             gains[i] = positive("k", Some(i), ki)?;
         }
-        let mut filters = [FirstOrderFilter::new(F::one())?; MAX_ORDER];
-        for (i, &ti) in tau.iter().enumerate() {
-            filters[i] = FirstOrderFilter::new(ti).map_err(|e| match e {
-                CoreError::InvalidParameter {
-                    value, requirement, ..
-                } => CoreError::InvalidParameter {
-                    name: "tau",
-                    index: Some(i),
-                    value,
-                    requirement,
-                },
-                other => other,
-            })?;
-        }
         Ok(Self {
             order,
             k: gains,
-            filters,
+            filters: command_filters(tau)?,
             funnel,
             observer,
             slope: positive("m", None, slope)?,
@@ -140,71 +126,44 @@ impl<F: Real> ProposedController<F> {
         &self.observer
     }
 
-    /// Offset of $w$ in the state: after the $n-1$ filters.
-    fn observer_offset(&self) -> usize {
-        self.order - 1
-    }
-
-    /// The backstepping chain (3.1)–(3.5) for order $n$ = `x.len()` with the filter states
-    /// `zeta`, their rates into `zeta_rate`; returns $(s_{n-1}, \dot\zeta_{n-1})$ for
-    /// (3.6)–(3.7). With `None` each $\zeta_i$ sits on its input, so that $\dot\zeta_i = 0$: the
-    /// initial state of (3.2), (3.5).
+    /// The backstepping chain (3.1)–(3.5) at the filter states `zeta`: $s_1, \dots, s_{n-1}$,
+    /// the virtual controls $\bar\xi_2, \dots, \bar\xi_n$ and the filters' rates
+    /// $\dot\zeta_1, \dots, \dot\zeta_{n-1}$ (also into `zeta_rate`). Array index $i - 1$
+    /// holds the paper's subscript $i$.
     #[inline(always)]
-    fn chain(
+    fn backstep(
         &self,
         t: F,
         x: &[F],
         r: Reference<F>,
-        zeta: Option<&[F]>,
+        zeta: &[F],
         zeta_rate: &mut [F],
         out: &mut ControlOutput<F>,
-    ) -> Result<(F, F), CoreError> {
+    ) -> Result<(), CoreError> {
         let n = x.len();
-        let tr = self.funnel.transform(t, x[0] - r.yd)?;
-        out.error = tr;
-        out.s[0] = tr.s;
-        // The terms are kept in locals: `out` is only written, so `control` drops it whole.
-        let (mut s_prev, mut dz) = (tr.s, F::zero());
-        let mut alpha = -self.k[0] * tr.s - tr.c + r.yd_dot;
+        // (2.11)-(2.12): s_1 and the known part c of its derivative.
+        let e = self.funnel.transform(t, x[0] - r.yd)?;
+        out.error = e;
+        out.s[0] = e.s;
+        // (3.1): ξ̄_2 = -k_1 s_1 - c + ξ̇_d.
+        let mut xi_bar = -self.k[0] * e.s - e.c + r.yd_dot;
         for i in 1..n {
-            // α is ξ̄_{i+1}; ζ_i (index i-1) filters it.
-            out.virtual_control[i - 1] = alpha;
-            let zeta_i = zeta.map_or(alpha, |z| z[i - 1]);
-            dz = self.filters[i - 1].rate(zeta_i, alpha);
-            zeta_rate[i - 1] = dz;
-            out.zeta_rate[i - 1] = dz;
-            if i < n - 1 {
-                let si = x[i] - zeta_i;
-                out.s[i] = si;
-                alpha = -self.k[i] * si + dz - s_prev;
-                s_prev = si;
+            // (3.2), (3.5): ζ_i follows ξ̄_{i+1}.
+            out.virtual_control[i - 1] = xi_bar;
+            zeta_rate[i - 1] = self.filters[i - 1].rate(zeta[i - 1], xi_bar);
+            out.zeta_rate[i - 1] = zeta_rate[i - 1];
+            if i + 1 < n {
+                // (3.3)-(3.4): s_{i+1} = ξ_{i+1} - ζ_i, ξ̄_{i+2} = -k_{i+1} s_{i+1} + ζ̇_i - s_i.
+                out.s[i] = x[i] - zeta[i - 1];
+                xi_bar = -self.k[i] * out.s[i] + zeta_rate[i - 1] - out.s[i - 1];
             }
         }
-        Ok((s_prev, dz))
+        Ok(())
     }
 
-    /// [`law`](Self::law) for $n \ge 3$ ($n = 3$ with the order a constant), out of line and
-    /// into an output of its own: see [`UncheckedLaw::write`].
-    #[inline(never)]
-    fn law_above_two(
-        &self,
-        t: F,
-        x: &[F],
-        r: Reference<F>,
-        state: &[F],
-        rate: &mut [F],
-    ) -> (Result<(), CoreError>, ControlOutput<F>) {
-        let mut own = ControlOutput::default();
-        let outcome = match self.order {
-            3 => self.law(t, &x[..3], r, state, rate, &mut own),
-            _ => self.law(t, x, r, state, rate, &mut own),
-        };
-        (outcome, own)
-    }
-
-    /// (3.1)–(3.7) and the observer's rates for order $n$ = `x.len()`, on inputs of the right
-    /// lengths; `out.mu` may be non-finite, and non-finite inputs are not checked (see
-    /// [`diagnose`](super::diagnose)).
+    /// (3.1)–(3.7) into `out` and the rates of the whole internal state into `rate`, for the
+    /// order $n$ = `x.len()`, on slices of the right lengths; $\mu$ may be non-finite (see
+    /// [`finite_output`]).
     #[inline(always)]
     fn law(
         &self,
@@ -216,22 +175,63 @@ impl<F: Real> ProposedController<F> {
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
         let n = x.len();
-        let off = n - 1;
-        let (zeta, obs_state) = state.split_at(off);
-        let (zeta_rate, obs_rate) = rate.split_at_mut(off);
-        let (s_prev, dz) = self.chain(t, x, r, Some(zeta), zeta_rate, out)?;
-
+        let (zeta, obs_state) = state.split_at(n - 1);
+        let (zeta_rate, obs_rate) = rate.split_at_mut(n - 1);
+        self.backstep(t, x, r, zeta, zeta_rate, out)?;
+        // (2.17), (2.19): σ, f̂ and θ̂'s rates.
         let est = self.observer.estimate(x, obs_state, obs_rate);
-        let sn = x[n - 1] - zeta[n - 2] + est.sigma;
-        out.s[n - 1] = sn;
-        let mu = (-self.k[n - 1] * sn - est.fhat + dz - s_prev) / self.slope;
-        self.observer
-            .rates(&est, self.slope * mu, obs_state, obs_rate);
+        // (3.6): s_n = ξ_n - ζ_{n-1} + σ.
+        let s_n = x[n - 1] - zeta[n - 2] + est.sigma;
+        // (3.7): μ = (-k_n s_n - f̂ + ζ̇_{n-1} - s_{n-1}) / m.
+        let mu = (-self.k[n - 1] * s_n - est.fhat + zeta_rate[n - 2] - out.s[n - 2]) / self.slope;
+        obs_rate[0] = self.observer.w_dot(&est, self.slope * mu);
+        out.s[n - 1] = s_n;
         out.mu = mu;
         out.fhat = est.fhat;
         out.theta_phi = est.theta_phi;
         out.sigma = Some(est.sigma);
         Ok(())
+    }
+
+    /// [`law`](Self::law) after the length checks, with a non-finite $\mu$ an error.
+    #[inline(always)]
+    fn checked_law(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError> {
+        check_lengths(self.order, self.state_len(), x, state, Some(rate))?;
+        let law = if self.order == 2 {
+            // The paper's order: every trip count and index known, so `out` can live in
+            // registers and `control` drops the terms it does not return.
+            self.law(t, &x[..2], r, state, rate, out)
+        } else {
+            let (law, own) = self.law_any_order(t, x, r, state, rate);
+            *out = own;
+            law
+        };
+        finite_output(law, out.mu, t, x, r, state)
+    }
+
+    /// [`law`](Self::law) for any order, out of line and into an output of its own: its
+    /// run-time indices into `out` would otherwise keep the caller's output in memory for
+    /// $n = 2$ as well.
+    #[inline(never)]
+    fn law_any_order(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+    ) -> (Result<(), CoreError>, ControlOutput<F>) {
+        let mut out = ControlOutput::default();
+        let law = self.law(t, x, r, state, rate, &mut out);
+        (law, out)
     }
 }
 
@@ -253,16 +253,19 @@ impl<F: Real> Controller<F> for ProposedController<F> {
     }
 
     fn state_label(&self, index: usize) -> (&'static str, Option<usize>) {
-        let off = self.observer_offset();
-        if index < off {
+        let filters = self.order - 1;
+        if index < filters {
             ("zeta", Some(index + 1))
-        } else if index == off {
+        } else if index == filters {
             ("w", None)
         } else {
-            ("theta", Some(index - off))
+            ("theta", Some(index - filters))
         }
     }
 
+    /// Each filter starts on its input, $\zeta_i(0) = \bar\xi_{i+1}(0)$, so $\dot\zeta_i(0) = 0$;
+    /// $\bar\xi_{i+1}$ depends on $\zeta_1, \dots, \zeta_{i-1}$ only, so they are set in order.
+    /// The observer starts at $[w_0, 0, \dots, 0]$.
     fn initial_state(
         &self,
         t: F,
@@ -270,20 +273,20 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         r: Reference<F>,
         state: &mut [F],
     ) -> Result<(), CoreError> {
-        check_lengths(self.order, self.state_len(), x, state, None)?;
-        check_finite(t, x, Quantity::PlantState)?;
-        check_finite(t, &[r.yd, r.yd_dot], Quantity::Reference)?;
-        let off = self.observer_offset();
+        check_initial_inputs(self, t, x, r, state)?;
+        let filters = self.order - 1;
+        let (mut zeta, mut zeta_rate) = ([F::zero(); MAX_ORDER], [F::zero(); MAX_ORDER]);
         let mut out = ControlOutput::default();
-        let mut zeta_rate = [F::zero(); MAX_ORDER];
-        self.chain(t, x, r, None, &mut zeta_rate[..off], &mut out)?;
-        let (zeta, obs) = state.split_at_mut(off);
-        zeta.copy_from_slice(&out.virtual_control[..off]);
+        for i in 0..filters {
+            self.backstep(t, x, r, &zeta, &mut zeta_rate, &mut out)?;
+            zeta[i] = out.virtual_control[i];
+        }
+        let (zeta_state, obs) = state.split_at_mut(filters);
+        zeta_state.copy_from_slice(&zeta[..filters]);
         self.observer.initial_state(self.w0, obs);
         Ok(())
     }
 
-    #[inline]
     fn evaluate(
         &self,
         t: F,
@@ -292,10 +295,11 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<ControlOutput<F>, CoreError> {
-        checked_law(self, t, x, r, state, rate)
+        let mut out = ControlOutput::default();
+        self.checked_law(t, x, r, state, rate, &mut out)?;
+        Ok(out)
     }
 
-    #[inline]
     fn control(
         &self,
         t: F,
@@ -304,46 +308,18 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<F, CoreError> {
-        checked_law(self, t, x, r, state, rate).map(|out| out.mu)
-    }
-}
-
-impl<F: Real> UncheckedLaw<F> for ProposedController<F> {
-    #[inline(always)]
-    fn lengths(&self) -> (usize, usize) {
-        (self.order, self.state_len())
-    }
-
-    /// [`law`](Self::law) with the order as a constant for $n = 2, 3$: its loops (and the
-    /// basis's over the inputs) then have constant trip counts and unroll. $n = 2$, the paper's
-    /// case, inline; the others out of line ([`law_above_two`](Self::law_above_two)).
-    #[inline(always)]
-    fn write(
-        &self,
-        t: F,
-        x: &[F],
-        r: Reference<F>,
-        state: &[F],
-        rate: &mut [F],
-        out: &mut ControlOutput<F>,
-    ) -> Result<(), CoreError> {
-        if self.order == 2 {
-            return self.law(t, &x[..2], r, state, rate, out);
-        }
-        // The other orders into an output of their own, copied whole. Inline, and into `out`,
-        // their loops would index `out`'s arrays at run time (n = 3 too, in `chain`'s loop),
-        // which keeps `out` in memory for n = 2 as well, where every index is a constant and
-        // the terms `control` does not return are otherwise removed: 623 instructions per
-        // `control` against 596 this way, `evaluate` 839 against 771 (callgrind).
-        let (outcome, own) = self.law_above_two(t, x, r, state, rate);
-        *out = own;
-        outcome
+        // `out` stays local: the terms only `evaluate` returns are dropped by the compiler.
+        let mut out = ControlOutput::default();
+        self.checked_law(t, x, r, state, rate, &mut out)?;
+        Ok(out.mu)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fuzzy::test_support::direct_paired;
+    use crate::Quantity;
 
     fn paper_state(c: &ProposedController<f64>) -> ([f64; 2], Reference<f64>, [f64; 13]) {
         let x = [5.0, 0.2];
@@ -390,16 +366,7 @@ mod tests {
         let mut rate = [0.0; 13];
         let out = c.evaluate(t, &x, r, &z, &mut rate).unwrap();
 
-        let hl = |t: f64| {
-            (
-                -0.05,
-                3.6,
-                (3.6 + 0.05) / 225.0,
-                2.0 * (-0.05 - 3.6) / 15.0,
-                t,
-            )
-        };
-        let (_, l0, l2, l1, _) = hl(t);
+        let (l0, l2, l1) = (3.6, (3.6 + 0.05) / 225.0, 2.0 * (-0.05 - 3.6) / 15.0);
         let (k0, k2, k1) = (6.4, (6.4 - 0.05) / 225.0, 2.0 * (0.05 - 6.4) / 15.0);
         let h_low = l2 * t * t + l1 * t + l0;
         let h_up = k2 * t * t + k1 * t + k0;
@@ -412,16 +379,8 @@ mod tests {
         let xi2_bar = -5.0 * s1 + r.yd_dot - cc;
         let zeta_dot = -20.0 * (z[0] - xi2_bar);
         let sigma = z[1] - x[1];
-        let mut w = [0.0; 11];
-        for (l, wl) in w.iter_mut().enumerate() {
-            let l = (l + 1) as f64;
-            *wl = x
-                .iter()
-                .map(|&v| (-(v + 6.0 - l).powi(2) / 2.0).exp())
-                .product();
-        }
-        let sw: f64 = w.iter().sum();
-        let theta_phi: f64 = w.iter().zip(&z[2..]).map(|(a, b)| a / sw * b).sum();
+        let phi = direct_paired(&x);
+        let theta_phi: f64 = phi.iter().zip(&z[2..]).map(|(p, th)| p * th).sum();
         let sg = |a: f64| sigma.signum() * sigma.abs().powf(a);
         let fhat = -5.0 * sg(47.0 / 51.0) - 5.0 * sg(55.0 / 51.0) - 0.5 * sigma + theta_phi;
         let s2 = x[1] - z[0] + sigma;
@@ -436,7 +395,7 @@ mod tests {
         assert!(close(out.mu, mu), "{} vs {mu}", out.mu);
         assert!(close(rate[1], fhat + 5.0 * mu));
         for l in 0..11 {
-            assert!(close(rate[2 + l], -sigma * w[l] / sw - 0.5 * z[2 + l]));
+            assert!(close(rate[2 + l], -sigma * phi[l] - 0.5 * z[2 + l]));
         }
     }
 
@@ -460,48 +419,62 @@ mod tests {
         ProposedController::new(k, tau, funnel.into(), obs, 2.0, w0).unwrap()
     }
 
-    /// `write`'s arms (n = 2 inline, n = 3 with the order a constant, out of line, and
-    /// the run-time order) give what the run-time-length `law` gives, bit for bit, every term.
+    /// (3.1)–(3.7) for n = 3 evaluated by hand at a state off the initial point, where every
+    /// filter moves (ζ̇_1, ζ̇_2 ≠ 0), so the ζ̇_{i-1} term of (3.4) counts.
     #[test]
-    fn every_order_dispatch_matches_the_run_time_law_bit_for_bit() {
-        for n in 2..=5 {
-            let k: Vec<f64> = (0..n).map(|i| 2.0 + i as f64).collect();
-            let tau: Vec<f64> = (1..n).map(|i| 5.0 * (i + 1) as f64).collect();
-            let c = symmetric_funnel_controller(&k, &tau, 0.1);
-            let x: Vec<f64> = (0..n).map(|i| 0.3 - 0.17 * i as f64).collect();
-            let r = Reference {
-                yd: 0.25,
-                yd_dot: 0.4,
-            };
-            let len = c.state_len();
-            let mut z = vec![0.0; len];
-            c.initial_state(0.0, &x, r, &mut z).unwrap();
-            // Off the initial point: filters off their inputs, weights off zero.
-            for (j, zj) in z.iter_mut().enumerate() {
-                *zj += 0.01 * (j as f64 + 1.0);
-            }
-            for t in [0.5, 4.0] {
-                let mut rate = vec![0.0; len];
-                let out = c.evaluate(t, &x, r, &z, &mut rate).unwrap();
-                let mut rate_law = vec![0.0; len];
-                let mut out_law = ControlOutput::default();
-                c.law(t, &x, r, &z, &mut rate_law, &mut out_law).unwrap();
-                assert_eq!(out, out_law, "n = {n}, t = {t}");
-                assert_eq!(
-                    rate.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                    rate_law.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
-                    "n = {n}, t = {t}"
-                );
-                let mut rate_control = vec![0.0; len];
-                let mu = c.control(t, &x, r, &z, &mut rate_control).unwrap();
-                assert_eq!(mu.to_bits(), out_law.mu.to_bits(), "n = {n}, t = {t}");
-                assert_eq!(rate_control, rate_law, "n = {n}, t = {t}");
-                assert!(
-                    out.s[..n].iter().all(|s| *s != 0.0),
-                    "n = {n}: every s_i set"
-                );
-            }
+    fn third_order_law_matches_a_hand_evaluation() {
+        let c = symmetric_funnel_controller(&[2.0, 3.0, 4.0], &[10.0, 15.0], 0.0);
+        let (t, x) = (1.7, [0.5, -0.2, 0.3]);
+        let r = Reference {
+            yd: 0.1,
+            yd_dot: 0.4,
+        };
+        let mut z = [0.0; 14];
+        z[..3].copy_from_slice(&[0.9, -0.6, 0.45]);
+        for (j, th) in z[3..].iter_mut().enumerate() {
+            *th = 0.03 * j as f64 - 0.1;
         }
+        let mut rate = [0.0; 14];
+        let out = c.evaluate(t, &x, r, &z, &mut rate).unwrap();
+
+        // The funnel ±h, h = 1.9 (1 - t/5)² + 0.1 (2.10).
+        let h = 1.9 * (1.0 - t / 5.0).powi(2) + 0.1;
+        let h_dot = -2.0 * 1.9 * (1.0 - t / 5.0) / 5.0;
+        let e = x[0] - r.yd;
+        let nu = (e + h) / (2.0 * h);
+        let s1 = (nu / (1.0 - nu)).ln();
+        // c = J / (h_up - h_low), J = h_low ḣ_up - ḣ_low h_up - e (ḣ_up - ḣ_low) = -2 e ḣ.
+        let cc = -2.0 * e * h_dot / (2.0 * h);
+        let xi2_bar = -2.0 * s1 - cc + r.yd_dot;
+        let zeta1_dot = -10.0 * (z[0] - xi2_bar);
+        let s2 = x[1] - z[0];
+        let xi3_bar = -3.0 * s2 + zeta1_dot - s1;
+        let zeta2_dot = -15.0 * (z[1] - xi3_bar);
+        let sigma = z[2] - x[2];
+        let phi = direct_paired(&x);
+        let theta_phi: f64 = phi.iter().zip(&z[3..]).map(|(p, th)| p * th).sum();
+        let fhat = -2.0 * sigma.sqrt() - 3.0 * sigma.powf(1.5) - 0.5 * sigma + theta_phi;
+        let s3 = x[2] - z[1] + sigma;
+        let mu = (-4.0 * s3 - fhat + zeta2_dot - s2) / 2.0;
+
+        assert!(zeta1_dot.abs() > 0.1 && zeta2_dot.abs() > 0.1 && sigma > 0.0);
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12 * (1.0 + b.abs());
+        assert!(close(out.s[0], s1));
+        assert!(close(out.virtual_control[0], xi2_bar));
+        assert!(close(rate[0], zeta1_dot));
+        assert!(close(out.s[1], s2));
+        assert!(close(out.virtual_control[1], xi3_bar));
+        assert!(close(rate[1], zeta2_dot));
+        assert!(close(out.fhat, fhat));
+        assert!(close(out.s[2], s3));
+        assert!(close(out.mu, mu), "{} vs {mu}", out.mu);
+        assert!(close(rate[2], fhat + 2.0 * mu));
+        for l in 0..11 {
+            assert!(close(rate[3 + l], -sigma * phi[l] - 0.5 * z[3 + l]));
+        }
+        let mut rate_control = [0.0; 14];
+        assert_eq!(c.control(t, &x, r, &z, &mut rate_control).unwrap(), out.mu);
+        assert_eq!(rate_control, rate);
     }
 
     #[test]

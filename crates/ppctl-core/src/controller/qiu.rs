@@ -1,5 +1,5 @@
 //! Qiu et al.'s finite-time funnel controller with a nonlinear disturbance observer, as the
-//! paper restates it in (4.3) and EQUATIONS.md §8 corrects it, for $n = 2$.
+//! paper restates it in (4.3), with the corrections of `docs/method.md`, for $n = 2$.
 //!
 //! With $\dot s_1 = b(\xi_2 - \dot\xi_d + c)$ from the tan-type transformation
 //! ($b = \pi(1+s_1^2)/(2q)$, $c = -(2\dot q/\pi)\arctan s_1$):
@@ -11,7 +11,8 @@
 //! of Fig. 6(a).
 
 use super::{
-    check_finite, check_lengths, checked_law, ControlOutput, Controller, Reference, UncheckedLaw,
+    check_initial_inputs, check_lengths, command_filters, finite_output, ControlOutput, Controller,
+    Reference,
 };
 use crate::error::{finite, positive};
 use crate::filter::FirstOrderFilter;
@@ -19,7 +20,7 @@ use crate::funnel::{ErrorTransform, FractionalFunnel, Funnel, TanTransform};
 use crate::fuzzy::{GaussianBasis, RuleBase};
 use crate::observer::NonlinearObserver;
 use crate::sig::sig;
-use crate::{CoreError, Quantity, Real, Requirement};
+use crate::{CoreError, Real, Requirement};
 
 /// Qiu's controller (4.3). State: `[ζ_1, κ̂, θ̂_1, …, θ̂_R]`.
 ///
@@ -76,17 +77,7 @@ impl<F: Real> QiuController<F> {
             c1: positive("c1", None, c1)?,
             c2: positive("c2", None, c2)?,
             eta,
-            filter: FirstOrderFilter::new(tau1).map_err(|e| match e {
-                CoreError::InvalidParameter {
-                    value, requirement, ..
-                } => CoreError::InvalidParameter {
-                    name: "tau",
-                    index: Some(0),
-                    value,
-                    requirement,
-                },
-                other => other,
-            })?,
+            filter: command_filters(&[tau1])?[0],
             funnel,
             observer,
             slope: positive("m", None, slope)?,
@@ -115,11 +106,66 @@ impl<F: Real> QiuController<F> {
         )
     }
 
+    /// The power $2\eta - 1$ of both $\operatorname{sig}$ terms.
+    fn power(&self) -> F {
+        F::lit(2.0) * self.eta - F::one()
+    }
+
     /// $\bar\xi_2$ for the transformed error.
-    #[inline]
     fn virtual_control(&self, s1: F, b: F, c: F, yd_dot: F) -> F {
-        let power = F::lit(2.0) * self.eta - F::one();
-        -self.c1 * sig(s1, power) / b - b * s1 + yd_dot - c
+        -self.c1 * sig(s1, self.power()) / b - b * s1 + yd_dot - c
+    }
+
+    /// (4.3) into `out` and the rates of the internal state into `rate`, on slices of the right
+    /// lengths; $\mu$ may be non-finite (see [`finite_output`]).
+    #[inline(always)]
+    fn law(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError> {
+        let e = self.funnel.transform(t, x[0] - r.yd)?;
+        let xi2_bar = self.virtual_control(e.s, e.b, e.c, r.yd_dot);
+        let zeta = state[0];
+        let zeta_rate = self.filter.rate(zeta, xi2_bar);
+        rate[0] = zeta_rate;
+        let s2 = x[1] - zeta;
+        let est = self.observer.estimate(x, s2, &state[1..], &mut rate[1..]);
+        let mu = (-self.c2 * sig(s2, self.power()) - F::lit(1.5) * s2 - est.theta_phi - est.dhat
+            + zeta_rate)
+            / self.slope;
+        rate[1] = self.observer.kappa_dot(&est, self.slope * mu);
+
+        out.mu = mu;
+        out.error = e;
+        out.fhat = est.fhat;
+        out.theta_phi = est.theta_phi;
+        out.dhat = Some(est.dhat);
+        out.s[0] = e.s;
+        out.s[1] = s2;
+        out.virtual_control[0] = xi2_bar;
+        out.zeta_rate[0] = zeta_rate;
+        Ok(())
+    }
+
+    /// [`law`](Self::law) after the length checks, with a non-finite $\mu$ an error.
+    #[inline(always)]
+    fn checked_law(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError> {
+        check_lengths(2, self.state_len(), x, state, Some(rate))?;
+        let law = self.law(t, &x[..2], r, state, rate, out);
+        finite_output(law, out.mu, t, x, r, state)
     }
 }
 
@@ -148,6 +194,8 @@ impl<F: Real> Controller<F> for QiuController<F> {
         }
     }
 
+    /// The filter starts on its input, $\zeta_1(0) = \bar\xi_2(0)$; the observer at
+    /// $[\hat\kappa_0, 0, \dots, 0]$.
     fn initial_state(
         &self,
         t: F,
@@ -155,16 +203,13 @@ impl<F: Real> Controller<F> for QiuController<F> {
         r: Reference<F>,
         state: &mut [F],
     ) -> Result<(), CoreError> {
-        check_lengths(2, self.state_len(), x, state, None)?;
-        check_finite(t, x, Quantity::PlantState)?;
-        check_finite(t, &[r.yd, r.yd_dot], Quantity::Reference)?;
-        let tr = self.funnel.transform(t, x[0] - r.yd)?;
-        state[0] = self.virtual_control(tr.s, tr.b, tr.c, r.yd_dot);
+        check_initial_inputs(self, t, x, r, state)?;
+        let e = self.funnel.transform(t, x[0] - r.yd)?;
+        state[0] = self.virtual_control(e.s, e.b, e.c, r.yd_dot);
         self.observer.initial_state(self.kappa0, &mut state[1..]);
         Ok(())
     }
 
-    #[inline]
     fn evaluate(
         &self,
         t: F,
@@ -173,10 +218,11 @@ impl<F: Real> Controller<F> for QiuController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<ControlOutput<F>, CoreError> {
-        checked_law(self, t, x, r, state, rate)
+        let mut out = ControlOutput::default();
+        self.checked_law(t, x, r, state, rate, &mut out)?;
+        Ok(out)
     }
 
-    #[inline]
     fn control(
         &self,
         t: F,
@@ -185,58 +231,17 @@ impl<F: Real> Controller<F> for QiuController<F> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<F, CoreError> {
-        checked_law(self, t, x, r, state, rate).map(|out| out.mu)
-    }
-}
-
-impl<F: Real> UncheckedLaw<F> for QiuController<F> {
-    #[inline(always)]
-    fn lengths(&self) -> (usize, usize) {
-        (2, self.state_len())
-    }
-
-    /// (4.3) and the observer's rates.
-    #[inline(always)]
-    fn write(
-        &self,
-        t: F,
-        x: &[F],
-        r: Reference<F>,
-        state: &[F],
-        rate: &mut [F],
-        out: &mut ControlOutput<F>,
-    ) -> Result<(), CoreError> {
-        let tr = self.funnel.transform(t, x[0] - r.yd)?;
-        let alpha = self.virtual_control(tr.s, tr.b, tr.c, r.yd_dot);
-        let zeta = state[0];
-        let zeta_rate = self.filter.rate(zeta, alpha);
-        rate[0] = zeta_rate;
-        let s2 = x[1] - zeta;
-
-        let est = self.observer.estimate(x, &state[1..], &mut rate[1..]);
-        let power = F::lit(2.0) * self.eta - F::one();
-        let mu = (-self.c2 * sig(s2, power) - F::lit(1.5) * s2 - est.theta_phi - est.dhat
-            + zeta_rate)
-            / self.slope;
-        self.observer
-            .rates(&est, self.slope * mu, s2, &state[1..], &mut rate[1..]);
-
-        out.mu = mu;
-        out.error = tr;
-        out.fhat = est.fhat;
-        out.theta_phi = est.theta_phi;
-        out.dhat = Some(est.dhat);
-        out.s[0] = tr.s;
-        out.s[1] = s2;
-        out.virtual_control[0] = alpha;
-        out.zeta_rate[0] = zeta_rate;
-        Ok(())
+        // `out` stays local: the terms only `evaluate` returns are dropped by the compiler.
+        let mut out = ControlOutput::default();
+        self.checked_law(t, x, r, state, rate, &mut out)?;
+        Ok(out.mu)
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fuzzy::test_support::direct_paired;
 
     #[test]
     fn matches_a_hand_evaluation_of_4_3() {
@@ -271,16 +276,8 @@ mod tests {
             + (2.0 * q_dot / pi) * s1.atan();
         let zeta_dot = -20.0 * (z[0] - xi2_bar);
         let s2 = x[1] - z[0];
-        let mut w = [0.0; 11];
-        for (k, wk) in w.iter_mut().enumerate() {
-            let l = (k + 1) as f64;
-            *wk = x
-                .iter()
-                .map(|&v| (-(v + 6.0 - l).powi(2) / 2.0).exp())
-                .product();
-        }
-        let sw: f64 = w.iter().sum();
-        let theta_phi: f64 = w.iter().zip(&z[2..]).map(|(a, b)| a / sw * b).sum();
+        let phi = direct_paired(&x);
+        let theta_phi: f64 = phi.iter().zip(&z[2..]).map(|(p, th)| p * th).sum();
         let dhat = z[1] + 5.0 * x[1];
         let mu = (-5.0 * s2.signum() - 1.5 * s2 - theta_phi - dhat + zeta_dot) / 5.0;
         let kappa_dot = -5.0 * (theta_phi + z[1] + 5.0 * x[1] + 5.0 * mu);
@@ -297,7 +294,7 @@ mod tests {
         assert!(close(rate[1], kappa_dot));
         assert!(close(out.fhat, theta_phi + dhat));
         for k in 0..11 {
-            assert!(close(rate[2 + k], s2 * w[k] / sw - 0.5 * z[2 + k]));
+            assert!(close(rate[2 + k], s2 * phi[k] - 0.5 * z[2 + k]));
         }
     }
 

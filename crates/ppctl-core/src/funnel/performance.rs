@@ -4,7 +4,7 @@
 //! | type | equation | form |
 //! |---|---|---|
 //! | [`PolynomialFunnel`] | (2.8), (2.9), (2.13) | $h = a_\infty + (a_0 - a_\infty)(1 - t/t_s)^m$ for $t < t_s$, else $a_\infty$ |
-//! | [`FractionalFunnel`] | Qiu (4.3), EQUATIONS.md §8 | $q = (q_0^l - l\varpi t)^{1/l} + q_\infty$, $\varpi = q_0^l/(l t_s)$ |
+//! | [`FractionalFunnel`] | Qiu (4.3), `docs/method.md` §8 | $q = (q_0^l - l\varpi t)^{1/l} + q_\infty$, $\varpi = q_0^l/(l t_s)$ |
 //! | [`ExponentialFunnel`] | classical PPC | $\rho = (\rho_0 - \rho_\infty) e^{-a t} + \rho_\infty$ |
 
 use crate::error::{finite, positive};
@@ -173,7 +173,7 @@ impl<F: Real> PerformanceFunction<F> for PolynomialFunnel<F> {
     }
 }
 
-/// Qiu et al.'s fractional-power finite-time bound (4.3), EQUATIONS.md §8.
+/// Qiu et al.'s fractional-power finite-time bound (4.3), `docs/method.md` §8.
 ///
 /// $$q(t) = \begin{cases}(q_0^l - l\varpi t)^{1/l} + q_\infty & t < t_s\\ q_\infty & t\ge t_s\end{cases},
 /// \qquad \varpi = \frac{q_0^l}{l\,t_s}$$

@@ -4,7 +4,7 @@
 //! | type | equation | funnel |
 //! |---|---|---|
 //! | [`LogTransform`] | (2.11), (2.12) | asymmetric $h_{low} < e < h_{up}$ |
-//! | [`TanTransform`] | Qiu (4.3), EQUATIONS.md §8 | symmetric $-q < e < q$ |
+//! | [`TanTransform`] | Qiu (4.3), `docs/method.md` §8 | symmetric $-q < e < q$ |
 //!
 //! Both return the same [`TransformedError`], so any controller can use either.
 
@@ -58,7 +58,7 @@ fn violated<F: Real>(t: F, e: F, lower: F, upper: F) -> CoreError {
 /// b = \frac{1}{\nu(1-\nu)(h_{up}-h_{low})},\quad c = \frac{J}{h_{up} - h_{low}}$$
 /// $$J = h_{low}\dot h_{up} - \dot h_{low} h_{up} - e(\dot h_{up} - \dot h_{low})$$
 ///
-/// ($J$ re-derived in EQUATIONS.md §3; equivalently $c = -\dot h_{low} - \nu(\dot h_{up} - \dot h_{low})$.)
+/// ($J$ re-derived in `docs/method.md` §10; equivalently $c = -\dot h_{low} - \nu(\dot h_{up} - \dot h_{low})$.)
 ///
 /// | symbol | field | equation |
 /// |---|---|---|
@@ -163,7 +163,7 @@ impl<F: Real> ErrorTransform<F> for LogTransform<F> {
     }
 }
 
-/// Qiu's tan-type transformation for the symmetric funnel $|e| < q(t)$ (EQUATIONS.md §8).
+/// Qiu's tan-type transformation for the symmetric funnel $|e| < q(t)$ (`docs/method.md` §8).
 ///
 /// $$s_1 = \tan\frac{\pi e}{2q},\qquad \dot s_1 = \frac{\pi(1+s_1^2)}{2q}\Big(\xi_2 - \dot\xi_d - \frac{2\dot q}{\pi}\arctan s_1\Big)$$
 ///

@@ -5,6 +5,7 @@
 //!
 //! so that $\dot\sigma = \hat f - \bar f$ (2.18): $\sigma$ is the estimation error of $\bar f$.
 
+use super::adaptive_law;
 use crate::error::positive;
 use crate::fuzzy::GaussianBasis;
 use crate::sig::{sig_pair, sig_pair_reflected};
@@ -19,9 +20,6 @@ pub struct FixedTimeEstimate<F> {
     pub fhat: F,
     /// $\hat\theta^T\varphi(\xi)$.
     pub theta_phi: F,
-    /// $\varphi = $ `phi_scale` times the basis weights [`estimate`](FixedTimeObserver::estimate)
-    /// parks in the rate slice.
-    pub phi_scale: F,
 }
 
 /// The fixed-time observer (2.17)–(2.19). State: `[w, θ̂_1, …, θ̂_R]`.
@@ -106,36 +104,30 @@ impl<F: Real> FixedTimeObserver<F> {
         state[1..].fill(F::zero());
     }
 
-    /// $\sigma$, $\hat f$ and $\hat\theta^T\varphi$; leaves the basis weights ($\varphi$ up to
-    /// [`phi_scale`](FixedTimeEstimate::phi_scale)) in `rate[1..]` for [`rates`](Self::rates).
+    /// $\sigma$, $\hat f$ and $\hat\theta^T\varphi$ of (2.17) at the plant state `x` and the
+    /// observer state `[w, θ̂…]`; writes $\dot{\hat\theta} = -\sigma\varphi - \gamma\hat\theta$
+    /// (2.19) into `rate[1..]`. `rate[0]`, $\dot w$, needs $\mu$: [`w_dot`](Self::w_dot).
     #[inline(always)]
     pub fn estimate(&self, x: &[F], state: &[F], rate: &mut [F]) -> FixedTimeEstimate<F> {
-        let xn = x[x.len() - 1];
-        let sigma = state[0] - xn;
-        let w = self.basis.eval_weights(x, &state[1..], &mut rate[1..]);
+        let sigma = state[0] - x[x.len() - 1];
+        let (theta, theta_rate) = (&state[1..], &mut rate[1..]);
+        let theta_phi = adaptive_law(&self.basis, x, theta, -sigma, self.gamma, theta_rate);
         let (sp, sq) = if self.reflected {
             sig_pair_reflected(sigma, self.p1)
         } else {
             sig_pair(sigma, self.p1, self.q1)
         };
-        let half = F::lit(0.5);
         FixedTimeEstimate {
             sigma,
-            fhat: -self.c1 * sp - self.c2 * sq - half * sigma + w.theta_phi,
-            theta_phi: w.theta_phi,
-            phi_scale: w.scale,
+            fhat: -self.c1 * sp - self.c2 * sq - F::lit(0.5) * sigma + theta_phi,
+            theta_phi,
         }
     }
 
-    /// $\dot w = \hat f + m\mu$ into `rate[0]`, $\dot{\hat\theta} = -\sigma\varphi - \gamma\hat\theta$ into `rate[1..]`.
+    /// $\dot w = \hat f + m\mu$ (2.17).
     #[inline(always)]
-    pub fn rates(&self, est: &FixedTimeEstimate<F>, m_mu: F, state: &[F], rate: &mut [F]) {
-        rate[0] = est.fhat + m_mu;
-        // φ_j = phi_scale · w_j, the scale folded into σ: one pass over the weights.
-        let c = -est.sigma * est.phi_scale;
-        for (r, &th) in rate[1..].iter_mut().zip(&state[1..]) {
-            *r = c * *r - self.gamma * th;
-        }
+    pub fn w_dot(&self, est: &FixedTimeEstimate<F>, m_mu: F) -> F {
+        est.fhat + m_mu
     }
 }
 
@@ -217,7 +209,7 @@ mod tests {
         let mut sigma_at_29s = f64::NAN;
         for i in 0..300_000 {
             est = obs.estimate(&x, &state, &mut rate);
-            obs.rates(&est, m_mu, &state, &mut rate);
+            rate[0] = obs.w_dot(&est, m_mu);
             for (s, r) in state.iter_mut().zip(&rate) {
                 *s += dt * r;
             }

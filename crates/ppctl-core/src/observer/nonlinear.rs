@@ -1,11 +1,12 @@
-//! Qiu et al.'s nonlinear disturbance observer with a fuzzy approximator of $f$ (4.3),
-//! as EQUATIONS.md §8 corrects it.
+//! Qiu et al.'s nonlinear disturbance observer with a fuzzy approximator of $f$ (4.3), with the
+//! corrections of `docs/method.md`.
 //!
 //! $$\hat d = \hat\kappa + \delta\xi_n,\qquad \dot{\hat\kappa} = -\delta(\hat\theta^T\varphi + \hat\kappa + \delta\xi_n + m\mu),\qquad \dot{\hat\theta} = s_n\varphi - \gamma\hat\theta$$
 //!
 //! $\hat d$ estimates $\bar d = d + \Delta\mu$ and $\hat\theta^T\varphi$ estimates $f$, so the
 //! estimate of $\bar f$ is $\hat\theta^T\varphi + \hat d$.
 
+use super::adaptive_law;
 use crate::error::positive;
 use crate::fuzzy::GaussianBasis;
 use crate::{CoreError, Real};
@@ -19,9 +20,6 @@ pub struct NonlinearEstimate<F> {
     pub theta_phi: F,
     /// $\hat\theta^T\varphi + \hat d$, the estimate of $\bar f$.
     pub fhat: F,
-    /// $\varphi = $ `phi_scale` times the basis weights [`estimate`](NonlinearObserver::estimate)
-    /// parks in the rate slice.
-    pub phi_scale: F,
 }
 
 /// Qiu's observer. State: `[κ̂, θ̂_1, …, θ̂_R]`.
@@ -64,31 +62,26 @@ impl<F: Real> NonlinearObserver<F> {
         state[1..].fill(F::zero());
     }
 
-    /// $\hat d$, $\hat\theta^T\varphi$, $\hat f$; leaves the basis weights ($\varphi$ up to
-    /// [`phi_scale`](NonlinearEstimate::phi_scale)) in `rate[1..]` for [`rates`](Self::rates).
+    /// $\hat d$, $\hat\theta^T\varphi$ and $\hat f$ at the plant state `x` and the observer state
+    /// `[κ̂, θ̂…]`; writes $\dot{\hat\theta} = s_n\varphi - \gamma\hat\theta$ into `rate[1..]`.
+    /// `rate[0]`, $\dot{\hat\kappa}$, needs $\mu$: [`kappa_dot`](Self::kappa_dot).
     #[inline]
-    pub fn estimate(&self, x: &[F], state: &[F], rate: &mut [F]) -> NonlinearEstimate<F> {
-        let xn = x[x.len() - 1];
-        let w = self.basis.eval_weights(x, &state[1..], &mut rate[1..]);
-        let dhat = state[0] + self.delta * xn;
+    pub fn estimate(&self, x: &[F], s_n: F, state: &[F], rate: &mut [F]) -> NonlinearEstimate<F> {
+        let (theta, theta_rate) = (&state[1..], &mut rate[1..]);
+        let theta_phi = adaptive_law(&self.basis, x, theta, s_n, self.gamma, theta_rate);
+        let dhat = state[0] + self.delta * x[x.len() - 1];
         NonlinearEstimate {
             dhat,
-            theta_phi: w.theta_phi,
-            fhat: w.theta_phi + dhat,
-            phi_scale: w.scale,
+            theta_phi,
+            fhat: theta_phi + dhat,
         }
     }
 
-    /// $\dot{\hat\kappa}$ into `rate[0]`, $\dot{\hat\theta} = s_n\varphi - \gamma\hat\theta$ into `rate[1..]`.
+    /// $\dot{\hat\kappa} = -\delta(\hat\theta^T\varphi + \hat\kappa + \delta\xi_n + m\mu)
+    /// = -\delta(\hat\theta^T\varphi + \hat d + m\mu)$.
     #[inline]
-    pub fn rates(&self, est: &NonlinearEstimate<F>, m_mu: F, s_n: F, state: &[F], rate: &mut [F]) {
-        // −δ(θ̂ᵀφ + κ̂ + δξ_n + mμ) = −δ(θ̂ᵀφ + d̂ + mμ)
-        rate[0] = -self.delta * (est.theta_phi + est.dhat + m_mu);
-        // φ_j = phi_scale · w_j, the scale folded into s_n: one pass over the weights.
-        let c = s_n * est.phi_scale;
-        for (r, &th) in rate[1..].iter_mut().zip(&state[1..]) {
-            *r = c * *r - self.gamma * th;
-        }
+    pub fn kappa_dot(&self, est: &NonlinearEstimate<F>, m_mu: F) -> F {
+        -self.delta * (est.theta_phi + est.dhat + m_mu)
     }
 }
 
@@ -111,8 +104,8 @@ mod tests {
         let mut x = [0.0, 0.3];
         let mut est = NonlinearEstimate::default();
         for _ in 0..40_000 {
-            est = obs.estimate(&x, &state, &mut rate);
-            obs.rates(&est, m_mu, 0.0, &state, &mut rate);
+            est = obs.estimate(&x, 0.0, &state, &mut rate);
+            rate[0] = obs.kappa_dot(&est, m_mu);
             for (s, r) in state.iter_mut().zip(&rate) {
                 *s += dt * r;
             }
