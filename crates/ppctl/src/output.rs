@@ -4,25 +4,39 @@
 use anyhow::{Context, Result};
 use ppctl_sim::record::Trajectory;
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
-/// The temporary name `path` is written under before the rename.
+/// The temporary name `path` is written under before the rename: hidden, in the same folder
+/// (so the rename cannot cross file systems), unique within the process, and with `path`'s
+/// extension (plotters' PNG encoder picks the format from it).
 fn temporary_name(path: &Path) -> PathBuf {
-    let mut name = path.file_name().unwrap_or_default().to_os_string();
-    name.push(format!(".tmp-{}", std::process::id()));
-    path.with_file_name(name)
+    static COUNTER: AtomicUsize = AtomicUsize::new(0);
+    let name = path.file_name().unwrap_or_default().to_string_lossy();
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let mut tmp = format!(".{name}.{}-{n}.tmp", std::process::id());
+    if let Some(ext) = path.extension() {
+        tmp.push('.');
+        tmp.push_str(&ext.to_string_lossy());
+    }
+    path.with_file_name(tmp)
 }
 
 /// Writes `contents` to `path` atomically (temporary file, then rename).
 pub fn write_atomic(path: &Path, contents: &[u8]) -> Result<()> {
+    write_atomic_with(path, |tmp| Ok(std::fs::write(tmp, contents)?))
+}
+
+/// Writes `path` atomically with `write`, which creates the file at the temporary path it is
+/// given: the file is then synced and renamed to `path`, or removed if anything failed. A
+/// file with the final name is therefore always complete.
+pub fn write_atomic_with(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
     let tmp = temporary_name(path);
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
+    let result = write(&tmp).and_then(|()| {
+        std::fs::File::open(&tmp)?.sync_all()?;
+        std::fs::rename(&tmp, path)?;
+        Ok(())
+    });
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
@@ -94,6 +108,43 @@ mod tests {
             .map(|e| e.unwrap().file_name())
             .collect();
         assert_eq!(names, vec![std::ffi::OsString::from("a.txt")]);
+    }
+
+    #[test]
+    fn a_failed_writer_leaves_no_file_at_all() {
+        let d = temp_dir("failed");
+        let p = d.join("half.png");
+        let err = write_atomic_with(&p, |tmp| {
+            // The temporary keeps the extension, for encoders that pick the format from it.
+            assert_eq!(tmp.extension(), p.extension());
+            assert_eq!(tmp.parent(), p.parent());
+            std::fs::write(tmp, b"half a file")?;
+            anyhow::bail!("the encoder gave up")
+        })
+        .unwrap_err();
+        assert_eq!(
+            format!("{err:#}"),
+            format!("cannot write {}: the encoder gave up", p.display())
+        );
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn a_writer_that_creates_nothing_is_an_error() {
+        let d = temp_dir("nothing");
+        let p = d.join("none.svg");
+        assert!(write_atomic_with(&p, |_| Ok(())).is_err());
+        assert!(!p.exists());
+    }
+
+    #[test]
+    fn rewriting_replaces_the_whole_file() {
+        let d = temp_dir("rewrite");
+        let p = d.join("m.json");
+        write_atomic(&p, b"a much longer first version").unwrap();
+        write_atomic(&p, b"short").unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), b"short");
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
     }
 
     #[test]

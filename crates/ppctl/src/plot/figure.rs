@@ -1,0 +1,290 @@
+//! What a figure is: a grid of panels, each with its series, markers, ranges and inset.
+
+use super::axes::{finite_extent, fit_y, nondegenerate};
+use super::{PALETTE, ROW_HEIGHT, WIDTH};
+use anyhow::bail;
+use plotters::style::{Color, ShapeStyle};
+use std::borrow::Cow;
+
+/// How a line is stroked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dash {
+    /// Continuous line.
+    Solid,
+    /// Long dashes (8 px on, 5 px off).
+    Dashed,
+    /// Short dots (2 px on, 4 px off).
+    Dotted,
+}
+
+/// Colour, dash pattern and width of a line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Style {
+    /// Index into the palette (see [`palette`](super::palette)).
+    pub color: usize,
+    /// Dash pattern.
+    pub dash: Dash,
+    /// Stroke width in pixels.
+    pub width: u32,
+}
+
+impl Style {
+    /// A solid line, 2 px wide.
+    pub fn solid(color: usize) -> Self {
+        Self {
+            color,
+            dash: Dash::Solid,
+            width: 2,
+        }
+    }
+
+    /// A dashed line, 2 px wide.
+    pub fn dashed(color: usize) -> Self {
+        Self {
+            dash: Dash::Dashed,
+            ..Self::solid(color)
+        }
+    }
+
+    /// A dotted line, 2 px wide.
+    pub fn dotted(color: usize) -> Self {
+        Self {
+            dash: Dash::Dotted,
+            ..Self::solid(color)
+        }
+    }
+
+    /// The same style with another width.
+    pub fn width(self, width: u32) -> Self {
+        Self { width, ..self }
+    }
+
+    pub(super) fn shape(&self) -> ShapeStyle {
+        ShapeStyle {
+            color: PALETTE[self.color % PALETTE.len()].to_rgba(),
+            filled: false,
+            stroke_width: self.width,
+        }
+    }
+}
+
+/// One polyline: `y` against `x`, sample by sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series<'a> {
+    /// Legend text; empty for no legend entry.
+    pub label: String,
+    /// Abscissae.
+    pub x: Cow<'a, [f64]>,
+    /// Ordinates (only the first `min(x.len(), y.len())` pairs are drawn).
+    pub y: Cow<'a, [f64]>,
+    /// How the line is stroked.
+    pub style: Style,
+}
+
+impl<'a> Series<'a> {
+    /// A series from borrowed or owned samples.
+    pub fn new(
+        label: impl Into<String>,
+        x: impl Into<Cow<'a, [f64]>>,
+        y: impl Into<Cow<'a, [f64]>>,
+        style: Style,
+    ) -> Self {
+        Self {
+            label: label.into(),
+            x: x.into(),
+            y: y.into(),
+            style,
+        }
+    }
+
+    pub(super) fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.x.iter().copied().zip(self.y.iter().copied())
+    }
+}
+
+/// A vertical line across the whole panel, e.g. at the preset time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VLine {
+    /// Abscissa.
+    pub x: f64,
+    /// Legend text; empty for no legend entry.
+    pub label: String,
+    /// How the line is stroked.
+    pub style: Style,
+}
+
+/// A corner of the plotting area, for the legend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(dead_code, reason = "the paper's figures all put the legend top right")]
+pub enum Corner {
+    /// Top left.
+    UpperLeft,
+    /// Top right.
+    UpperRight,
+    /// Bottom left.
+    LowerLeft,
+    /// Bottom right.
+    LowerRight,
+}
+
+/// A small chart drawn inside a panel showing the same series over a smaller window.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Inset {
+    /// Caption above the inset; may be empty.
+    pub title: String,
+    /// Abscissa window.
+    pub x_range: (f64, f64),
+    /// Ordinate window; `None` fits the data inside `x_range`.
+    pub y_range: Option<(f64, f64)>,
+    /// Where the inset sits, as fractions of the plotting area: `(left, right)` from the left
+    /// edge and `(top, bottom)` from the top edge, each in `[0, 1]`.
+    pub place: ((f64, f64), (f64, f64)),
+}
+
+/// One chart: axes, lines, legend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel<'a> {
+    /// Caption above the chart.
+    pub title: String,
+    /// Abscissa description.
+    pub x_label: String,
+    /// Ordinate description.
+    pub y_label: String,
+    /// Lines, drawn in order (later on top) and listed in the legend in order.
+    pub series: Vec<Series<'a>>,
+    /// Vertical markers, drawn after the series.
+    pub vlines: Vec<VLine>,
+    /// Abscissa range; `None` spans the data exactly.
+    pub x_range: Option<(f64, f64)>,
+    /// Ordinate range; `None` fits the data (within `x_range`) with a 5 % margin.
+    pub y_range: Option<(f64, f64)>,
+    /// Extra room above the data when `y_range` is automatic, as a fraction of the data span,
+    /// so that a legend in an upper corner does not hide lines.
+    pub headroom: f64,
+    /// Legend position; `None` draws no legend.
+    pub legend: Option<Corner>,
+    /// Optional zoom inset.
+    pub inset: Option<Inset>,
+}
+
+impl<'a> Panel<'a> {
+    /// An empty panel with a legend in the upper right corner and automatic ranges.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series: Vec::new(),
+            vlines: Vec::new(),
+            x_range: None,
+            y_range: None,
+            headroom: 0.0,
+            legend: Some(Corner::UpperRight),
+            inset: None,
+        }
+    }
+
+    /// Adds a series.
+    pub fn with(mut self, series: Series<'a>) -> Self {
+        self.series.push(series);
+        self
+    }
+
+    /// Adds a labelled vertical line.
+    pub fn with_vline(mut self, x: f64, label: impl Into<String>, style: Style) -> Self {
+        self.vlines.push(VLine {
+            x,
+            label: label.into(),
+            style,
+        });
+        self
+    }
+
+    /// The abscissa range drawn: the given one or the data's.
+    pub fn x_bounds(&self) -> (f64, f64) {
+        self.x_range.unwrap_or_else(|| {
+            let xs = self.series.iter().flat_map(|s| s.points()).map(|p| p.0);
+            let xs = xs.chain(self.vlines.iter().map(|v| v.x));
+            nondegenerate(finite_extent(xs).unwrap_or((0.0, 1.0)))
+        })
+    }
+
+    /// The ordinate range drawn: the given one or the data's (within [`Self::x_bounds`]).
+    pub fn y_bounds(&self) -> (f64, f64) {
+        self.y_range.unwrap_or_else(|| {
+            let (lo, hi) = fit_y(&self.series, self.x_bounds());
+            let span = hi - lo;
+            (
+                lo - 0.05 * span,
+                hi + (0.05 + self.headroom.max(0.0)) * span,
+            )
+        })
+    }
+}
+
+/// A grid of panels under an optional title.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure<'a> {
+    /// Title above all panels.
+    pub title: Option<String>,
+    /// Panels, filled row by row.
+    pub panels: Vec<Panel<'a>>,
+    /// Grid shape `(rows, cols)`.
+    pub layout: (usize, usize),
+}
+
+impl Figure<'_> {
+    /// Pixel size of the figure: [`WIDTH`] × [`ROW_HEIGHT`] per row.
+    pub fn size(&self) -> (u32, u32) {
+        let rows = u32::try_from(self.layout.0).unwrap_or(u32::MAX);
+        (WIDTH, ROW_HEIGHT.saturating_mul(rows))
+    }
+
+    pub(super) fn validate(&self) -> anyhow::Result<()> {
+        let (rows, cols) = self.layout;
+        if rows == 0 || cols == 0 || rows > 8 || cols > 8 {
+            bail!("figure layout {rows}×{cols}: rows and cols must be in 1..=8");
+        }
+        if self.panels.len() > rows * cols {
+            bail!(
+                "figure layout {rows}×{cols} has room for {} panels, not {}",
+                rows * cols,
+                self.panels.len()
+            );
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn auto_ranges_fit_the_finite_data() {
+        let panel = Panel::new("p", "x", "y").with(Series::new(
+            "s",
+            vec![0.0, 1.0, 2.0, 3.0],
+            vec![1.0, f64::NAN, 3.0, f64::NEG_INFINITY],
+            Style::solid(0),
+        ));
+        assert_eq!(panel.x_bounds(), (0.0, 3.0));
+        let (lo, hi) = panel.y_bounds();
+        assert!(
+            (lo - 0.9).abs() < 1e-12 && (hi - 3.1).abs() < 1e-12,
+            "{lo} {hi}"
+        );
+        let flat = Panel::new("p", "x", "y").with(Series::new(
+            "s",
+            vec![0.0, 1.0],
+            vec![2.0, 2.0],
+            Style::solid(0),
+        ));
+        let (lo, hi) = flat.y_bounds();
+        assert!(lo < 2.0 && hi > 2.0);
+    }
+}
