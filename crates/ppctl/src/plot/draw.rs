@@ -43,20 +43,16 @@ fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) 
         .x_label_area_size(52)
         .y_label_area_size(78)
         .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)?;
-    let (x_fmt, y_fmt) = (tick_format(xr, MAIN_TICKS), tick_format(yr, MAIN_TICKS));
-    chart
-        .configure_mesh()
-        .x_desc(panel.x_label.as_str())
-        .y_desc(panel.y_label.as_str())
-        .label_style(font(15.0))
-        .axis_desc_style(font(18.0))
-        .bold_line_style(BLACK.mix(0.12))
-        .light_line_style(BLACK.mix(0.04))
-        .x_labels(MAIN_TICKS)
-        .y_labels(MAIN_TICKS)
-        .x_label_formatter(&x_fmt)
-        .y_label_formatter(&y_fmt)
-        .draw()?;
+    let descriptions = (panel.x_label.as_str(), panel.y_label.as_str());
+    let light = BLACK.mix(0.04);
+    draw_mesh(
+        &mut chart,
+        (xr, yr),
+        MAIN_TICKS,
+        15.0,
+        light,
+        Some(descriptions),
+    )?;
 
     // Legend entries are attached to empty series so that a line with no visible sample
     // still appears in the legend.
@@ -122,6 +118,31 @@ type Chart<'c, DB> = ChartContext<
     DB,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
+
+/// Grid lines and tick labels over the window `xr` × `yr`: at most `ticks` labels an axis in
+/// `size`-point text, minor lines in `light`, and the axis descriptions when given.
+fn draw_mesh<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    (xr, yr): ((f64, f64), (f64, f64)),
+    ticks: usize,
+    size: f64,
+    light: RGBAColor,
+    descriptions: Option<(&str, &str)>,
+) -> DrawResult<DB> {
+    let (x_fmt, y_fmt) = (tick_format(xr, ticks), tick_format(yr, ticks));
+    let mut mesh = chart.configure_mesh();
+    mesh.label_style(font(size))
+        .bold_line_style(BLACK.mix(0.12))
+        .light_line_style(light)
+        .x_labels(ticks)
+        .y_labels(ticks)
+        .x_label_formatter(&x_fmt)
+        .y_label_formatter(&y_fmt);
+    if let Some((x, y)) = descriptions {
+        mesh.x_desc(x).y_desc(y).axis_desc_style(font(18.0));
+    }
+    mesh.draw()
+}
 
 /// Draws the series and vertical lines of `panel`, clipped to the window `xr` × `yr`.
 fn draw_lines<DB: DrawingBackend>(
@@ -221,16 +242,6 @@ fn draw_inset<DB: DrawingBackend>(
         .x_label_area_size(24)
         .y_label_area_size(54)
         .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)?;
-    let (x_fmt, y_fmt) = (tick_format(xr, INSET_TICKS), tick_format(yr, INSET_TICKS));
-    chart
-        .configure_mesh()
-        .label_style(font(12.0))
-        .bold_line_style(BLACK.mix(0.12))
-        .light_line_style(TRANSPARENT)
-        .x_labels(INSET_TICKS)
-        .y_labels(INSET_TICKS)
-        .x_label_formatter(&x_fmt)
-        .y_label_formatter(&y_fmt)
-        .draw()?;
+    draw_mesh(&mut chart, (xr, yr), INSET_TICKS, 12.0, TRANSPARENT, None)?;
     draw_lines(&mut chart, panel, xr, yr)
 }
