@@ -1,7 +1,165 @@
 //! The command line end to end: exit codes, the files written, reproducibility.
+//!
+//! [`RUNS`] is a table of command lines and what each must give (exit code, messages, files,
+//! values in `metrics.json`, the shape of `trajectory.csv`), run by one loop that names every
+//! failing case. Reproducibility and re-runs into one folder take several runs each and follow
+//! as tests of their own.
 
+use serde_json::Value;
+use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+/// Flags under which a one-link run leaves the funnel: saturated at ±1 the actuator cannot
+/// hold the link against gravity (`key=` removes the dead-zone's keys, which saturation does
+/// not use).
+const SATURATED: &[&str] = &[
+    "--set",
+    "actuator.kind=saturation",
+    "--set",
+    "actuator.min=-1",
+    "--set",
+    "actuator.max=1",
+    "--set",
+    "actuator.slope=",
+    "--set",
+    "actuator.right=",
+    "--set",
+    "actuator.left=",
+    "--set",
+    "controller.slope=5",
+];
+
+/// Flags of the `--verify` cases, after the scenario.
+const VERIFY: &[&str] = &[
+    "--out",
+    "{out}",
+    "--no-plots",
+    "--verify",
+    "--set",
+    "simulation.duration=5",
+];
+
+/// What a value of `metrics.json` must be.
+enum Want {
+    /// Equal to this JSON (numbers compared as `f64`).
+    Is(&'static str),
+    /// A number below this.
+    Below(f64),
+    /// A string containing this.
+    Mentions(&'static str),
+}
+
+use Want::{Below, Is, Mentions};
+
+/// A command line and what it must give. In `args`, `{out}` stands for the case's own output
+/// folder and `{scenarios}` for the repository's `scenarios/`.
+struct RunCase {
+    name: &'static str,
+    /// Argument lists, joined in order.
+    args: &'static [&'static [&'static str]],
+    exit: i32,
+    stderr: &'static [&'static str],
+    stdout: &'static [&'static str],
+    /// Files the command must leave in `{out}`.
+    files: &'static [&'static str],
+    /// Values of `{out}/metrics.json`, by JSON pointer.
+    metrics: &'static [(&'static str, Want)],
+    /// `{out}/trajectory.csv`: how its header starts and how many lines it has; every value
+    /// in it must be finite.
+    csv: Option<(&'static str, RangeInclusive<usize>)>,
+}
+
+impl RunCase {
+    const NONE: RunCase = RunCase {
+        name: "",
+        args: &[],
+        exit: 0,
+        stderr: &[],
+        stdout: &[],
+        files: &[],
+        metrics: &[],
+        csv: None,
+    };
+}
+
+const RUNS: &[RunCase] = &[
+    RunCase {
+        name: "run_writes_trajectory_metrics_and_plots",
+        args: &[&[
+            "run",
+            "{scenarios}/third-order-chain.toml",
+            "--out",
+            "{out}",
+            "--set",
+            "simulation.duration=6",
+        ]],
+        files: &[
+            "trajectory.csv",
+            "metrics.json",
+            "overview.png",
+            "overview.svg",
+        ],
+        metrics: &[
+            ("/status", Is(r#""complete""#)),
+            ("/max_abs_error_after_ts", Below(0.05)),
+            ("/parameters/controller/k", Is("[2.0, 2.0, 2.0]")),
+            ("/parameters/simulation/duration", Is("6.0")),
+        ],
+        csv: Some(("t,x1,x2,x3,yd,e,lower,upper,mu,u,fbar,fhat", 602..=602)),
+        ..RunCase::NONE
+    },
+    RunCase {
+        name: "a_run_that_leaves_the_funnel_exits_1_and_says_incomplete",
+        args: &[
+            &[
+                "run",
+                "{scenarios}/paper-proposed.toml",
+                "--out",
+                "{out}",
+                "--no-plots",
+            ],
+            SATURATED,
+        ],
+        exit: 1,
+        stderr: &["funnel violated at t = "],
+        metrics: &[
+            ("/status", Is(r#""incomplete""#)),
+            ("/reason", Mentions("funnel violated")),
+        ],
+        csv: Some(("t,", 3..=usize::MAX)),
+        ..RunCase::NONE
+    },
+    RunCase {
+        name: "check_prints_every_default",
+        args: &[&["check", "{scenarios}/one-link-expression.toml"]],
+        stdout: &[
+            "duration = 30.0",
+            "p1 = ",
+            "tau = [20.0]",
+            "rules = \"paired\"",
+            "lower0 = 3.6",
+        ],
+        ..RunCase::NONE
+    },
+    RunCase {
+        name: "verify_reports_the_change_of_e",
+        args: &[&["run", "{scenarios}/paper-proposed.toml"], VERIFY],
+        metrics: &[
+            ("/verification/passed", Is("true")),
+            ("/verification/max_error_difference", Below(1e-6)),
+        ],
+        ..RunCase::NONE
+    },
+    // Qiu's sign-function loop does not converge in dt: the warning says so.
+    RunCase {
+        name: "verify_warns_of_a_loop_that_does_not_converge",
+        args: &[&["run", "{scenarios}/paper-qiu.toml"], VERIFY],
+        stderr: &["warning: verify"],
+        metrics: &[("/verification/passed", Is("false"))],
+        ..RunCase::NONE
+    },
+];
 
 fn ppctl(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_ppctl"))
@@ -25,104 +183,122 @@ fn temp_dir(tag: &str) -> PathBuf {
     d
 }
 
-fn json(path: &Path) -> serde_json::Value {
+fn json(path: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-#[test]
-fn run_writes_trajectory_metrics_and_plots() {
-    let out = temp_dir("run");
-    let o = ppctl(&[
-        "run",
-        &scenario("third-order-chain.toml"),
-        "--out",
-        out.to_str().unwrap(),
-        "--set",
-        "simulation.duration=6",
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
-    let header = csv.lines().next().unwrap();
-    assert!(
-        header.starts_with("t,x1,x2,x3,yd,e,lower,upper,mu,u,fbar,fhat"),
-        "{header}"
+/// Runs `case` with its output in `out`; the first broken promise, if any.
+fn check_run(case: &RunCase, out: &Path) -> Result<(), String> {
+    let scenarios = scenario("");
+    let args: Vec<String> = case
+        .args
+        .concat()
+        .iter()
+        .map(|a| {
+            a.replace("{out}", out.to_str().unwrap())
+                .replace("{scenarios}/", &scenarios)
+        })
+        .collect();
+    let o = ppctl(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
     );
-    assert_eq!(csv.lines().count(), 1 + 601);
-    let m = json(&out.join("metrics.json"));
-    assert_eq!(m["status"], "complete");
-    assert!(m["max_abs_error_after_ts"].as_f64().unwrap() < 0.05);
-    assert_eq!(
-        m["parameters"]["controller"]["k"],
-        serde_json::json!([2.0, 2.0, 2.0])
-    );
-    assert_eq!(m["parameters"]["simulation"]["duration"], 6.0);
-    assert!(out.join("overview.png").exists() && out.join("overview.svg").exists());
-}
-
-#[test]
-fn a_run_that_leaves_the_funnel_exits_1_and_says_incomplete() {
-    let out = temp_dir("fail");
-    // Saturated at ±1 the actuator cannot hold the link against gravity (`key=` removes the
-    // dead-zone's keys, which saturation does not use).
-    let o = Command::new(env!("CARGO_BIN_EXE_ppctl"))
-        .args([
-            "run",
-            &scenario("paper-proposed.toml"),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .args(["--no-plots", "--set", "actuator.kind=saturation"])
-        .args(["--set", "actuator.min=-1", "--set", "actuator.max=1"])
-        .args([
-            "--set",
-            "actuator.slope=",
-            "--set",
-            "actuator.right=",
-            "--set",
-            "actuator.left=",
-        ])
-        .args(["--set", "controller.slope=5"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("funnel violated at t = "), "{stderr}");
-    let m = json(&out.join("metrics.json"));
-    assert_eq!(m["status"], "incomplete");
-    assert!(m["reason"].as_str().unwrap().contains("funnel violated"));
-    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
-    assert!(csv.lines().count() > 2);
-    assert!(!csv.contains("NaN") && !csv.contains("inf"));
-}
-
-#[test]
-fn check_prints_every_default() {
-    let o = ppctl(&["check", &scenario("one-link-expression.toml")]);
-    assert!(o.status.success());
-    let text = String::from_utf8_lossy(&o.stdout);
-    for key in [
-        "duration = 30.0",
-        "p1 = ",
-        "tau = [20.0]",
-        "rules = \"paired\"",
-        "lower0 = 3.6",
-    ] {
-        assert!(text.contains(key), "missing {key} in\n{text}");
+    if o.status.code() != Some(case.exit) {
+        let code = o.status.code();
+        return Err(format!(
+            "exit {code:?}, want {}\nstderr: {stderr}",
+            case.exit
+        ));
     }
+    for (stream, text, needles) in [
+        ("stderr", &stderr, case.stderr),
+        ("stdout", &stdout, case.stdout),
+    ] {
+        if let Some(n) = needles.iter().find(|n| !text.contains(*n)) {
+            return Err(format!("{stream} lacks {n:?}:\n{text}"));
+        }
+    }
+    if let Some(f) = case.files.iter().find(|f| !out.join(f).is_file()) {
+        return Err(format!("{f} was not written"));
+    }
+    if !case.metrics.is_empty() {
+        let m = json(&out.join("metrics.json"));
+        for (pointer, want) in case.metrics {
+            let got = m.pointer(pointer).unwrap_or(&Value::Null);
+            let ok = match want {
+                Is(text) => {
+                    let want: Value = serde_json::from_str(text).unwrap();
+                    match (got.as_f64(), want.as_f64()) {
+                        (Some(a), Some(b)) => a == b,
+                        _ => *got == want,
+                    }
+                }
+                Below(bound) => got.as_f64().is_some_and(|v| v < *bound),
+                Mentions(part) => got.as_str().is_some_and(|s| s.contains(part)),
+            };
+            if !ok {
+                return Err(format!("metrics.json: {pointer} is {got}"));
+            }
+        }
+    }
+    if let Some((header, lines)) = &case.csv {
+        let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap_or_default();
+        let first = csv.lines().next().unwrap_or_default();
+        if !first.starts_with(header) {
+            return Err(format!(
+                "trajectory.csv: header {first:?}, want {header:?}…"
+            ));
+        }
+        if !lines.contains(&csv.lines().count()) {
+            return Err(format!(
+                "trajectory.csv: {} lines, want {lines:?}",
+                csv.lines().count()
+            ));
+        }
+        if csv.contains("NaN") || csv.contains("inf") {
+            return Err("trajectory.csv holds a non-finite value".to_string());
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn every_command_line_gives_what_it_promises() {
+    let failures: Vec<String> = RUNS
+        .iter()
+        .filter_map(|case| {
+            let out = temp_dir(case.name);
+            let result = check_run(case, &out);
+            let _ = std::fs::remove_dir_all(&out);
+            result.err().map(|e| format!("case `{}`: {e}", case.name))
+        })
+        .collect();
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases failed:\n\n{}",
+        failures.len(),
+        RUNS.len(),
+        failures.join("\n\n")
+    );
+}
+
+/// `ppctl run` of `scenarios/<name>` into `out` with `extra` flags.
+fn run(name: &str, out: &Path, extra: &[&str]) -> Output {
+    let scenario = scenario(name);
+    let args = ["run", scenario.as_str(), "--out", out.to_str().unwrap()];
+    ppctl(&[&args[..], extra].concat())
 }
 
 #[test]
 fn two_runs_with_noise_are_byte_identical() {
     let (a, b) = (temp_dir("rep-a"), temp_dir("rep-b"));
     for d in [&a, &b] {
-        let o = ppctl(&[
-            "run",
-            &scenario("third-order-sampled.toml"),
-            "--out",
-            d.to_str().unwrap(),
-            "--set",
-            "simulation.duration=4",
-        ]);
+        let o = run(
+            "third-order-sampled.toml",
+            d,
+            &["--set", "simulation.duration=4"],
+        );
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
     for f in [
@@ -139,17 +315,17 @@ fn two_runs_with_noise_are_byte_identical() {
     }
     // And a different seed gives a different file.
     let c = temp_dir("rep-c");
-    let o = ppctl(&[
-        "run",
-        &scenario("third-order-sampled.toml"),
-        "--out",
-        c.to_str().unwrap(),
-        "--no-plots",
-        "--set",
-        "simulation.duration=4",
-        "--set",
-        "sampled.seed=8",
-    ]);
+    let o = run(
+        "third-order-sampled.toml",
+        &c,
+        &[
+            "--no-plots",
+            "--set",
+            "simulation.duration=4",
+            "--set",
+            "sampled.seed=8",
+        ],
+    );
     assert!(o.status.success());
     assert_ne!(
         std::fs::read(a.join("trajectory.csv")).unwrap(),
@@ -158,78 +334,21 @@ fn two_runs_with_noise_are_byte_identical() {
 }
 
 #[test]
-fn verify_reports_the_change_of_e() {
-    let out = temp_dir("verify");
-    let o = ppctl(&[
-        "run",
-        &scenario("paper-proposed.toml"),
-        "--out",
-        out.to_str().unwrap(),
-        "--no-plots",
-        "--verify",
-        "--set",
-        "simulation.duration=5",
-    ]);
-    assert!(o.status.success());
-    let v = &json(&out.join("metrics.json"))["verification"];
-    assert_eq!(v["passed"], true);
-    assert!(v["max_error_difference"].as_f64().unwrap() < 1e-6);
-    // Qiu's sign-function loop does not converge in dt: the warning says so.
-    let o = ppctl(&[
-        "run",
-        &scenario("paper-qiu.toml"),
-        "--out",
-        out.to_str().unwrap(),
-        "--no-plots",
-        "--verify",
-        "--set",
-        "simulation.duration=5",
-    ]);
-    assert!(o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("warning: verify"));
-    assert_eq!(
-        json(&out.join("metrics.json"))["verification"]["passed"],
-        false
-    );
-}
-
-#[test]
 fn a_failed_rerun_leaves_no_stale_claim_of_success() {
     let out = temp_dir("stale");
-    let dir = out.to_str().unwrap();
-    let ok = ppctl(&[
-        "run",
-        &scenario("paper-proposed.toml"),
-        "--out",
-        dir,
-        "--no-plots",
-        "--set",
-        "simulation.duration=1",
-    ]);
+    let ok = run(
+        "paper-proposed.toml",
+        &out,
+        &["--no-plots", "--set", "simulation.duration=1"],
+    );
     assert!(ok.status.success());
     assert_eq!(json(&out.join("metrics.json"))["status"], "complete");
     // The same folder, a run that leaves the funnel: the old "complete" must not survive.
-    let fail = ppctl(&[
-        "run",
-        &scenario("one-link-expression.toml"),
-        "--out",
-        dir,
-        "--no-plots",
-        "--set",
-        "actuator.kind=saturation",
-        "--set",
-        "actuator.min=-1",
-        "--set",
-        "actuator.max=1",
-        "--set",
-        "actuator.slope=",
-        "--set",
-        "actuator.right=",
-        "--set",
-        "actuator.left=",
-        "--set",
-        "controller.slope=5",
-    ]);
+    let fail = run(
+        "one-link-expression.toml",
+        &out,
+        &[&["--no-plots"], SATURATED].concat(),
+    );
     assert_eq!(fail.status.code(), Some(1));
     assert_eq!(json(&out.join("metrics.json"))["status"], "incomplete");
 }
