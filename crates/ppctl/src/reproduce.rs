@@ -71,7 +71,7 @@ pub struct Check {
     pub holds: bool,
 }
 
-/// The claims of Section 4 / EQUATIONS.md §10, checked on `qiu` and `proposed`.
+/// The claims of Section 4 (`docs/method.md`, “Reproduced results”), checked on the runs.
 pub fn checks(results: &[CaseResult]) -> Vec<Check> {
     let get = |c: &str| {
         results
@@ -124,7 +124,10 @@ pub fn checks(results: &[CaseResult]) -> Vec<Check> {
 /// `summary.md`: every case's metrics and the checks.
 pub fn summary(results: &[CaseResult], checks: &[Check]) -> String {
     let mut s = String::from("# ppctl reproduce: Section 4 of Huo & Xiang\n\n");
-    s.push_str("RK4, dt = 1e-4, 0–30 s, sampled every 0.01 s (EQUATIONS.md §9).\n\n");
+    s.push_str(
+        "RK4, dt = 1e-4, 0–30 s, sampled every 0.01 s (docs/method.md, “The example of Section 4 \
+         and the defaults”).\n\n",
+    );
     s.push_str("| metric |");
     for r in results {
         let _ = write!(s, " {} (t_s = {}) |", r.case, fmt_ts(r.report().ts));
@@ -182,12 +185,16 @@ pub fn summary(results: &[CaseResult], checks: &[Check]) -> String {
         );
     }
     s.push_str(
-        "\nReference figures (EQUATIONS.md §10, an independent implementation): proposed \
-         max \\|e\\| after t_s = 0.01763 for t_s = 15 and 3, minimum distance to a bound 0.0324; \
-         qiu \\|e\\| after t_s ≈ 0.006, total variation of u_μ over 100× the proposed method's.\n",
+        "\nReference values of an independent implementation (docs/method.md, “Reproduced \
+         results”): proposed max \\|e\\| after t_s = 0.01763 for t_s = 15 and 3, minimum \
+         distance to a bound 0.0324; qiu \\|e\\| after t_s ≈ 0.006, total variation of u_μ over \
+         100× the proposed method's.\n",
     );
     s
 }
+
+/// The last line `ppctl reproduce` prints: where the method and the closed loop's diagram are.
+const METHOD: &str = "the method and its block diagram: docs/method.md (docs/img/closed-loop.svg)";
 
 /// Runs the three cases, writes everything under `out`, prints the summary.
 pub fn reproduce(out: &Path) -> Result<()> {
@@ -223,6 +230,7 @@ pub fn reproduce(out: &Path) -> Result<()> {
     write_atomic(&out.join("summary.md"), text.as_bytes())?;
     print!("{text}");
     println!("\nwrote {}", out.display());
+    println!("{METHOD}");
     if let Some(r) = results.iter().find(|r| !r.outcome.run.is_complete()) {
         bail!(
             "case {} stopped early: {}",
@@ -238,4 +246,29 @@ pub fn reproduce(out: &Path) -> Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_summary_points_into_the_repository_only() {
+        let text = summary(&[], &[]);
+        assert!(
+            text.contains("(docs/method.md, “The example of Section 4"),
+            "{text}"
+        );
+        assert!(
+            text.contains("Reference values of an independent implementation (docs/method.md"),
+            "{text}"
+        );
+        for outside in ["EQUATIONS", "../", "shared"] {
+            assert!(
+                !text.contains(outside),
+                "summary.md mentions {outside}:\n{text}"
+            );
+        }
+        assert!(METHOD.contains("docs/method.md") && METHOD.contains("docs/img/closed-loop.svg"));
+    }
 }

@@ -131,6 +131,22 @@ const RUNS: &[RunCase] = &[
         ..RunCase::NONE
     },
     RunCase {
+        name: "reproduce_writes_the_paper_and_points_to_the_method",
+        args: &[&["reproduce", "--out", "{out}"]],
+        stdout: &[
+            "| proposed: e(t) never leaves its funnel | complete",
+            "Reference values of an independent implementation (docs/method.md",
+            "the method and its block diagram: docs/method.md",
+        ],
+        files: &[
+            "summary.md",
+            "fig4.svg",
+            "fig9.png",
+            "proposed/metrics.json",
+        ],
+        ..RunCase::NONE
+    },
+    RunCase {
         name: "check_prints_every_default",
         args: &[&["check", "{scenarios}/one-link-expression.toml"]],
         stdout: &[
