@@ -1,42 +1,29 @@
-//! Fuzzing of scenario parsing and expression evaluation with proptest-generated inputs:
-//! nothing panics, every failure is an error whose message names the file (or the
-//! expression), and what is accepted behaves.
+//! Fuzzing of scenario parsing with proptest-generated inputs: nothing panics, every failure
+//! is an error whose message names the file, and what is accepted behaves. Expressions on
+//! their own are fuzzed in `fuzz_expr.rs`.
 //!
 //! | input | strategy |
 //! |---|---|
 //! | scenario text | arbitrary strings and bytes; TOML-shaped fragments (headers, keys, values) |
 //! | scenario tree | five valid scenarios, each mutated 1–4 times: a key dropped, renamed by a typo, added, or its value replaced by a wrong type, NaN, ±inf, 0, a negative, huge or tiny number, an array of another length, an expression; plus random `--set` overrides |
-//! | expression | arbitrary strings; random token sequences; well-formed expressions of a small grammar |
 //!
 //! The properties: `Scenario::parse` and `build` return errors naming `fuzz.toml`; a scenario
 //! that parses prints (`to_toml`) and reads back to itself; one that builds and is short
 //! starts (what stops a run before its first step is bad input, which `build` must refuse)
-//! and records only finite values. `Expr::parse`, `eval`, `derivative` never panic; a
-//! derivative's text parses back to the same function.
+//! and records only finite values.
 //!
 //! Each property runs a few hundred cases by default; `PROPTEST_CASES` raises it for a long
 //! fuzzing run, e.g. `PROPTEST_CASES=200000 cargo test -p ppctl-sim --test fuzz --release`.
 
-use ppctl_sim::expr::Expr;
+mod fuzz_support;
+
+use fuzz_support::{config, expression, expression_text};
 use ppctl_sim::integrate::Method;
 use ppctl_sim::scenario::schema::{IntegratorKind, PlantKind, RulesKind};
 use ppctl_sim::scenario::{Scenario, ScenarioError};
 use proptest::prelude::*;
-use proptest::test_runner::Config;
 
 const ORIGIN: &str = "fuzz.toml";
-
-/// `default` cases, or `PROPTEST_CASES` when set.
-fn config(default: u32) -> Config {
-    let cases = std::env::var("PROPTEST_CASES")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default);
-    Config {
-        cases,
-        ..Config::default()
-    }
-}
 
 // ---------------------------------------------------------------------------------------------
 // Valid scenarios to mutate: short, and between them every kind of every section.
@@ -296,66 +283,6 @@ const WORDS: &[&str] = &[
     "rk4 ",
     "ünïcödé",
 ];
-
-// ---------------------------------------------------------------------------------------------
-// Expressions
-
-const FUNCTIONS: &[&str] = &[
-    "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "exp", "ln", "log10",
-    "sqrt", "abs", "signum", "log", "foo", "sin ",
-];
-
-const NUMBERS: &[&str] = &[
-    "0", "1", "2", "0.5", ".5", "1e-3", "2.5E+4", "1e308", "1e309", "0.0", "3", "10", "1e-320",
-];
-
-const NAMES: &[&str] = &["t", "x1", "x2", "x3", "x4", "x9", "pi", "e", "y", "_", "x0"];
-
-/// Well-formed expressions over a small grammar (which may still name unknown variables or
-/// functions, and may be NaN anywhere).
-fn expression() -> impl Strategy<Value = String> {
-    let leaf = prop_oneof![
-        prop::sample::select(NUMBERS).prop_map(str::to_string),
-        prop::sample::select(NAMES).prop_map(str::to_string),
-        (-1e6..1e6_f64).prop_map(|x| format!("{x}")),
-    ];
-    leaf.prop_recursive(6, 48, 2, |inner| {
-        prop_oneof![
-            (
-                inner.clone(),
-                prop::sample::select(&["+", "-", "*", "/", "^"][..]),
-                inner.clone()
-            )
-                .prop_map(|(a, op, b)| format!("{a} {op} {b}")),
-            inner.clone().prop_map(|a| format!("({a})")),
-            inner.clone().prop_map(|a| format!("-{a}")),
-            (prop::sample::select(FUNCTIONS), inner).prop_map(|(f, a)| format!("{f}({a})")),
-        ]
-    })
-}
-
-/// Token soup: the expression alphabet in any order, with stray characters.
-fn tokens() -> impl Strategy<Value = String> {
-    let token = prop_oneof![
-        4 => prop::sample::select(NUMBERS).prop_map(str::to_string),
-        4 => prop::sample::select(NAMES).prop_map(str::to_string),
-        3 => prop::sample::select(FUNCTIONS).prop_map(str::to_string),
-        6 => prop::sample::select(&["+", "-", "*", "/", "^", "(", ")", "**", " "][..])
-            .prop_map(str::to_string),
-        1 => prop::sample::select(&[",", "π", "=", "$", "\t", "1e", "2e+", ".", "é", "\0"][..])
-            .prop_map(str::to_string),
-    ];
-    prop::collection::vec(token, 0..40).prop_map(|v| v.concat())
-}
-
-/// Any expression-ish text: well-formed, token soup, or arbitrary.
-fn expression_text() -> impl Strategy<Value = String> {
-    prop_oneof![
-        3 => expression(),
-        2 => tokens(),
-        1 => ".{0,30}",
-    ]
-}
 
 // ---------------------------------------------------------------------------------------------
 // Mutations of a scenario tree
@@ -861,103 +788,5 @@ proptest! {
         }
         exercise(&text[..at], &[]);
         exercise(&format!("{}{insert}{}", &text[..at], &text[at..]), &[]);
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Expressions on their own
-
-const VARS: [&str; 5] = ["t", "x1", "x2", "x3", "x4"];
-
-/// Checks an expression end to end: parse, eval, derivatives, and that a derivative's text
-/// parses back to the same function.
-fn exercise_expr(text: &str, args: &[f64]) {
-    let e = match Expr::parse(text, &VARS) {
-        Ok(e) => e,
-        Err(err) => {
-            let msg = err.to_string();
-            assert!(!err.message.is_empty(), "{text:?}: empty message");
-            assert!(msg.starts_with("in `"), "{text:?}: {msg}");
-            if let Some(col) = err.position {
-                assert!(
-                    col >= 1 && col <= text.chars().count() + 1,
-                    "{text:?}: column {col} out of range: {msg}"
-                );
-            }
-            return;
-        }
-    };
-    let _ = e.eval(args);
-    for v in VARS {
-        let mut d = match e.derivative(v) {
-            Ok(d) => d,
-            Err(err) => {
-                assert!(!err.message.is_empty());
-                continue;
-            }
-        };
-        let value = d.eval(args);
-        let again = match Expr::parse(d.text(), &VARS) {
-            Ok(again) => again,
-            // Derivatives may nest deeper than parsed text is allowed to.
-            Err(err) if err.message.contains("nested deeper") => continue,
-            Err(err) => panic!("d/d{v} of {text:?} prints as unparsable: {err}"),
-        };
-        let back = again.eval(args);
-        assert!(
-            value.to_bits() == back.to_bits() || (value.is_nan() && back.is_nan()),
-            "d/d{v} of {text:?} = {:?}: {value} but its text gives {back}",
-            d.text()
-        );
-        // A second derivative (of the first only, and of small ones, to keep trees small).
-        if v == "t" && d.text().len() < 2000 {
-            if let Ok(d2) = d.derivative("t") {
-                d = d2;
-                let _ = d.eval(args);
-            }
-        }
-    }
-}
-
-fn args() -> impl Strategy<Value = Vec<f64>> {
-    prop::collection::vec(
-        prop_oneof![
-            3 => -10.0..10.0_f64,
-            1 => prop::num::f64::NORMAL,
-            1 => prop::sample::select(&[0.0, -0.0, 1.0, -1.0, 1e-300, 1e300][..]),
-        ],
-        VARS.len(),
-    )
-}
-
-proptest! {
-    #![proptest_config(config(512))]
-
-    #[test]
-    fn arbitrary_expression_text_never_panics(text in ".{0,60}", args in args()) {
-        exercise_expr(&text, &args);
-    }
-
-    #[test]
-    fn token_sequences_never_panic(text in tokens(), args in args()) {
-        exercise_expr(&text, &args);
-    }
-
-    #[test]
-    fn grammar_expressions_evaluate_and_differentiate(text in expression(), args in args()) {
-        exercise_expr(&text, &args);
-    }
-
-    #[test]
-    fn deep_nesting_is_refused_not_overflowed(
-        depth in 1..600_usize,
-        open in prop::sample::select(&["(", "-", "sin(", "2^", "+", "-(", "x1*("][..]),
-    ) {
-        let close = match open {
-            "(" | "sin(" | "-(" | "x1*(" => ")",
-            _ => "",
-        };
-        let text = format!("{}t{}", open.repeat(depth), close.repeat(depth));
-        exercise_expr(&text, &[0.5, 0.1, 0.2, 0.3, 0.4]);
     }
 }
