@@ -1,7 +1,7 @@
 //! Line plots written as SVG and PNG (with an embedded font).
 //!
 //! A [`Figure`] is a grid of [`Panel`]s, each a set of [`Series`] (polylines) with optional
-//! vertical markers ([`VLine`]) and an optional zoom [`Inset`]. [`save`] writes `stem.svg` and
+//! vertical markers ([`VLine`](figure::VLine)) and an optional zoom [`Inset`]. [`save`] writes `stem.svg` and
 //! `stem.png` through the one atomic writer of every output,
 //! [`write_atomic_with`](crate::output::write_atomic_with).
 //!
