@@ -17,17 +17,17 @@ pub const CASES: [(&str, &str, &str); 3] = [
     (
         "qiu",
         "scenarios/paper-qiu.toml",
-        include_str!("../../../scenarios/paper-qiu.toml"),
+        include_str!("../scenarios/paper-qiu.toml"),
     ),
     (
         "proposed",
         "scenarios/paper-proposed.toml",
-        include_str!("../../../scenarios/paper-proposed.toml"),
+        include_str!("../scenarios/paper-proposed.toml"),
     ),
     (
         "proposed-ts3",
         "scenarios/paper-proposed-ts3.toml",
-        include_str!("../../../scenarios/paper-proposed-ts3.toml"),
+        include_str!("../scenarios/paper-proposed-ts3.toml"),
     ),
 ];
 
