@@ -22,7 +22,7 @@
 //!
 //! [`closed_loop::simulate`]: crate::closed_loop::simulate
 
-use crate::closed_loop::{self, column_names, ClosedLoop, Run, RunSettings, Signals};
+use crate::closed_loop::{self, check_terms, column_names, ClosedLoop, Run, RunSettings, Signals};
 use crate::integrate::{
     Dopri5, Dopri5Settings, Euler, FixedStep, IntegrationStats, Method, OdeSystem, Rk4, StepOutcome,
 };
@@ -245,20 +245,11 @@ impl<P: Plant, D: Disturbance> OdeSystem for HeldPlant<'_, P, D> {
         self.plant.order()
     }
 
-    #[inline]
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), SimError> {
         let n = x.len();
         let f = self.plant.drift(t, x);
         let d = self.disturbance.value(t, x);
-        for (name, value) in [("f", f), ("d", d)] {
-            if !value.is_finite() {
-                return Err(SimError::NonFiniteState {
-                    t,
-                    name: name.into(),
-                    value,
-                });
-            }
-        }
+        check_terms(t, [("f", f), ("d", d)])?;
         dx[..n - 1].copy_from_slice(&x[1..n]);
         dx[n - 1] = f + self.u + d;
         Ok(())
@@ -504,15 +495,7 @@ where
     let u = cl.actuator.output(control.mu);
     let f = cl.plant.drift(t, &b.x);
     let d = cl.disturbance.value(t, &b.x);
-    for (name, value) in [("f", f), ("d", d), ("u", u)] {
-        if !value.is_finite() {
-            return Err(SimError::NonFiniteState {
-                t,
-                name: name.into(),
-                value,
-            });
-        }
-    }
+    check_terms(t, [("f", f), ("d", d), ("u", u)])?;
     // The recorded error is the true one; the controller's own lives on in nu and s1.
     control.error.e = b.x[0] - reference.yd;
     Ok(Signals {

@@ -3,11 +3,8 @@
 //!
 //! The one-link manipulator takes $\sin\xi_1$ at every evaluation of the loop, and the paper's
 //! reference and disturbance a $\sin$/$\cos$ pair and a $\sin$ at every new time. glibc's `sin`
-//! and `sincos` save and restore the rounding mode (`stmxcsr`/`ldmxcsr`) on each call; musl's
-//! do not. Both are within an ulp of the true value. Measured on the bench machine (glibc 2.36,
-//! x86-64), for arguments in $[0.3, 1.3]$: 63 instructions against 81 for `sin`, and about 25%
-//! less time; 95 against 127 for the pair. Over the paper's RK4 run (callgrind) the loop
-//! without recording went from 1393 M to 1372 M instructions.
+//! and `sincos` save and restore the rounding mode on each call; musl's do not, and are cheaper
+//! (`docs/performance-sim-removals.md`). Both are within an ulp of the true value.
 //!
 //! Being plain Rust arithmetic, the same code gives the same bits on every platform with IEEE
 //! `f64` arithmetic (x86-64, AArch64), which the platforms' own libraries do not promise.

@@ -35,9 +35,7 @@
 //! $r_1 = y_n$, $r_2 = y_{n+1} - y_n$, $r_3 = h k_1 - r_2$, $r_4 = r_2 - h k_7 - r_3$,
 //! $r_5 = h\sum_j d_j k_j$ with the $d_j$ of `dopri5.f`.
 
-use super::const_len::with_const_len;
-use super::pairs::{axpy, fill_pairs};
-use super::OdeSystem;
+use super::{axpy, OdeSystem};
 use crate::integrate::{Dopri5Settings, IntegrationStats};
 use crate::SimError;
 
@@ -132,7 +130,7 @@ pub struct Dopri5 {
     k5: Vec<f64>,
     k6: Vec<f64>,
     k7: Vec<f64>,
-    /// The state of the stage being evaluated; then the scaled error of the attempt.
+    /// The state of the stage being evaluated.
     stage: Vec<f64>,
     y_new: Vec<f64>,
     /// `k1` holds $F$ at (`t_k1`, `y_k1`) when `k1_valid`.
@@ -258,7 +256,7 @@ impl Dopri5 {
         h0 = h0.min(h_max);
         axpy(&mut self.stage, y, h0, &self.k1);
         self.stats.rhs_evals += 1;
-        if rhs_out_of_line(sys, t + h0, &self.stage, &mut self.k2).is_err() {
+        if sys.rhs(t + h0, &self.stage, &mut self.k2).is_err() {
             return Ok(h0);
         }
         let d2 = rms(y.len(), |i| (self.k2[i] - self.k1[i]) / scale(i)) / h0;
@@ -357,7 +355,7 @@ impl Dopri5 {
         match self.dense {
             Dense::Built => {}
             Dense::Pending => {
-                with_const_len!(out.len(), |n| self.build_dense_len(h, n));
+                self.build_dense(h);
                 self.dense = Dense::Built;
             }
             Dense::Lost | Dense::None => panic!(
@@ -365,21 +363,18 @@ impl Dopri5 {
             ),
         }
         let theta = (t - t_old) / h;
-        with_const_len!(out.len(), |n| self.dense_len(theta, &mut out[..n]));
+        self.dense_at(theta, out);
     }
 
-    /// The quartic of [`dense_output`](Self::dense_output) at `theta` into `out`, whose
-    /// length [`with_const_len!`] makes a constant: the loop then needs no bounds checks and
-    /// goes two entries at a time.
-    #[inline(always)]
-    fn dense_len(&self, theta: f64, out: &mut [f64]) {
+    /// The quartic of [`dense_output`](Self::dense_output) at `theta` into `out`.
+    fn dense_at(&self, theta: f64, out: &mut [f64]) {
         let n = out.len();
         let theta1 = 1.0 - theta;
         let [r1, r2, r3, r4, r5] = &self.rcont;
         let (r1, r2, r3, r4, r5) = (&r1[..n], &r2[..n], &r3[..n], &r4[..n], &r5[..n]);
-        fill_pairs!(out, |i, _| r1[i]
-            + theta
-                * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i]))));
+        for i in 0..n {
+            out[i] = r1[i] + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])));
+        }
     }
 
     /// Makes `k1` hold $F(t, y)$, reusing the last step's $k_7$ when it was taken there. Every
@@ -389,13 +384,12 @@ impl Dopri5 {
         if self.dense == Dense::Pending {
             self.dense = Dense::Lost;
         }
-        if self.k1_valid && t == self.t_k1 && with_const_len!(y.len(), |n| y[..n] == self.y_k1[..n])
-        {
+        if self.k1_valid && t == self.t_k1 && y == self.y_k1 {
             return Ok(());
         }
         self.k1_valid = false;
         self.stats.rhs_evals += 1;
-        rhs_out_of_line(sys, t, y, &mut self.k1)?;
+        sys.rhs(t, y, &mut self.k1)?;
         self.t_k1 = t;
         self.y_k1.copy_from_slice(y);
         self.k1_valid = true;
@@ -410,21 +404,7 @@ impl Dopri5 {
         y: &[f64],
         h: f64,
     ) -> Result<f64, SimError> {
-        with_const_len!(y.len(), |n| self.attempt_len(sys, t, y, h, n))
-    }
-
-    /// [`attempt`](Self::attempt) on the first `n` entries: [`with_const_len!`] calls it with
-    /// `n` a constant.
-    #[inline(always)]
-    fn attempt_len<S: OdeSystem>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        y: &[f64],
-        h: f64,
-        n: usize,
-    ) -> Result<f64, SimError> {
-        let y = &y[..n];
+        let n = y.len();
         let Self {
             k1,
             k2,
@@ -452,7 +432,7 @@ impl Dopri5 {
         let (stage, y_new) = (&mut stage[..n], &mut y_new[..n]);
         let mut eval = |tc: f64, ys: &[f64], k: &mut [f64]| {
             stats.rhs_evals += 1;
-            rhs_out_of_line(sys, tc, ys, k)
+            sys.rhs(tc, ys, k)
         };
         axpy(stage, y, h * A21, k1);
         eval(t + C2 * h, stage, k2)?;
@@ -467,22 +447,22 @@ impl Dopri5 {
         stage_sum(y_new, y, h, [A71, A73, A74, A75, A76], [k1, k3, k4, k5, k6]);
         eval(t + h, y_new, k7)?;
         let (rtol, atol) = (settings.rtol, settings.atol);
-        // The scaled error entry by entry into `stage` (free now), two at a time, then its RMS
-        // norm: a sum in order, which the compiler may not reorder into vector lanes, so it is
-        // kept out of the element-wise loop.
-        fill_pairs!(stage, |i, _| {
+        let mut sum = 0.0;
+        for i in 0..n {
             let err =
                 h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
-            err / (atol + rtol * y[i].abs().max(y_new[i].abs()))
-        });
-        let sum = stage.iter().fold(0.0, |sum, &e| sum + e * e);
+            let scaled = err / (atol + rtol * y[i].abs().max(y_new[i].abs()));
+            sum += scaled * scaled;
+        }
         Ok(if n == 0 { 0.0 } else { (sum / n as f64).sqrt() })
     }
 
     /// Keeps $y_n$ for the dense output of $[t, t+h]$, moves $y_{n+1}$ into `y` and $k_7$ into
     /// `k1`.
     fn accept(&mut self, t: f64, y: &mut [f64], h: f64) {
-        with_const_len!(y.len(), |n| self.accept_len(y, n));
+        self.rcont[0].copy_from_slice(y);
+        y.copy_from_slice(&self.y_new);
+        self.y_k1.copy_from_slice(y);
         std::mem::swap(&mut self.k1, &mut self.k7);
         self.t_k1 = t + h;
         self.k1_valid = true;
@@ -491,21 +471,11 @@ impl Dopri5 {
         self.stats.steps += 1;
     }
 
-    /// $y_n$ into `rcont[0]`, the new `y` (and its copy `y_k1`) of [`accept`](Self::accept) on
-    /// the first `n` entries, `n` a constant from [`with_const_len!`].
-    #[inline(always)]
-    fn accept_len(&mut self, y: &mut [f64], n: usize) {
-        let y = &mut y[..n];
-        self.rcont[0][..n].copy_from_slice(y);
-        y.copy_from_slice(&self.y_new[..n]);
-        self.y_k1[..n].copy_from_slice(y);
-    }
-
-    /// $r_2 \dots r_5$ of the last accepted step (of size `h`) on the first `n` entries, from
-    /// $y_n$ in `r_1`, $y_{n+1}$ and the stages: after [`accept`](Self::accept)'s swap, that
-    /// step's $k_1$ is in `k7` and its $k_7$ in `k1`.
-    #[inline(always)]
-    fn build_dense_len(&mut self, h: f64, n: usize) {
+    /// $r_2 \dots r_5$ of the last accepted step (of size `h`), from $y_n$ in `r_1`,
+    /// $y_{n+1}$ and the stages: after [`accept`](Self::accept)'s swap, that step's $k_1$ is in
+    /// `k7` and its $k_7$ in `k1`.
+    fn build_dense(&mut self, h: f64) {
+        let n = self.dim();
         let [r1, r2, r3, r4, r5] = &mut self.rcont;
         let (r1, r2, r3, r4, r5) = (
             &r1[..n],
@@ -552,22 +522,6 @@ impl Dopri5 {
     }
 }
 
-/// `sys.rhs(t, y, dy)` in a function of its own, for every evaluation Dormand–Prince makes. A
-/// closed loop's right-hand side is always inlined
-/// ([`ClosedLoop`](crate::closed_loop::ClosedLoop)); inlined into the attempt's six
-/// stages, in each of its copies by state length, it made the scenario loop's attempt 1.25 MB
-/// of code and the clean release build of `ppctl` 280 s instead of 177 s, for 2.8% of the
-/// paper's Dormand–Prince run (59.2 M instructions against 60.9 M this way).
-#[inline(never)]
-fn rhs_out_of_line<S: OdeSystem>(
-    sys: &mut S,
-    t: f64,
-    y: &[f64],
-    dy: &mut [f64],
-) -> Result<(), SimError> {
-    sys.rhs(t, y, dy)
-}
-
 /// $\sqrt{\frac1n\sum_i v_i^2}$ (zero for $n = 0$).
 fn rms(n: usize, v: impl Fn(usize) -> f64) -> f64 {
     if n == 0 {
@@ -582,89 +536,42 @@ fn rms(n: usize, v: impl Fn(usize) -> f64) -> f64 {
     (sum / n as f64).sqrt()
 }
 
-/// `out = y + h (a_1 k_1 + a_2 k_2 + \dots)`, the sum taken left to right, two entries at a
-/// time ([`fill_pairs`]).
-///
-/// A function of its own, as is [`axpy`]: a `&mut` argument tells the compiler that `out`
-/// overlaps none of the stages, so the loop vectorises without run-time overlap checks (a loop
-/// written inline over the stepper's own buffers does not know that).
-#[inline(always)]
+/// `out = y + h (a_1 k_1 + a_2 k_2 + \dots)`, the sum taken left to right.
 fn stage_sum<const M: usize>(out: &mut [f64], y: &[f64], h: f64, a: [f64; M], k: [&[f64]; M]) {
-    let n = out.len();
-    assert!(y.len() == n && k.iter().all(|k| k.len() == n));
-    fill_pairs!(out, |i, _| {
+    for i in 0..out.len() {
         let mut sum = a[0] * k[0][i];
         for j in 1..M {
             sum += a[j] * k[j][i];
         }
-        y[i] + h * sum
-    });
+        out[i] = y[i] + h * sum;
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::integrate::const_len::MAX_CONST_LEN;
     use crate::integrate::test_problems::{self, final_error, solve, Fault, Ring};
     use crate::integrate::{integrate_dopri5, Method, Span};
-    use std::hint::black_box;
 
     fn bits(v: &[f64]) -> Vec<u64> {
         v.iter().map(|x| x.to_bits()).collect()
     }
 
     #[test]
-    fn every_length_steps_bit_for_bit_like_the_run_time_loops() {
-        // `attempt`, `accept`, `ensure_k1` and `dense_output` give lengths up to MAX_CONST_LEN
-        // to their loops as constants; `attempt_len`, `accept_len`, `build_dense_len` and
-        // `dense_len` called with a length the compiler cannot see are the run-time loops.
-        let (t, h) = (0.3, 0.05);
-        for len in 1..=MAX_CONST_LEN + 3 {
-            let mut sys = Ring(len);
-            let y0 = sys.y0();
-            let new = || Dopri5::new(len, Dopri5Settings::default()).unwrap();
-            let (mut fixed, mut run_time) = (new(), new());
-            fixed.ensure_k1(&mut sys, t, &y0).unwrap();
-            run_time.ensure_k1(&mut sys, t, &y0).unwrap();
-            let err_fixed = fixed.attempt(&mut sys, t, &y0, h).unwrap();
-            let err_run_time = run_time
-                .attempt_len(&mut sys, t, &y0, h, black_box(len))
-                .unwrap();
-            assert!(err_fixed > 0.0, "len {len}");
-            assert_eq!(err_fixed.to_bits(), err_run_time.to_bits(), "len {len}");
-            for (a, b) in [
-                (&fixed.k7, &run_time.k7),
-                (&fixed.k6, &run_time.k6),
-                (&fixed.y_new, &run_time.y_new),
-            ] {
-                assert_eq!(bits(a), bits(b), "len {len}");
-            }
-            let (mut y_fixed, mut y_run_time) = (y0.clone(), y0.clone());
-            fixed.accept(t, &mut y_fixed, h);
-            run_time.accept_len(&mut y_run_time, black_box(len));
-            std::mem::swap(&mut run_time.k1, &mut run_time.k7);
-            assert_ne!(y_fixed, y0, "len {len}");
-            assert_eq!(bits(&y_fixed), bits(&y_run_time), "len {len}");
-            assert_eq!(bits(&fixed.y_k1), bits(&y_fixed), "len {len}");
-            let mut sample = vec![0.0; len];
-            fixed.dense_output(t + 0.5 * h, &mut sample);
-            run_time.build_dense_len(h, black_box(len));
-            for (a, b) in fixed.rcont.iter().zip(&run_time.rcont) {
-                assert_eq!(bits(a), bits(b), "len {len}");
-            }
-            let mut sample_run_time = vec![0.0; len];
-            let n = black_box(len);
-            run_time.dense_len((t + 0.5 * h - t) / h, &mut sample_run_time[..n]);
-            assert_ne!(sample, vec![0.0; len], "len {len}");
-            assert_eq!(bits(&sample), bits(&sample_run_time), "len {len}");
-            // The next step from where this one ended reuses k7; a changed last entry does not.
-            let evals = fixed.stats.rhs_evals;
-            fixed.ensure_k1(&mut sys, t + h, &y_fixed).unwrap();
-            assert_eq!(fixed.stats.rhs_evals, evals, "len {len}");
-            y_fixed[len - 1] += 1e-12;
-            fixed.ensure_k1(&mut sys, t + h, &y_fixed).unwrap();
-            assert_eq!(fixed.stats.rhs_evals, evals + 1, "len {len}");
-        }
+    fn a_step_from_where_the_last_ended_reuses_k7_and_a_changed_state_does_not() {
+        let (t, h, len) = (0.3, 0.05, 5);
+        let mut sys = Ring(len);
+        let mut y = sys.y0();
+        let mut d = Dopri5::new(len, Dopri5Settings::default()).unwrap();
+        d.ensure_k1(&mut sys, t, &y).unwrap();
+        d.attempt(&mut sys, t, &y, h).unwrap();
+        d.accept(t, &mut y, h);
+        let evals = d.stats.rhs_evals;
+        d.ensure_k1(&mut sys, t + h, &y).unwrap();
+        assert_eq!(d.stats.rhs_evals, evals);
+        y[len - 1] += 1e-12;
+        d.ensure_k1(&mut sys, t + h, &y).unwrap();
+        assert_eq!(d.stats.rhs_evals, evals + 1);
     }
 
     #[test]

@@ -15,19 +15,11 @@
 //! [`integrate`] is the one driver: it validates the settings, builds the stepper, steps to
 //! `t_end` and calls back at every sample time.
 //!
-//! RK4's and Dormand–Prince's stage loops, and the finite check of each step, run with the state
-//! length as a compile-time constant for states of up to 24 entries (the paper's loop has 15):
-//! see `const_len`. The results are the same bit for bit as with the length at run time. Their
-//! element-wise loops are written two entries at a time, so that they become vector code
-//! (`pairs`), with the same operations on every entry as a plain loop.
 
 use crate::SimError;
 
-mod const_len;
-use const_len::with_const_len;
 pub mod dopri5;
 pub mod euler;
-mod pairs;
 pub mod rk4;
 #[cfg(test)]
 mod test_problems;
@@ -377,35 +369,7 @@ fn integrate_dopri5<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), Si
 }
 
 /// [`SimError::NonFiniteState`] for the first non-finite component of `y`, named `y[i]`.
-#[inline(always)]
 fn check_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
-    // Branch-free (it vectorises, and unrolls for a constant length); only a failure looks for
-    // the entry to name. `v * 0` is ±0 for every finite v and NaN for ±∞ and NaN, so a sum of
-    // them is zero exactly when every entry is finite. Two running sums, over the even and the
-    // odd entries, pair into one vector register: a multiplication and an addition per pair of
-    // entries (`is_finite`'s integer test of the exponent bits took about seven per pair).
-    let probe = with_const_len!(y.len(), |n| {
-        let mut pairs = y[..n].chunks_exact(2);
-        let (mut even, mut odd) = (0.0, 0.0);
-        for p in &mut pairs {
-            even += p[0] * 0.0;
-            odd += p[1] * 0.0;
-        }
-        pairs
-            .remainder()
-            .iter()
-            .fold(even + odd, |s, &v| s + v * 0.0)
-    });
-    if probe == 0.0 {
-        return Ok(());
-    }
-    name_non_finite(t, y)
-}
-
-/// The error of [`check_finite`] once it has seen a non-finite entry.
-#[cold]
-#[inline(never)]
-fn name_non_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
     match y.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(i) => Err(SimError::NonFiniteState {
@@ -413,6 +377,13 @@ fn name_non_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
             name: format!("y[{i}]"),
             value: y[i],
         }),
+    }
+}
+
+/// `out = y + a k`, entry by entry.
+fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
+    for i in 0..out.len() {
+        out[i] = y[i] + a * k[i];
     }
 }
 
@@ -593,30 +564,6 @@ mod tests {
                 n == 6 || (n == 5 && matches!(method, Method::Dopri5(_))),
                 "{method:?}: {n}"
             );
-        }
-    }
-
-    #[test]
-    fn check_finite_finds_every_non_finite_entry_and_passes_extreme_finite_ones() {
-        // Every length with a constant-length loop, and some beyond.
-        for len in 1..=const_len::MAX_CONST_LEN + 3 {
-            let mut y: Vec<f64> = (0..len)
-                .map(|i| [1e308, -1e308, -0.0, 5e-324][i % 4])
-                .collect();
-            assert_eq!(check_finite(0.0, &y), Ok(()), "len {len}");
-            for i in 0..len {
-                for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-                    let keep = y[i];
-                    y[i] = bad;
-                    match check_finite(1.5, &y) {
-                        Err(SimError::NonFiniteState { t, name, .. }) => {
-                            assert_eq!((t, name), (1.5, format!("y[{i}]")));
-                        }
-                        other => panic!("len {len}, y[{i}] = {bad}: {other:?}"),
-                    }
-                    y[i] = keep;
-                }
-            }
         }
     }
 

@@ -17,9 +17,7 @@
 //!
 //! Global error $O(h^4)$.
 
-use super::const_len::with_const_len;
-use super::pairs::{axpy, fill_pairs};
-use super::{FixedStep, OdeSystem};
+use super::{axpy, FixedStep, OdeSystem};
 use crate::SimError;
 
 /// Classical RK4 stepper; owns its four stage buffers and one stage state. It steps through
@@ -51,17 +49,18 @@ impl Rk4 {
     }
 }
 
-impl Rk4 {
-    /// One step on the first `n` entries: [`with_const_len!`] calls it with `n` a constant.
-    #[inline(always)]
-    fn step_len<S: OdeSystem>(
+impl FixedStep for Rk4 {
+    const RHS_EVALS: usize = 4;
+
+    fn step<S: OdeSystem>(
         &mut self,
         sys: &mut S,
         t: f64,
         y: &mut [f64],
         h: f64,
-        n: usize,
     ) -> Result<(), SimError> {
+        assert_eq!(y.len(), self.dim(), "state length vs stepper dimension");
+        let n = y.len();
         let Self {
             k1,
             k2,
@@ -87,35 +86,18 @@ impl Rk4 {
         axpy(stage, y, h, k3);
         sys.rhs(t + h, stage, k4)?;
         let sixth = h / 6.0;
-        let (k1, k2, k3, k4) = (&*k1, &*k2, &*k3, &*k4);
-        fill_pairs!(y, |i, yi| yi
-            + sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]));
+        for i in 0..n {
+            y[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
         Ok(())
-    }
-}
-
-impl FixedStep for Rk4 {
-    const RHS_EVALS: usize = 4;
-
-    fn step<S: OdeSystem>(
-        &mut self,
-        sys: &mut S,
-        t: f64,
-        y: &mut [f64],
-        h: f64,
-    ) -> Result<(), SimError> {
-        assert_eq!(y.len(), self.dim(), "state length vs stepper dimension");
-        with_const_len!(y.len(), |n| self.step_len(sys, t, y, h, n))
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::integrate::const_len::MAX_CONST_LEN;
-    use crate::integrate::test_problems::{self, observed_order, Fault, Ring};
+    use crate::integrate::test_problems::{self, observed_order, Fault};
     use crate::integrate::Method;
-    use std::hint::black_box;
 
     #[test]
     fn one_step_matches_the_taylor_polynomial_on_linear_decay() {
@@ -126,25 +108,6 @@ mod tests {
         Rk4::new(1).step(&mut p, 0.0, &mut y, h).unwrap();
         let taylor = 1.0 - h + h * h / 2.0 - h.powi(3) / 6.0 + h.powi(4) / 24.0;
         assert!((y[0] - taylor).abs() < 1e-15);
-    }
-
-    #[test]
-    fn every_length_steps_bit_for_bit_like_the_run_time_loop() {
-        // `step` gives lengths up to MAX_CONST_LEN to `step_len` as constants; `step_len`
-        // called with a length the compiler cannot see is the run-time loop.
-        for len in 1..=MAX_CONST_LEN + 3 {
-            let y0 = Ring(len).y0();
-            let (mut fixed, mut run_time) = (y0.clone(), y0.clone());
-            Rk4::new(len)
-                .step(&mut Ring(len), 0.3, &mut fixed, 0.05)
-                .unwrap();
-            Rk4::new(len)
-                .step_len(&mut Ring(len), 0.3, &mut run_time, 0.05, black_box(len))
-                .unwrap();
-            assert_ne!(fixed, y0, "len {len}: the step moved nothing");
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            assert_eq!(bits(&fixed), bits(&run_time), "len {len}");
-        }
     }
 
     #[test]

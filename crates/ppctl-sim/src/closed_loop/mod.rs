@@ -14,6 +14,9 @@ use ppctl_core::actuator::{Actuator, AnyActuator};
 use ppctl_core::controller::{ControlOutput, Controller, Reference};
 use ppctl_core::CoreError;
 
+mod last_time;
+use last_time::LastTime;
+
 /// Everything one evaluation of the loop produces, for recording.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Signals {
@@ -35,13 +38,11 @@ pub struct Signals {
 
 /// Plant, controller, reference, disturbance and actuator wired together.
 ///
-/// The loop remembers what depends on $t$ alone — $\xi_d$, $\dot\xi_d$, and $d$ when
-/// [`Disturbance::depends_on_state`] is false — at the last two times it was evaluated, so
-/// each is computed once per distinct time: RK4's two middle stages share $t + h/2$, a fixed
-/// step ends exactly where the next begins ([`integrate`]), Dormand–Prince's last two stages
-/// share $t + h$ and its first reuses the last.
-/// [`simulate`] starts every run with [`forget_time_signals`](Self::forget_time_signals); call
-/// it yourself after replacing `reference` or `disturbance` between runs of your own.
+/// The right-hand side takes the reference $\xi_d$, $\dot\xi_d$, and $d$ when
+/// [`Disturbance::depends_on_state`] is false, from the last time it was evaluated at if $t$ is
+/// that time (see `last_time.rs`). [`simulate`] starts every run with
+/// [`forget_time_signals`](Self::forget_time_signals); call it yourself after replacing
+/// `reference` or `disturbance` between runs of your own.
 pub struct ClosedLoop<P, C, R, D> {
     /// The plant.
     pub plant: P,
@@ -55,31 +56,8 @@ pub struct ClosedLoop<P, C, R, D> {
     pub actuator: AnyActuator<f64>,
     order: usize,
     scratch: Vec<f64>,
-    memo: [AtTime; 2],
-    /// Slot of `memo` to overwrite next.
-    memo_next: usize,
-    /// `disturbance.depends_on_state()`, read once.
-    d_on_state: bool,
+    last_time: LastTime,
 }
-
-/// The time-only signals of the loop at one time.
-#[derive(Debug, Clone, Copy)]
-struct AtTime {
-    t: f64,
-    reference: Reference<f64>,
-    /// $d(t)$, when it does not depend on the state.
-    d: f64,
-}
-
-/// Never matches a time (NaN compares unequal to everything).
-const NO_TIME: AtTime = AtTime {
-    t: f64::NAN,
-    reference: Reference {
-        yd: f64::NAN,
-        yd_dot: f64::NAN,
-    },
-    d: f64::NAN,
-};
 
 impl<P, C, R, D> ClosedLoop<P, C, R, D>
 where
@@ -106,7 +84,6 @@ where
             .into());
         }
         let scratch = vec![0.0; controller.state_len()];
-        let d_on_state = disturbance.depends_on_state();
         Ok(Self {
             plant,
             controller,
@@ -115,52 +92,19 @@ where
             actuator,
             order,
             scratch,
-            memo: [NO_TIME; 2],
-            memo_next: 0,
-            d_on_state,
+            last_time: LastTime::NONE,
         })
     }
 
-    /// Forgets the remembered reference and disturbance values (and re-reads
-    /// [`Disturbance::depends_on_state`]): needed only after changing `reference` or
-    /// `disturbance` in place.
+    /// Forgets the remembered reference and disturbance values: needed only after changing
+    /// `reference` or `disturbance` in place.
     pub fn forget_time_signals(&mut self) {
-        self.memo = [NO_TIME; 2];
-        self.d_on_state = self.disturbance.depends_on_state();
+        self.last_time = LastTime::NONE;
     }
 
-    /// $\xi_d$, $\dot\xi_d$ and $d$ at $(t, x)$, from memory when $t$ is one of the last two
-    /// times and $d$ depends on $t$ alone.
-    #[inline(always)]
-    fn time_signals(&mut self, t: f64, x: &[f64]) -> (Reference<f64>, f64) {
-        let at = match self.memo.iter().find(|m| m.t == t) {
-            Some(m) => *m,
-            None => self.remember_time(t, x),
-        };
-        let d = if self.d_on_state {
-            self.disturbance.value(t, x)
-        } else {
-            at.d
-        };
-        (at.reference, d)
-    }
-
-    /// The time-only signals at a time not in memory, which replace the older of the two
-    /// remembered. Out of line: the lookup before it is inlined into every stage of a step.
-    #[inline(never)]
-    fn remember_time(&mut self, t: f64, x: &[f64]) -> AtTime {
-        let at = AtTime {
-            t,
-            reference: self.reference.reference(t),
-            d: if self.d_on_state {
-                f64::NAN
-            } else {
-                self.disturbance.value(t, x)
-            },
-        };
-        self.memo[self.memo_next] = at;
-        self.memo_next ^= 1;
-        at
+    /// $\xi_d$, $\dot\xi_d$ and $d$ at $(t, x)$.
+    fn time_signals(&self, t: f64, x: &[f64]) -> (Reference<f64>, f64) {
+        (self.reference.reference(t), self.disturbance.value(t, x))
     }
 
     /// Plant order $n$.
@@ -198,15 +142,6 @@ where
         }
     }
 
-    /// Names the first non-finite of $f$, $d$, $u_\mu$ before its NaN spreads into the state.
-    #[inline]
-    fn check_terms(t: f64, f: f64, d: f64, u: f64) -> Result<(), SimError> {
-        if (f + d + u).is_finite() {
-            return Ok(());
-        }
-        check_terms_slow(t, f, d, u)
-    }
-
     /// The loop's signals at $(t, y)$, for recording.
     pub fn signals(&mut self, t: f64, y: &[f64]) -> Result<Signals, SimError> {
         let n = self.order;
@@ -218,7 +153,7 @@ where
         let control = control?;
         let u = self.actuator.output(control.mu);
         let f = self.plant.drift(t, x);
-        Self::check_terms(t, f, d, u)?;
+        check_terms(t, [("f", f), ("d", d), ("u", u)])?;
         Ok(Signals {
             t,
             reference,
@@ -231,19 +166,20 @@ where
     }
 }
 
-/// [`SimError::NonFiniteState`] for the first non-finite of `f`, `d`, `u`, if any.
-#[cold]
-fn check_terms_slow(t: f64, f: f64, d: f64, u: f64) -> Result<(), SimError> {
-    for (name, value) in [("f", f), ("d", d), ("u", u)] {
-        if !value.is_finite() {
-            return Err(SimError::NonFiniteState {
-                t,
-                name: name.into(),
-                value,
-            });
-        }
+/// [`SimError::NonFiniteState`] for the first non-finite of the named terms (`f`, `d`, `u`),
+/// before its NaN spreads into the state.
+pub(crate) fn check_terms<const N: usize>(
+    t: f64,
+    terms: [(&'static str, f64); N],
+) -> Result<(), SimError> {
+    match terms.iter().find(|(_, value)| !value.is_finite()) {
+        None => Ok(()),
+        Some(&(name, value)) => Err(SimError::NonFiniteState {
+            t,
+            name: name.into(),
+            value,
+        }),
     }
-    Ok(())
 }
 
 impl<P, C, R, D> OdeSystem for ClosedLoop<P, C, R, D>
@@ -257,30 +193,19 @@ where
         self.order + self.controller.state_len()
     }
 
-    /// Always inlined, into every stage of RK4 (in each of its copies by state length,
-    /// `integrate/const_len.rs`) and Euler; Dormand–Prince calls it through a function of its
-    /// own. Called out of line, each evaluation paid for its prologue, its arguments and
-    /// the spills around it, and LLVM left the manipulator's drift and the step's finite check
-    /// out of line too. Inlined, with those two as well, the paper's RK4 loop went from
-    /// 1359 M to 1280 M instructions (callgrind), at the cost of a larger binary (`ppctl`'s
-    /// code 3.6 MB → 4.4 MB) and a longer release build (107 s → 177 s).
-    #[inline(always)]
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), SimError> {
         let n = self.order;
         let (x, z) = y.split_at(n);
         let (dx, dz) = dy.split_at_mut(n);
-        let (reference, d) = self.time_signals(t, x);
+        let (reference, d) = self
+            .last_time
+            .signals(&self.reference, &self.disturbance, t, x);
         let mu = self.controller.control(t, x, reference, z, dz)?;
         let u = self.actuator.output(mu);
         let f = self.plant.drift(t, x);
-        Self::check_terms(t, f, d, u)?;
-        // ξ̇_i = ξ_{i+1}. For the small orders element by element: a copy of unknown length is
-        // a call to memcpy, which costs more than the copy.
-        match (&mut dx[..n - 1], &x[1..]) {
-            ([d1], [x2]) => *d1 = *x2,
-            ([d1, d2], [x2, x3]) => (*d1, *d2) = (*x2, *x3),
-            (dx, x) => dx.copy_from_slice(x),
-        }
+        check_terms(t, [("f", f), ("d", d), ("u", u)])?;
+        // ξ̇_i = ξ_{i+1}.
+        dx[..n - 1].copy_from_slice(&x[1..]);
         dx[n - 1] = f + u + d;
         Ok(())
     }
@@ -404,8 +329,7 @@ where
     let first = cl.signals(settings.t0, &y0)?;
     let names = column_names(n, &first);
     let mut trajectory = Trajectory::new(names);
-    // Room for the samples up front: the columns are not reallocated while the run records
-    // (Dormand–Prince run of the paper: 64.8 M -> 64.3 M instructions).
+    // Room for the samples up front: the columns are not reallocated while the run records.
     trajectory.reserve(expected_samples(settings));
     let mut buf = Vec::with_capacity(trajectory.names().len());
     let result = integrate(
@@ -459,7 +383,7 @@ mod tests {
     use crate::plant::{IntegratorChain, OneLinkManipulator};
     use crate::signal::{NoDisturbance, Sinusoid};
     use ppctl_core::actuator::Saturation;
-    use ppctl_core::controller::{AnyController, ProposedController, QiuController};
+    use ppctl_core::controller::{ProposedController, QiuController};
 
     fn short() -> RunSettings {
         RunSettings {
@@ -577,60 +501,6 @@ mod tests {
             AnyActuator::Ideal,
         );
         assert!(r.is_err());
-    }
-
-    /// The right-hand side from the parts of `cl`, without its memory of past times: the
-    /// reference and the disturbance evaluated afresh.
-    fn fresh_rhs<P: Plant, R: ReferenceSignal, D: Disturbance>(
-        cl: &ClosedLoop<P, AnyController<f64>, R, D>,
-        t: f64,
-        y: &[f64],
-    ) -> Vec<f64> {
-        let (x, z) = y.split_at(2);
-        let mut dy = vec![0.0; y.len()];
-        let r = cl.reference.reference(t);
-        let mu = cl.controller.control(t, x, r, z, &mut dy[2..]).unwrap();
-        dy[0] = x[1];
-        dy[1] = cl.plant.drift(t, x) + cl.actuator.output(mu) + cl.disturbance.value(t, x);
-        dy
-    }
-
-    #[test]
-    fn remembered_time_signals_give_the_fresh_right_hand_side_bit_for_bit() {
-        // Times revisited in the pattern of RK4's stages and out of it, with other states at
-        // a remembered time.
-        for case in [PaperCase::Proposed, PaperCase::Qiu] {
-            let mut cl = case.closed_loop();
-            let y0 = cl.initial_state(0.0, &INITIAL_STATE).unwrap();
-            let mut dy = vec![0.0; y0.len()];
-            let times = [0.0, 0.05, 0.05, 0.1, 0.1, 0.15, 0.0, 0.1, 0.2, 0.1];
-            for (k, &t) in times.iter().enumerate() {
-                let mut y = y0.clone();
-                y[0] += 1e-3 * k as f64;
-                y[1] -= 2e-3 * k as f64;
-                cl.rhs(t, &y, &mut dy).unwrap();
-                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(
-                    bits(&dy),
-                    bits(&fresh_rhs(&cl, t, &y)),
-                    "{case:?} at t = {t}"
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn a_replaced_reference_is_seen_after_forgetting() {
-        let mut cl = PaperCase::Proposed.closed_loop();
-        let y = cl.initial_state(0.0, &INITIAL_STATE).unwrap();
-        let mut dy = vec![0.0; y.len()];
-        cl.rhs(0.1, &y, &mut dy).unwrap();
-        let before = dy.clone();
-        cl.reference = Sinusoid::new(0.5, 1.0);
-        cl.forget_time_signals();
-        cl.rhs(0.1, &y, &mut dy).unwrap();
-        assert_eq!(dy, fresh_rhs(&cl, 0.1, &y));
-        assert_ne!(dy, before, "the reference changed the law");
     }
 
     #[test]
