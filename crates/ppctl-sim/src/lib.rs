@@ -28,6 +28,8 @@ pub mod record;
 pub mod sampled;
 pub mod scenario;
 pub mod signal;
+#[doc(hidden)]
+pub mod test_support;
 pub mod trig;
 
 pub use error::SimError;

@@ -24,7 +24,8 @@
 
 use crate::closed_loop::{self, check_terms, column_names, ClosedLoop, Run, RunSettings, Signals};
 use crate::integrate::{
-    Dopri5, Dopri5Settings, Euler, FixedStep, IntegrationStats, Method, OdeSystem, Rk4, StepOutcome,
+    check_finite, invalid, positive, rename_state, whole_multiple, Advance, Dopri5, Euler,
+    FixedGrid, IntegrationStats, Method, OdeSystem, Rk4, MAX_COUNT, MULTIPLE_TOL,
 };
 use crate::plant::Plant;
 use crate::record::Trajectory;
@@ -102,7 +103,7 @@ pub fn sampled_column_names(n: usize, first: &Signals) -> Vec<String> {
 /// naming it: `t0`, `t_end`, `rate_hz` (finite, $> 0$, $T_s \le t_{end} - t_0$),
 /// `record_interval` (a whole multiple of $T_s$ within $10^{-9}$ relative), `noise_std`
 /// (length $0$ or $n$, entries finite and $\ge 0$), `dt` (must divide $T_s$ within
-/// $10^{-9}$ relative) or a [`Dopri5Settings`] field. A failure at $t_0$ (the measured
+/// $10^{-9}$ relative) or a [`Dopri5Settings`](crate::integrate::Dopri5Settings) field. A failure at $t_0$ (the measured
 /// $e(0)$ outside the funnel, …) is `Err`. A later failure — the measured error leaving the
 /// funnel, a non-finite value, an integrator giving up (`max_steps` counts the whole run) —
 /// returns `Ok(Run)` with the error in [`Run::outcome`] and the samples recorded until
@@ -125,17 +126,29 @@ where
 {
     let n = cl.order();
     let schedule = Schedule::new(settings, sampled, n)?;
+    let ts = schedule.ts;
     match settings.method {
         Method::Euler { dt } => {
-            let hold = FixedHold::new(Euler::new(n), dt, schedule.ts)?;
+            let hold = FixedGrid::new(Euler::new(n), hold_step(dt, ts)?);
             run(cl, x0, &schedule, sampled, hold)
         }
         Method::Rk4 { dt } => {
-            let hold = FixedHold::new(Rk4::new(n), dt, schedule.ts)?;
+            let hold = FixedGrid::new(Rk4::new(n), hold_step(dt, ts)?);
             run(cl, x0, &schedule, sampled, hold)
         }
-        Method::Dopri5(s) => run(cl, x0, &schedule, sampled, Dopri5Hold::new(n, s)?),
+        Method::Dopri5(s) => run(cl, x0, &schedule, sampled, Dopri5::new(n, s)?),
     }
+}
+
+/// Checks that `dt` divides $T_s$; the step is then $T_s$ / steps exactly.
+fn hold_step(dt: f64, ts: f64) -> Result<f64, SimError> {
+    positive("dt", dt)?;
+    let steps = whole_multiple(ts, dt).ok_or(invalid(
+        "dt",
+        dt,
+        "must divide the sampling interval 1/rate_hz",
+    ))?;
+    Ok(ts / steps as f64)
 }
 
 /// The validated timing of a sampled run.
@@ -149,12 +162,6 @@ struct Schedule {
     /// Samples per recorded row.
     per_record: u64,
 }
-
-/// Most samples a run may take: beyond $2^{53}$ the counter is not exact in `f64`.
-const MAX_SAMPLES: f64 = 9.007_199_254_740_992e15;
-
-/// Relative tolerance for "a whole multiple of".
-const MULTIPLE_TOL: f64 = 1e-9;
 
 impl Schedule {
     fn new(settings: &RunSettings, sampled: &SampledSettings, n: usize) -> Result<Self, SimError> {
@@ -183,7 +190,7 @@ impl Schedule {
                 "the sampling interval 1/rate_hz must not exceed t_end - t0",
             ));
         }
-        if intervals > MAX_SAMPLES {
+        if intervals > MAX_COUNT {
             return Err(invalid("rate_hz", rate, "too high: more than 2^53 samples"));
         }
         if !(record_interval.is_finite() && record_interval > 0.0) {
@@ -226,13 +233,6 @@ impl Schedule {
     }
 }
 
-/// `Some(m)` if `x` is $m \ge 1$ times `unit` within [`MULTIPLE_TOL`] relative.
-fn whole_multiple(x: f64, unit: f64) -> Option<u64> {
-    let m = (x / unit).round();
-    ((1.0..=MAX_SAMPLES).contains(&m) && (x - m * unit).abs() <= MULTIPLE_TOL * x)
-        .then_some(m as u64)
-}
-
 /// The plant's $n$ states under a held actuator output: $\dot\xi_n = f + u + d$.
 struct HeldPlant<'a, P, D> {
     plant: &'a P,
@@ -253,179 +253,6 @@ impl<P: Plant, D: Disturbance> OdeSystem for HeldPlant<'_, P, D> {
         dx[..n - 1].copy_from_slice(&x[1..n]);
         dx[n - 1] = f + self.u + d;
         Ok(())
-    }
-}
-
-/// Integrates the plant over one hold interval.
-trait HoldIntegrator {
-    /// Advances `x` from $t_k$ to $t_{k+1}$ (given as both ends) on a system whose input has
-    /// just changed.
-    fn advance<S: OdeSystem>(
-        &mut self,
-        sys: &mut S,
-        t_k: f64,
-        t_next: f64,
-        x: &mut [f64],
-    ) -> Result<(), SimError>;
-
-    /// Counts so far.
-    fn stats(&self) -> IntegrationStats;
-}
-
-/// Euler or RK4 in `steps` equal steps per hold interval.
-struct FixedHold<M> {
-    stepper: M,
-    steps: u64,
-    h: f64,
-    stats: IntegrationStats,
-}
-
-impl<M: FixedStep> FixedHold<M> {
-    /// Checks that `dt` divides $T_s$; the step is then $T_s$ / steps exactly.
-    fn new(stepper: M, dt: f64, ts: f64) -> Result<Self, SimError> {
-        if !(dt.is_finite() && dt > 0.0) {
-            return Err(invalid("dt", dt, "must be finite and > 0"));
-        }
-        let steps = whole_multiple(ts, dt).ok_or(invalid(
-            "dt",
-            dt,
-            "must divide the sampling interval 1/rate_hz",
-        ))?;
-        Ok(Self {
-            stepper,
-            steps,
-            h: ts / steps as f64,
-            stats: IntegrationStats::default(),
-        })
-    }
-}
-
-impl<M: FixedStep> HoldIntegrator for FixedHold<M> {
-    fn advance<S: OdeSystem>(
-        &mut self,
-        sys: &mut S,
-        t_k: f64,
-        _t_next: f64,
-        x: &mut [f64],
-    ) -> Result<(), SimError> {
-        for j in 0..self.steps {
-            let t = t_k + j as f64 * self.h;
-            self.stepper.step(sys, t, x, self.h)?;
-            self.stats.steps += 1;
-            self.stats.rhs_evals += M::RHS_EVALS;
-            check_plant_finite(t + self.h, x)?;
-        }
-        Ok(())
-    }
-
-    fn stats(&self) -> IntegrationStats {
-        self.stats
-    }
-}
-
-/// Dormand–Prince over each hold interval, its last step landing on $t_{k+1}$.
-struct Dopri5Hold {
-    stepper: Dopri5,
-    /// Step to try next; NaN before the first.
-    h: f64,
-    /// Counts of the intervals before the current one (the stepper's restart at each).
-    done: IntegrationStats,
-}
-
-impl Dopri5Hold {
-    fn new(n: usize, settings: Dopri5Settings) -> Result<Self, SimError> {
-        Ok(Self {
-            stepper: Dopri5::new(n, settings)?,
-            h: f64::NAN,
-            done: IntegrationStats::default(),
-        })
-    }
-}
-
-impl HoldIntegrator for Dopri5Hold {
-    fn advance<S: OdeSystem>(
-        &mut self,
-        sys: &mut S,
-        t_k: f64,
-        t_next: f64,
-        x: &mut [f64],
-    ) -> Result<(), SimError> {
-        // The input jumped at t_k: the stage kept from the last step was evaluated with the
-        // old one, and the error history belongs to a different right-hand side.
-        self.done = self.stats();
-        self.stepper.reset();
-        let Dopri5Settings {
-            h_max,
-            h_min,
-            max_steps,
-            ..
-        } = *self.stepper.settings();
-        if self.h.is_nan() {
-            self.h = self.stepper.initial_step(sys, t_k, x)?.max(h_min);
-        }
-        let mut h = self.h;
-        let mut t = t_k;
-        loop {
-            let stats = self.stats();
-            if stats.steps + stats.rejected >= max_steps {
-                return Err(SimError::TooManySteps { t, max_steps });
-            }
-            if h < h_min || 0.1 * h <= t.abs() * f64::EPSILON {
-                return Err(SimError::StepSizeTooSmall { t, h, h_min });
-            }
-            // Stretch a step that would stop just short of t_{k+1} rather than leave a sliver.
-            let last = t_next - t <= (1.01 * h).min(h_max);
-            let h_step = if last { t_next - t } else { h };
-            match self.stepper.step(sys, t, x, h_step).map_err(rename)? {
-                StepOutcome::Rejected { h_next } => h = h_next,
-                StepOutcome::Accepted { h_next } => {
-                    t = if last { t_next } else { t + h_step };
-                    check_plant_finite(t, x)?;
-                    if last {
-                        // A step cut short by the interval end says little about the next.
-                        self.h = if h_step < h { h.max(h_next) } else { h_next };
-                        return Ok(());
-                    }
-                    h = h_next;
-                }
-            }
-        }
-    }
-
-    fn stats(&self) -> IntegrationStats {
-        let now = self.stepper.stats();
-        IntegrationStats {
-            steps: self.done.steps + now.steps,
-            rejected: self.done.rejected + now.rejected,
-            rhs_evals: self.done.rhs_evals + now.rhs_evals,
-        }
-    }
-}
-
-/// The plant state must stay finite; a bad entry is named `x1…xn`.
-fn check_plant_finite(t: f64, x: &[f64]) -> Result<(), SimError> {
-    match x.iter().position(|v| !v.is_finite()) {
-        None => Ok(()),
-        Some(i) => Err(SimError::NonFiniteState {
-            t,
-            name: format!("x{}", i + 1),
-            value: x[i],
-        }),
-    }
-}
-
-/// Dormand–Prince names entries `y[i]`; of the plant-only system they are `x{i+1}`.
-fn rename(e: SimError) -> SimError {
-    match e {
-        SimError::NonFiniteState { t, name, value } => {
-            let name = name
-                .strip_prefix("y[")
-                .and_then(|s| s.strip_suffix(']'))
-                .and_then(|i| i.parse::<usize>().ok())
-                .map_or(name.clone(), |i| format!("x{}", i + 1));
-            SimError::NonFiniteState { t, name, value }
-        }
-        e => e,
     }
 }
 
@@ -534,7 +361,7 @@ fn record(
     Ok(())
 }
 
-/// The sample loop with a chosen hold integrator.
+/// The sample loop with a chosen integrator for the plant between samples.
 fn run<P, C, R, D, H>(
     cl: &mut ClosedLoop<P, C, R, D>,
     x0: &[f64],
@@ -547,7 +374,7 @@ where
     C: Controller<f64>,
     R: ReferenceSignal,
     D: Disturbance,
-    H: HoldIntegrator,
+    H: Advance,
 {
     let n = cl.order();
     if x0.len() != n {
@@ -558,7 +385,8 @@ where
         }
         .into());
     }
-    check_plant_finite(schedule.t0, x0)?;
+    let plant_name = |i: usize| format!("x{}", i + 1);
+    check_finite(schedule.t0, x0).map_err(|e| rename_state(e, plant_name))?;
     let mut sensor = Sensor::new(sampled)?;
     let state_len = cl.controller.state_len();
     let mut b = Buffers {
@@ -599,7 +427,10 @@ where
                 disturbance: &cl.disturbance,
                 u: signals.u,
             };
-            hold.advance(&mut plant, t_k, t_next, &mut b.x)?;
+            // The input jumped at t_k: what the integrator kept was computed with the old one.
+            hold.restart();
+            hold.advance_to(&mut plant, t_k, &mut b.x, t_next, |_, _, _, _| Ok(()))
+                .map_err(|e| rename_state(e, plant_name))?;
             k += 1;
             sensor.measure(&b.x, &mut b.x_meas);
             signals = sample(cl, t_next, schedule.ts, &mut b)?;
@@ -616,22 +447,15 @@ where
     })
 }
 
-/// [`SimError::InvalidSetting`] for `name`.
-fn invalid(name: &'static str, value: f64, reason: &'static str) -> SimError {
-    SimError::InvalidSetting {
-        name,
-        value,
-        reason,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::closed_loop::simulate;
+    use crate::integrate::Dopri5Settings;
     use crate::paper::{PaperCase, INITIAL_STATE};
     use crate::plant::IntegratorChain;
     use crate::signal::{NoDisturbance, Sinusoid};
+    use crate::test_support::max_abs_diff;
     use ppctl_core::actuator::AnyActuator;
     use ppctl_core::controller::ProposedController;
     use proptest::prelude::*;
@@ -664,14 +488,6 @@ mod tests {
             .iter()
             .map(|c| tr.column(c).unwrap().iter().map(|v| v.to_bits()).collect())
             .collect()
-    }
-
-    fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-        assert_eq!(a.len(), b.len());
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| (x - y).abs())
-            .fold(0.0, f64::max)
     }
 
     #[test]

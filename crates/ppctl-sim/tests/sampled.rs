@@ -9,14 +9,7 @@ use ppctl_sim::integrate::{Dopri5Settings, Method};
 use ppctl_sim::metrics::compute;
 use ppctl_sim::paper::{self, PaperCase, INITIAL_STATE};
 use ppctl_sim::sampled::{simulate_sampled, SampledSettings};
-
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
-}
+use ppctl_sim::test_support::max_abs_diff;
 
 #[test]
 fn the_sampled_loop_converges_to_the_continuous_one_at_first_order() {

@@ -5,7 +5,7 @@
 //! $$\dot\xi_i = \xi_{i+1},\quad \dot\xi_n = f(t,\xi) + u_\mu(\mu) + d(t,\xi),\quad \dot z = Z(t, \xi, \xi_d, \dot\xi_d, z)$$
 //! where $\mu$ and $Z$ come from [`Controller::evaluate`].
 
-use crate::integrate::{integrate, IntegrationStats, Method, OdeSystem};
+use crate::integrate::{integrate, rename_state, IntegrationStats, Method, OdeSystem};
 use crate::plant::Plant;
 use crate::record::Trajectory;
 use crate::signal::{Disturbance, ReferenceSignal};
@@ -355,19 +355,11 @@ where
     );
     let (outcome, stats) = match result {
         Ok(stats) => (Ok(()), stats),
-        Err(SimError::NonFiniteState { t, name, value }) => {
-            // The integrator names entries y[i]; give them the loop's own names.
-            let name = name
-                .strip_prefix("y[")
-                .and_then(|s| s.strip_suffix(']'))
-                .and_then(|i| i.parse::<usize>().ok())
-                .map_or(name.clone(), |i| cl.state_name(i));
-            (
-                Err(SimError::NonFiniteState { t, name, value }),
-                IntegrationStats::default(),
-            )
-        }
-        Err(e) => (Err(e), IntegrationStats::default()),
+        // The integrator names entries y[i]; give them the loop's own names.
+        Err(e) => (
+            Err(rename_state(e, |i| cl.state_name(i))),
+            IntegrationStats::default(),
+        ),
     };
     Ok(Run {
         trajectory,

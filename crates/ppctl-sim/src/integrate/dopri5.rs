@@ -35,7 +35,7 @@
 //! $r_1 = y_n$, $r_2 = y_{n+1} - y_n$, $r_3 = h k_1 - r_2$, $r_4 = r_2 - h k_7 - r_3$,
 //! $r_5 = h\sum_j d_j k_j$ with the $d_j$ of `dopri5.f`.
 
-use super::{axpy, OdeSystem};
+use super::{axpy, check_finite, Advance, OdeSystem};
 use crate::integrate::{Dopri5Settings, IntegrationStats};
 use crate::SimError;
 
@@ -147,6 +147,8 @@ pub struct Dopri5 {
     ln_err_old: f64,
     /// The previous attempt was rejected.
     after_rejection: bool,
+    /// The step [`advance_to`](Advance::advance_to) tries next; `None` before the first.
+    h: Option<f64>,
     stats: IntegrationStats,
 }
 
@@ -154,7 +156,7 @@ pub struct Dopri5 {
 /// only when asked for, from the stages the step leaves in place until the next one begins.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Dense {
-    /// No step accepted yet (or since [`Dopri5::reset`]).
+    /// No step accepted yet (or since a [`restart`](Advance::restart)).
     None,
     /// `rcont[0]` holds $y_n$ of the last accepted step, whose stages are still in place.
     Pending,
@@ -189,6 +191,7 @@ impl Dopri5 {
             last_step: None,
             ln_err_old: LN_ERR_FLOOR,
             after_rejection: false,
+            h: None,
             stats: IntegrationStats::default(),
         })
     }
@@ -211,17 +214,6 @@ impl Dopri5 {
     /// $(t_n, h)$ of the last accepted step, whose interval the dense output covers.
     pub fn last_step(&self) -> Option<(f64, f64)> {
         self.last_step
-    }
-
-    /// Forgets the stored stage, the dense output, the controller's memory and the counts, as
-    /// if just built.
-    pub fn reset(&mut self) {
-        self.k1_valid = false;
-        self.last_step = None;
-        self.dense = Dense::None;
-        self.ln_err_old = LN_ERR_FLOOR;
-        self.after_rejection = false;
-        self.stats = IntegrationStats::default();
     }
 
     /// Hairer's starting step (*Solving ODEs I*, §II.4): from $d_0 = \lVert y_0\rVert$,
@@ -522,6 +514,78 @@ impl Dopri5 {
     }
 }
 
+impl Advance for Dopri5 {
+    /// Steps of the size error control proposes, starting from `h0` (or
+    /// [`initial_step`](Dopri5::initial_step)) on the first call and from where the last call
+    /// left off on later ones. A step that would stop just short of `t_end` is stretched to land
+    /// on it rather than leave a sliver. More than `max_steps` attempts since the stepper was
+    /// built is [`SimError::TooManySteps`]; a step below `h_min`, or too small to move $t$, is
+    /// [`SimError::StepSizeTooSmall`]; see [`step`](Dopri5::step) for the rest.
+    fn advance_to<S, F>(
+        &mut self,
+        sys: &mut S,
+        mut t: f64,
+        y: &mut [f64],
+        t_end: f64,
+        mut after_step: F,
+    ) -> Result<(), SimError>
+    where
+        S: OdeSystem,
+        F: FnMut(&mut Self, &mut S, f64, &[f64]) -> Result<(), SimError>,
+    {
+        let Dopri5Settings {
+            h0,
+            h_max,
+            h_min,
+            max_steps,
+            ..
+        } = self.settings;
+        let mut h = match (self.h, h0) {
+            (Some(h), _) => h,
+            (None, Some(h0)) => h0.min(h_max),
+            (None, None) => self.initial_step(sys, t, y)?.max(h_min),
+        };
+        loop {
+            if self.stats.steps + self.stats.rejected >= max_steps {
+                return Err(SimError::TooManySteps { t, max_steps });
+            }
+            if h < h_min || 0.1 * h <= t.abs() * f64::EPSILON {
+                return Err(SimError::StepSizeTooSmall { t, h, h_min });
+            }
+            let last = t_end - t <= (1.01 * h).min(h_max);
+            let h_step = if last { t_end - t } else { h };
+            match self.step(sys, t, y, h_step)? {
+                StepOutcome::Rejected { h_next } => h = h_next,
+                StepOutcome::Accepted { h_next } => {
+                    t = if last { t_end } else { t + h_step };
+                    check_finite(t, y)?;
+                    after_step(self, sys, t, y)?;
+                    if last {
+                        // A step cut short by t_end says little about the next.
+                        self.h = Some(if h_step < h { h.max(h_next) } else { h_next });
+                        return Ok(());
+                    }
+                    h = h_next;
+                }
+            }
+        }
+    }
+
+    /// Forgets the stored stage, the dense output and the controller's memory; keeps the counts
+    /// and the step to try next.
+    fn restart(&mut self) {
+        self.k1_valid = false;
+        self.last_step = None;
+        self.dense = Dense::None;
+        self.ln_err_old = LN_ERR_FLOOR;
+        self.after_rejection = false;
+    }
+
+    fn stats(&self) -> IntegrationStats {
+        self.stats
+    }
+}
+
 /// $\sqrt{\frac1n\sum_i v_i^2}$ (zero for $n = 0$).
 fn rms(n: usize, v: impl Fn(usize) -> f64) -> f64 {
     if n == 0 {
@@ -551,7 +615,7 @@ fn stage_sum<const M: usize>(out: &mut [f64], y: &[f64], h: f64, a: [f64; M], k:
 mod tests {
     use super::*;
     use crate::integrate::test_problems::{self, final_error, solve, Fault, Ring};
-    use crate::integrate::{integrate_dopri5, Method, Span};
+    use crate::integrate::Method;
 
     fn bits(v: &[f64]) -> Vec<u64> {
         v.iter().map(|x| x.to_bits()).collect()
@@ -739,18 +803,19 @@ mod tests {
     }
 
     #[test]
-    fn last_step_lands_exactly_on_t_end() {
+    fn advance_to_lands_exactly_on_t_end() {
         for (t0, t_end) in [(0.0, 10.0), (0.3, 7.7), (-1.1, 3.3)] {
             let mut p = test_problems::harmonic_oscillator().starting_at(t0);
-            let span = Span {
-                t0,
-                t_end,
-                sample_interval: 0.7,
-            };
-            let stepper = Dopri5::new(2, Dopri5Settings::default()).unwrap();
-            let y0 = p.y0.clone();
-            let (_, t) = integrate_dopri5(stepper, &mut p, span, &y0, |_, _, _| Ok(())).unwrap();
-            assert_eq!(t, t_end);
+            let mut d = Dopri5::new(2, Dopri5Settings::default()).unwrap();
+            let mut y = p.y0.clone();
+            let mut t_last = t0;
+            d.advance_to(&mut p, t0, &mut y, t_end, |_, _, t, _| {
+                t_last = t;
+                Ok(())
+            })
+            .unwrap();
+            assert_eq!(t_last, t_end);
+            assert!(p.error(t_end, &y) < 1e-6);
         }
     }
 

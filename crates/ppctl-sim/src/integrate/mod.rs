@@ -12,20 +12,24 @@
 //! | [`Method::Rk4`] | 4 | [`Rk4`] | [`rk4`] |
 //! | [`Method::Dopri5`] | 5(4), dense output of order 4 | [`Dopri5`] | [`dopri5`] |
 //!
-//! [`integrate`] is the one driver: it validates the settings, builds the stepper, steps to
-//! `t_end` and calls back at every sample time.
-//!
+//! Every stepper advances through one loop of its kind, [`Advance::advance_to`]: equal steps
+//! for Euler and RK4 ([`FixedGrid`]), error-controlled steps for Dormand–Prince. [`integrate`]
+//! drives it for a continuous run: it validates the settings, builds the stepper, advances to
+//! `t_end` and calls back at every sample time. The sampled mode drives the same loop over
+//! each hold interval.
 
 use crate::SimError;
 
 pub mod dopri5;
 pub mod euler;
+mod fixed;
 pub mod rk4;
 #[cfg(test)]
 mod test_problems;
 
 pub use dopri5::{Dopri5, StepOutcome};
 pub use euler::Euler;
+pub use fixed::{FixedGrid, FixedStep};
 pub use rk4::Rk4;
 
 /// A system $\dot y = F(t, y)$ of fixed dimension.
@@ -122,23 +126,33 @@ pub struct IntegrationStats {
     pub rhs_evals: usize,
 }
 
-/// A one-step method whose step size the caller chooses ([`Euler`], [`Rk4`]).
-pub trait FixedStep {
-    /// Right-hand-side evaluations per step.
-    const RHS_EVALS: usize;
-
-    /// Advances `y` in place from `t` to `t + h`, allocating nothing. On error (the right-hand
-    /// side's, returned as is) `y` is unchanged.
-    ///
-    /// # Panics
-    /// If `y` does not have the stepper's dimension.
-    fn step<S: OdeSystem>(
+/// A stepper that advances a state to a given time and lands on it exactly: the one loop that
+/// both the continuous run ([`integrate`]) and the sampled one
+/// ([`simulate_sampled`](crate::sampled::simulate_sampled)) drive.
+pub trait Advance {
+    /// Advances `y` from `t` to `t_end` (finite, $> t$), allocating nothing. After every
+    /// accepted step, to $t'$, each component of $y$ must be finite, else
+    /// [`SimError::NonFiniteState`] named `y[i]`; then `after_step(self, sys, t', y)` runs (it
+    /// may, for instance, ask the stepper for dense output). Errors of the right-hand side that
+    /// the method cannot step around, and of `after_step`, abort and are returned.
+    fn advance_to<S, F>(
         &mut self,
         sys: &mut S,
         t: f64,
         y: &mut [f64],
-        h: f64,
-    ) -> Result<(), SimError>;
+        t_end: f64,
+        after_step: F,
+    ) -> Result<(), SimError>
+    where
+        S: OdeSystem,
+        F: FnMut(&mut Self, &mut S, f64, &[f64]) -> Result<(), SimError>;
+
+    /// The right-hand side has just changed (a held input jumped): forget whatever was computed
+    /// from the old one. Nothing, for a method that keeps nothing between steps.
+    fn restart(&mut self) {}
+
+    /// Steps, rejections and right-hand-side evaluations so far.
+    fn stats(&self) -> IntegrationStats;
 }
 
 /// Integrates $\dot y = F(t, y)$, $y(t_0) = y_0$, from `t0` to `t_end` with `method`, calling
@@ -192,21 +206,24 @@ pub fn integrate<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), SimEr
         t_end,
         sample_interval,
     };
+    let mut y = y0.to_vec();
     match method {
         Method::Euler { dt } => {
-            let grid = span.grid(dt)?;
+            let per_sample = span.steps_per_sample(dt)?;
             check_finite(t0, y0)?;
-            integrate_fixed(Euler::new(y0.len()), grid, sys, span, y0, on_sample)
+            let grid = FixedGrid::new(Euler::new(y0.len()), dt);
+            sample_fixed(grid, per_sample, sys, span, &mut y, on_sample)
         }
         Method::Rk4 { dt } => {
-            let grid = span.grid(dt)?;
+            let per_sample = span.steps_per_sample(dt)?;
             check_finite(t0, y0)?;
-            integrate_fixed(Rk4::new(y0.len()), grid, sys, span, y0, on_sample)
+            let grid = FixedGrid::new(Rk4::new(y0.len()), dt);
+            sample_fixed(grid, per_sample, sys, span, &mut y, on_sample)
         }
         Method::Dopri5(settings) => {
             let stepper = Dopri5::new(y0.len(), settings)?;
             check_finite(t0, y0)?;
-            integrate_dopri5(stepper, sys, span, y0, on_sample).map(|(stats, _)| stats)
+            sample_dense(stepper, sys, span, &mut y, on_sample)
         }
     }
 }
@@ -219,45 +236,38 @@ struct Span {
     sample_interval: f64,
 }
 
-/// Step counts of a fixed-step integration.
-#[derive(Debug, Clone, Copy)]
-struct Grid {
-    dt: f64,
-    /// Steps from `t0` to `t_end`.
-    steps: u64,
-    /// Steps per sample interval.
-    per_sample: u64,
+/// Most steps or samples a run may count: beyond $2^{53}$ a counter is not exact in `f64`.
+pub(crate) const MAX_COUNT: f64 = 9.007_199_254_740_992e15;
+
+/// Relative tolerance of "a whole multiple of".
+pub(crate) const MULTIPLE_TOL: f64 = 1e-9;
+
+/// `Some(m)` if `x` is $m$ times `unit`, $1 \le m \le 2^{53}$, within $10^{-9}$ relative.
+pub(crate) fn whole_multiple(x: f64, unit: f64) -> Option<u64> {
+    let m = (x / unit).round();
+    ((1.0..=MAX_COUNT).contains(&m) && (x - m * unit).abs() <= MULTIPLE_TOL * x).then_some(m as u64)
 }
 
-/// Most steps a fixed-step run may take: beyond $2^{53}$ the step counter is not exact in `f64`.
-const MAX_FIXED_STEPS: f64 = 9.007_199_254_740_992e15;
-
 impl Span {
-    /// Checks `dt` and that it divides the sample interval and the whole span.
-    fn grid(&self, dt: f64) -> Result<Grid, SimError> {
+    /// Checks `dt`, that it divides the sample interval and the whole span; returns the steps
+    /// per sample.
+    fn steps_per_sample(&self, dt: f64) -> Result<u64, SimError> {
         positive("dt", dt)?;
-        let whole = |x: f64| {
-            let n = (x / dt).round();
-            (n >= 1.0 && (x - n * dt).abs() <= 1e-9 * x).then_some(n)
-        };
-        let per_sample = whole(self.sample_interval).ok_or(invalid(
+        let per_sample = whole_multiple(self.sample_interval, dt).ok_or(invalid(
             "sample_interval",
             self.sample_interval,
             "must be a whole multiple of dt",
         ))?;
-        let steps = whole(self.t_end - self.t0).ok_or(invalid(
+        let span = self.t_end - self.t0;
+        if span / dt > MAX_COUNT + 0.5 {
+            return Err(invalid("dt", dt, "too small: more than 2^53 steps"));
+        }
+        whole_multiple(span, dt).ok_or(invalid(
             "t_end",
             self.t_end,
             "t_end - t0 must be a whole multiple of dt",
         ))?;
-        if steps > MAX_FIXED_STEPS {
-            return Err(invalid("dt", dt, "too small: more than 2^53 steps"));
-        }
-        Ok(Grid {
-            dt,
-            steps: steps as u64,
-            per_sample: per_sample as u64,
-        })
+        Ok(per_sample)
     }
 
     /// The `k`-th sample time $t_0 + k \Delta_s$.
@@ -266,110 +276,92 @@ impl Span {
     }
 }
 
-/// Euler or RK4 over the grid: step $i$ goes from $t_i = t_0 + i \cdot dt$ to $t_{i+1}$ exactly
-/// (its size $t_{i+1} - t_i$ is exact), so the end time of one step is bit for bit the start of
-/// the next, and what the system computes from $t$ alone can be reused; every `per_sample`
-/// steps a sample.
-fn integrate_fixed<
+/// Euler or RK4 over the whole span, a sample every `per_sample` steps (at a step's end).
+fn sample_fixed<M, S, O>(
+    mut grid: FixedGrid<M>,
+    per_sample: u64,
+    sys: &mut S,
+    span: Span,
+    y: &mut [f64],
+    mut on_sample: O,
+) -> Result<IntegrationStats, SimError>
+where
     M: FixedStep,
     S: OdeSystem,
     O: FnMut(f64, &[f64], &mut S) -> Result<(), SimError>,
->(
-    mut stepper: M,
-    grid: Grid,
-    sys: &mut S,
-    span: Span,
-    y0: &[f64],
-    mut on_sample: O,
-) -> Result<IntegrationStats, SimError> {
-    let mut y = y0.to_vec();
-    let mut stats = IntegrationStats::default();
-    on_sample(span.t0, &y, sys)?;
-    let time = |i: u64| span.t0 + i as f64 * grid.dt;
-    for i in 0..grid.steps {
-        let (t, t_next) = (time(i), time(i + 1));
-        stepper.step(sys, t, &mut y, t_next - t)?;
-        stats.steps += 1;
-        stats.rhs_evals += M::RHS_EVALS;
-        let done = i + 1;
-        check_finite(t_next, &y)?;
-        if done % grid.per_sample == 0 {
-            on_sample(span.sample_time(done / grid.per_sample), &y, sys)?;
+{
+    on_sample(span.t0, y, sys)?;
+    grid.advance_to(sys, span.t0, y, span.t_end, |grid, sys, _, y| {
+        let done = grid.stats().steps as u64;
+        if done % per_sample == 0 {
+            on_sample(span.sample_time(done / per_sample), y, sys)?;
         }
-    }
-    Ok(stats)
+        Ok(())
+    })?;
+    Ok(grid.stats())
 }
 
-/// Dormand–Prince with dense-output sampling; returns the counts and the final time (which is
-/// `t_end` exactly).
-fn integrate_dopri5<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), SimError>>(
+/// Dormand–Prince over the whole span, sampling by dense output between its steps; the samples
+/// due at `t_end` (within $10^{-9}\Delta_s$) are taken after the last step.
+fn sample_dense<S, O>(
     mut stepper: Dopri5,
     sys: &mut S,
     span: Span,
-    y0: &[f64],
+    y: &mut [f64],
     mut on_sample: O,
-) -> Result<(IntegrationStats, f64), SimError> {
-    let Dopri5Settings {
-        h0,
-        h_max,
-        h_min,
-        max_steps,
-        ..
-    } = *stepper.settings();
-    let Span { t0, t_end, .. } = span;
-    let sample_slack = 1e-9 * span.sample_interval;
-    let mut y = y0.to_vec();
+) -> Result<IntegrationStats, SimError>
+where
+    S: OdeSystem,
+    O: FnMut(f64, &[f64], &mut S) -> Result<(), SimError>,
+{
+    let slack = 1e-9 * span.sample_interval;
     let mut y_sample = vec![0.0; y.len()];
-    on_sample(t0, &y, sys)?;
-    let mut next_sample: u64 = 1;
-    let mut h = match h0 {
-        Some(h0) => h0.min(h_max),
-        None => stepper.initial_step(sys, t0, &y)?.max(h_min),
-    };
-    let mut t = t0;
-    loop {
-        let stats = stepper.stats();
-        if stats.steps + stats.rejected >= max_steps {
-            return Err(SimError::TooManySteps { t, max_steps });
-        }
-        // Below h_min, or so small that t + h == t.
-        if h < h_min || 0.1 * h <= t.abs() * f64::EPSILON {
-            return Err(SimError::StepSizeTooSmall { t, h, h_min });
-        }
-        // Stretch a step that would stop just short of t_end rather than leave a sliver.
-        let last = t_end - t <= (1.01 * h).min(h_max);
-        let h_step = if last { t_end - t } else { h };
-        match stepper.step(sys, t, &mut y, h_step)? {
-            StepOutcome::Rejected { h_next } => h = h_next,
-            StepOutcome::Accepted { h_next } => {
-                let t_new = if last { t_end } else { t + h_step };
-                check_finite(t_new, &y)?;
-                loop {
-                    let tk = span.sample_time(next_sample);
-                    let due = tk <= t_new || (last && tk <= t_end + sample_slack);
-                    if !due {
-                        break;
-                    }
-                    if tk == t_new {
-                        on_sample(tk, &y, sys)?;
-                    } else {
-                        stepper.dense_output(tk, &mut y_sample);
-                        on_sample(tk, &y_sample, sys)?;
-                    }
-                    next_sample += 1;
-                }
-                t = t_new;
-                if last {
-                    return Ok((stepper.stats(), t));
-                }
-                h = h_next;
+    let mut next: u64 = 1;
+    on_sample(span.t0, y, sys)?;
+    stepper.advance_to(sys, span.t0, y, span.t_end, |stepper, sys, t_new, y| {
+        let last = t_new == span.t_end;
+        loop {
+            let tk = span.sample_time(next);
+            if !(tk <= t_new || (last && tk <= t_new + slack)) {
+                return Ok(());
             }
+            if tk == t_new {
+                on_sample(tk, y, sys)?;
+            } else {
+                stepper.dense_output(tk, &mut y_sample);
+                on_sample(tk, &y_sample, sys)?;
+            }
+            next += 1;
         }
+    })?;
+    Ok(stepper.stats())
+}
+
+/// `e` with a state entry `y[i]` it names renamed by `name(i)`.
+pub(crate) fn rename_state(e: SimError, name: impl Fn(usize) -> String) -> SimError {
+    match e {
+        SimError::NonFiniteState {
+            t,
+            name: ref old,
+            value,
+        } => match old
+            .strip_prefix("y[")
+            .and_then(|s| s.strip_suffix(']'))
+            .and_then(|i| i.parse::<usize>().ok())
+        {
+            Some(i) => SimError::NonFiniteState {
+                t,
+                name: name(i),
+                value,
+            },
+            None => e,
+        },
+        e => e,
     }
 }
 
 /// [`SimError::NonFiniteState`] for the first non-finite component of `y`, named `y[i]`.
-fn check_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
+pub(crate) fn check_finite(t: f64, y: &[f64]) -> Result<(), SimError> {
     match y.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
         Some(i) => Err(SimError::NonFiniteState {
@@ -388,7 +380,7 @@ fn axpy(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
 }
 
 /// [`SimError::InvalidSetting`] for `name`.
-fn invalid(name: &'static str, value: f64, reason: &'static str) -> SimError {
+pub(crate) fn invalid(name: &'static str, value: f64, reason: &'static str) -> SimError {
     SimError::InvalidSetting {
         name,
         value,
@@ -397,7 +389,7 @@ fn invalid(name: &'static str, value: f64, reason: &'static str) -> SimError {
 }
 
 /// Checks that a setting is finite and strictly positive.
-fn positive(name: &'static str, value: f64) -> Result<(), SimError> {
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), SimError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
