@@ -22,7 +22,9 @@
 //!
 //! [`closed_loop::simulate`]: crate::closed_loop::simulate
 
-use crate::closed_loop::{self, check_terms, column_names, ClosedLoop, Run, RunSettings, Signals};
+use crate::closed_loop::{
+    self, check_terms, column_names, push_finite, ClosedLoop, Run, RunSettings, Signals,
+};
 use crate::integrate::{
     check_finite, invalid, positive, rename_state, whole_multiple, Advance, Dopri5, Euler,
     FixedGrid, IntegrationStats, Method, OdeSystem, Rk4, MAX_COUNT, MULTIPLE_TOL,
@@ -350,15 +352,7 @@ fn record(
     trajectory: &mut Trajectory,
 ) -> Result<(), SimError> {
     row(n, &b.x, &b.x_meas, s, &mut b.row);
-    if let Some(i) = b.row.iter().position(|v| !v.is_finite()) {
-        return Err(SimError::NonFiniteState {
-            t: s.t,
-            name: trajectory.names()[i].clone(),
-            value: b.row[i],
-        });
-    }
-    trajectory.push(&b.row);
-    Ok(())
+    push_finite(trajectory, s.t, &b.row)
 }
 
 /// The sample loop with a chosen integrator for the plant between samples.

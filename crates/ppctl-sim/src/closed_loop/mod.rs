@@ -290,6 +290,23 @@ pub(crate) fn row(n: usize, y: &[f64], s: &Signals, out: &mut Vec<f64>) {
     out.extend(c.dhat);
 }
 
+/// Appends `row` to `trajectory`, refusing (by column name) any non-finite value.
+pub(crate) fn push_finite(
+    trajectory: &mut Trajectory,
+    t: f64,
+    row: &[f64],
+) -> Result<(), SimError> {
+    if let Some(i) = row.iter().position(|v| !v.is_finite()) {
+        return Err(SimError::NonFiniteState {
+            t,
+            name: trajectory.names()[i].clone(),
+            value: row[i],
+        });
+    }
+    trajectory.push(row);
+    Ok(())
+}
+
 /// Most rows [`simulate`] reserves before a run: 20 MB for the paper's 25 columns.
 const MAX_RESERVED_ROWS: usize = 100_000;
 
@@ -342,15 +359,7 @@ where
         |t, y, cl| {
             let s = cl.signals(t, y)?;
             row(n, y, &s, &mut buf);
-            if let Some(i) = buf.iter().position(|v| !v.is_finite()) {
-                return Err(SimError::NonFiniteState {
-                    t,
-                    name: trajectory.names()[i].clone(),
-                    value: buf[i],
-                });
-            }
-            trajectory.push(&buf);
-            Ok(())
+            push_finite(&mut trajectory, t, &buf)
         },
     );
     let (outcome, stats) = match result {
