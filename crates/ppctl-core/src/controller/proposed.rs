@@ -287,6 +287,7 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         Ok(())
     }
 
+    #[inline]
     fn evaluate(
         &self,
         t: F,
@@ -300,6 +301,7 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         Ok(out)
     }
 
+    #[inline]
     fn control(
         &self,
         t: F,

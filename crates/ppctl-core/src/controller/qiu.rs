@@ -210,6 +210,7 @@ impl<F: Real> Controller<F> for QiuController<F> {
         Ok(())
     }
 
+    #[inline]
     fn evaluate(
         &self,
         t: F,
@@ -223,6 +224,7 @@ impl<F: Real> Controller<F> for QiuController<F> {
         Ok(out)
     }
 
+    #[inline]
     fn control(
         &self,
         t: F,
