@@ -63,13 +63,15 @@ impl<M: FixedStep> Advance for FixedGrid<M> {
         let dt = self.dt;
         let steps = ((t_end - t) / dt).round().max(1.0) as u64;
         let time = |i: u64| if i == steps { t_end } else { t + i as f64 * dt };
-        for i in 0..steps {
-            let (t_i, t_next) = (time(i), time(i + 1));
+        let mut t_i = t;
+        for i in 1..=steps {
+            let t_next = time(i);
             self.stepper.step(sys, t_i, y, t_next - t_i)?;
             self.stats.steps += 1;
             self.stats.rhs_evals += M::RHS_EVALS;
             check_finite(t_next, y)?;
             after_step(self, sys, t_next, y)?;
+            t_i = t_next;
         }
         Ok(())
     }

@@ -28,56 +28,15 @@
 //! factor in $[0.2, 10]$ with safety $0.9$; after a rejection the step does not grow. A step
 //! whose stages make the right-hand side fail (or go non-finite) is retried with $h/4$.
 //!
-//! **Dense output** (Hairer I, §II.6, 4th-order continuous extension): with
-//! $\theta = (t - t_n)/h$,
-//! $$y(t_n + \theta h) \approx r_1 + \theta\big(r_2 + (1-\theta)\big(r_3 + \theta\big(r_4 +
-//! (1-\theta) r_5\big)\big)\big),$$
-//! $r_1 = y_n$, $r_2 = y_{n+1} - y_n$, $r_3 = h k_1 - r_2$, $r_4 = r_2 - h k_7 - r_3$,
-//! $r_5 = h\sum_j d_j k_j$ with the $d_j$ of `dopri5.f`.
+//! **Dense output**: [`dense`].
+
+mod dense;
+mod tableau;
 
 use super::{axpy, check_finite, Advance, OdeSystem};
 use crate::integrate::{Dopri5Settings, IntegrationStats};
 use crate::SimError;
-
-const C2: f64 = 1.0 / 5.0;
-const C3: f64 = 3.0 / 10.0;
-const C4: f64 = 4.0 / 5.0;
-const C5: f64 = 8.0 / 9.0;
-
-const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-const A71: f64 = 35.0 / 384.0;
-const A73: f64 = 500.0 / 1113.0;
-const A74: f64 = 125.0 / 192.0;
-const A75: f64 = -2187.0 / 6784.0;
-const A76: f64 = 11.0 / 84.0;
-
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
-
-const D1: f64 = -12715105075.0 / 11282082432.0;
-const D3: f64 = 87487479700.0 / 32700410799.0;
-const D4: f64 = -10690763975.0 / 1880347072.0;
-const D5: f64 = 701980252875.0 / 199316789632.0;
-const D6: f64 = -1453857185.0 / 822651844.0;
-const D7: f64 = 69997945.0 / 29380423.0;
+use tableau::*;
 
 /// Safety factor of the step-size controller.
 const SAFETY: f64 = 0.9;
@@ -331,44 +290,6 @@ impl Dopri5 {
         }
     }
 
-    /// Writes the dense-output approximation of $y(t)$ into `out`, for $t$ in the last
-    /// accepted step $[t_n, t_n + h]$ (slightly outside extrapolates the same quartic).
-    ///
-    /// The first call after an accepted step builds the step's coefficients from its stages,
-    /// which the next [`step`](Self::step) overwrites: ask before stepping on (every later
-    /// call, until the next accepted step, reuses them).
-    ///
-    /// # Panics
-    /// Before the first accepted step, if the next step began before the first call, or if
-    /// `out` has the wrong length.
-    pub fn dense_output(&mut self, t: f64, out: &mut [f64]) {
-        let (t_old, h) = self.last_step.expect("dense output needs an accepted step");
-        assert_eq!(out.len(), self.dim(), "output length vs stepper dimension");
-        match self.dense {
-            Dense::Built => {}
-            Dense::Pending => {
-                self.build_dense(h);
-                self.dense = Dense::Built;
-            }
-            Dense::Lost | Dense::None => panic!(
-                "dense output of the step from t = {t_old} asked for after the next step began"
-            ),
-        }
-        let theta = (t - t_old) / h;
-        self.dense_at(theta, out);
-    }
-
-    /// The quartic of [`dense_output`](Self::dense_output) at `theta` into `out`.
-    fn dense_at(&self, theta: f64, out: &mut [f64]) {
-        let n = out.len();
-        let theta1 = 1.0 - theta;
-        let [r1, r2, r3, r4, r5] = &self.rcont;
-        let (r1, r2, r3, r4, r5) = (&r1[..n], &r2[..n], &r3[..n], &r4[..n], &r5[..n]);
-        for i in 0..n {
-            out[i] = r1[i] + theta * (r2[i] + theta1 * (r3[i] + theta * (r4[i] + theta1 * r5[i])));
-        }
-    }
-
     /// Makes `k1` hold $F(t, y)$, reusing the last step's $k_7$ when it was taken there. Every
     /// attempt begins here, and the stages it overwrites are what an unbuilt dense output of the
     /// last step needed: that output is lost from here on.
@@ -461,39 +382,6 @@ impl Dopri5 {
         self.last_step = Some((t, h));
         self.dense = Dense::Pending;
         self.stats.steps += 1;
-    }
-
-    /// $r_2 \dots r_5$ of the last accepted step (of size `h`), from $y_n$ in `r_1`,
-    /// $y_{n+1}$ and the stages: after [`accept`](Self::accept)'s swap, that step's $k_1$ is in
-    /// `k7` and its $k_7$ in `k1`.
-    fn build_dense(&mut self, h: f64) {
-        let n = self.dim();
-        let [r1, r2, r3, r4, r5] = &mut self.rcont;
-        let (r1, r2, r3, r4, r5) = (
-            &r1[..n],
-            &mut r2[..n],
-            &mut r3[..n],
-            &mut r4[..n],
-            &mut r5[..n],
-        );
-        let (k1, k3, k4, k5, k6, k7) = (
-            &self.k7[..n],
-            &self.k3[..n],
-            &self.k4[..n],
-            &self.k5[..n],
-            &self.k6[..n],
-            &self.k1[..n],
-        );
-        let y_new = &self.y_new[..n];
-        for i in 0..n {
-            let ydiff = y_new[i] - r1[i];
-            let bspl = h * k1[i] - ydiff;
-            r2[i] = ydiff;
-            r3[i] = bspl;
-            r4[i] = ydiff - h * k7[i] - bspl;
-            r5[i] =
-                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
-        }
     }
 
     /// The error for a step from `t` of size `h` whose estimate is not finite and that may not
@@ -617,7 +505,7 @@ mod tests {
     use crate::integrate::test_problems::{self, final_error, solve, Fault, Ring};
     use crate::integrate::Method;
 
-    fn bits(v: &[f64]) -> Vec<u64> {
+    pub(super) fn bits(v: &[f64]) -> Vec<u64> {
         v.iter().map(|x| x.to_bits()).collect()
     }
 
@@ -654,31 +542,12 @@ mod tests {
         }
     }
 
-    fn with_rtol(rtol: f64) -> Dopri5Settings {
+    pub(super) fn with_rtol(rtol: f64) -> Dopri5Settings {
         Dopri5Settings {
             rtol,
             atol: 1e-2 * rtol,
             ..Dopri5Settings::default()
         }
-    }
-
-    #[test]
-    fn tableau_rows_sum_to_c() {
-        let rows: [(f64, f64); 6] = [
-            (C2, A21),
-            (C3, A31 + A32),
-            (C4, A41 + A42 + A43),
-            (C5, A51 + A52 + A53 + A54),
-            (1.0, A61 + A62 + A63 + A64 + A65),
-            (1.0, A71 + A73 + A74 + A75 + A76),
-        ];
-        for (c, sum) in rows {
-            assert!((c - sum).abs() < 1e-14, "{c} vs {sum}");
-        }
-        // The embedded solution is consistent too, and the dense output's last coefficient
-        // row sums to zero (it must vanish at θ = 0 and θ = 1 for constant F).
-        assert!((E1 + E3 + E4 + E5 + E6 + E7).abs() < 1e-15);
-        assert!((D1 + D3 + D4 + D5 + D6 + D7).abs() < 1e-12);
     }
 
     #[test]
@@ -740,66 +609,6 @@ mod tests {
         let err = final_error(&p, Method::Dopri5(settings));
         eprintln!("oscillator at rtol 1e-10: {err:.2e}");
         assert!(err < 1e-8, "{err}");
-    }
-
-    #[test]
-    fn dense_output_matches_the_exact_solution_between_steps() {
-        for mut p in test_problems::smooth() {
-            let s = solve(&mut p, Method::Dopri5(with_rtol(1e-8)), 0.01).unwrap();
-            let err = s.max_error(&p);
-            eprintln!(
-                "{}: {} samples, {} steps, max error {err:.2e}",
-                p.name,
-                s.samples.len(),
-                s.stats.steps
-            );
-            // Most samples fall inside steps: they were interpolated, not stepped to.
-            assert!(4 * s.stats.steps < s.samples.len(), "{}", p.name);
-            assert!(err < 1e-7, "{}: {err}", p.name);
-        }
-    }
-
-    /// Built on the first request, the coefficients serve every later sample of the step,
-    /// also after a rejected attempt; a step left unasked is not interpolated from the stages
-    /// of a later attempt.
-    #[test]
-    fn dense_output_is_built_once_per_step_and_not_from_the_next_steps_stages() {
-        let mut sys = Ring(5);
-        let y0 = sys.y0();
-        let mut d = Dopri5::new(5, Dopri5Settings::default()).unwrap();
-        let (t, h) = (0.3, 0.01);
-        let mut y = y0.clone();
-        assert!(matches!(
-            d.step(&mut sys, t, &mut y, h).unwrap(),
-            StepOutcome::Accepted { .. }
-        ));
-        let (mut a, mut b, mut end) = (vec![0.0; 5], vec![0.0; 5], vec![0.0; 5]);
-        d.dense_output(t + 0.3 * h, &mut a);
-        d.dense_output(t + h, &mut end);
-        assert_eq!(end, y, "the quartic ends on y_(n+1)");
-        // A rejected attempt overwrites the stages, not the built coefficients.
-        let mut y_try = y.clone();
-        assert!(matches!(
-            d.step(&mut sys, t + h, &mut y_try, 1e3).unwrap(),
-            StepOutcome::Rejected { .. }
-        ));
-        d.dense_output(t + 0.3 * h, &mut b);
-        assert_eq!(bits(&a), bits(&b));
-        // Accepted and not asked for, then a rejected attempt: the step's stages are gone, and
-        // asking now panics rather than mix two steps.
-        assert!(matches!(
-            d.step(&mut sys, t + h, &mut y, h).unwrap(),
-            StepOutcome::Accepted { .. }
-        ));
-        let mut y_try = y.clone();
-        assert!(matches!(
-            d.step(&mut sys, t + 2.0 * h, &mut y_try, 1e3).unwrap(),
-            StepOutcome::Rejected { .. }
-        ));
-        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            d.dense_output(t + 1.5 * h, &mut a)
-        }));
-        assert!(caught.is_err());
     }
 
     #[test]
