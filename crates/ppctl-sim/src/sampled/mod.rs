@@ -36,9 +36,9 @@ use crate::SimError;
 use ppctl_core::actuator::Actuator;
 use ppctl_core::controller::Controller;
 use ppctl_core::CoreError;
-use rand_chacha::rand_core::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
+use sensor::Sensor;
+
+mod sensor;
 
 /// How the controller is sampled and what its sensors add.
 ///
@@ -255,42 +255,6 @@ impl<P: Plant, D: Disturbance> OdeSystem for HeldPlant<'_, P, D> {
         dx[..n - 1].copy_from_slice(&x[1..n]);
         dx[n - 1] = f + self.u + d;
         Ok(())
-    }
-}
-
-/// The seeded sensor: $\tilde\xi = \xi + \eta$.
-struct Sensor {
-    rng: ChaCha8Rng,
-    /// One distribution per state, or none for exact measurements.
-    noise: Vec<Normal<f64>>,
-}
-
-impl Sensor {
-    fn new(sampled: &SampledSettings) -> Result<Self, SimError> {
-        let noise = sampled
-            .noise_std
-            .iter()
-            .map(|&s| {
-                Normal::new(0.0, s)
-                    .map_err(|_| invalid("noise_std", s, "entries must be finite and >= 0"))
-            })
-            .collect::<Result<_, _>>()?;
-        Ok(Self {
-            rng: ChaCha8Rng::seed_from_u64(sampled.seed),
-            noise,
-        })
-    }
-
-    /// Writes the measurement of `x` into `out`, drawing one value per state.
-    fn measure(&mut self, x: &[f64], out: &mut [f64]) {
-        out.copy_from_slice(x);
-        for (o, dist) in out.iter_mut().zip(&self.noise) {
-            let eta = dist.sample(&mut self.rng);
-            // A zero deviation adds nothing, not even a -0.0.
-            if dist.std_dev() > 0.0 {
-                *o += eta;
-            }
-        }
     }
 }
 
@@ -541,38 +505,6 @@ mod tests {
             ..noisy(0)
         };
         assert_eq!(bits(&exact.trajectory), bits(&run(&s, &zero).trajectory));
-    }
-
-    #[test]
-    fn the_noise_on_one_state_does_not_depend_on_the_others() {
-        let s = RunSettings {
-            record_interval: 1e-3,
-            ..settings(2.0)
-        };
-        let both = run(&s, &noisy(5));
-        let first_only = run(
-            &s,
-            &SampledSettings {
-                noise_std: vec![1e-3, 0.0],
-                ..noisy(5)
-            },
-        );
-        let eta = |r: &Run, i: usize| -> Vec<f64> {
-            let tr = &r.trajectory;
-            let x = tr.column(&format!("x{i}")).unwrap();
-            let m = tr.column(&format!("x{i}_meas")).unwrap();
-            m.iter().zip(x).map(|(m, x)| m - x).collect()
-        };
-        assert!(max_abs_diff(&eta(&both, 1), &eta(&first_only, 1)) < 1e-14);
-        assert!(eta(&first_only, 2).iter().all(|&v| v == 0.0));
-        // 2001 draws of each: mean ~ 0 and the deviation as asked, within sampling error.
-        for (i, std) in [(1, 1e-3), (2, 1e-2)] {
-            let v = eta(&both, i);
-            let mean = v.iter().sum::<f64>() / v.len() as f64;
-            let sd = (v.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
-            assert!(mean.abs() < 0.1 * std, "x{i}: mean {mean}");
-            assert!((sd / std - 1.0).abs() < 0.1, "x{i}: sd {sd}");
-        }
     }
 
     #[test]
