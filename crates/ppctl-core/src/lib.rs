@@ -27,10 +27,12 @@
 //! | (2.17), (4.3) | $\operatorname{sig}^a(x)$ | [`sig::sig`] |
 //!
 //! Every controller implements [`controller::Controller`]: its internal state lives in a slice
-//! you own; [`evaluate`](controller::Controller::evaluate) returns $\mu$ with the terms that
-//! made it and writes the state's derivative, so a simulator integrates plant and controller
-//! together; [`control`](controller::Controller::control) is the same without the terms, for
-//! an integrator or a real-time loop (the terms are neither computed nor copied out);
+//! you own; [`evaluate_into`](controller::Controller::evaluate_into) is the law, writing $\mu$
+//! with the terms that made it into an output you own and the state's derivative into a rate
+//! slice, so a simulator integrates plant and controller together;
+//! [`evaluate`](controller::Controller::evaluate) returns the terms by value;
+//! [`control`](controller::Controller::control) gives $\mu$ alone, for an integrator or a
+//! real-time loop (the terms it does not return are not kept);
 //! [`step`](controller::Controller::step) is the sampled-data form. None of them allocates.
 //!
 //! ```

@@ -69,7 +69,20 @@ pub trait Controller<F: Real> {
         r: Reference<F>,
         state: &mut [F],
     ) -> Result<(), CoreError>;
+    /// The control law: $\mu$ with its terms into `out`, and $\dot z$ into `rate`. A non-finite
+    /// input or $\mu$ is an error, as is leaving the funnel; `out` is then unspecified.
+    fn evaluate_into(
+        &self,
+        t: F,
+        x: &[F],
+        r: Reference<F>,
+        state: &[F],
+        rate: &mut [F],
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError>;
+
     /// $\mu$ with its terms, and $\dot z$ into `rate`.
+    #[inline]
     fn evaluate(
         &self,
         t: F,
@@ -77,10 +90,14 @@ pub trait Controller<F: Real> {
         r: Reference<F>,
         state: &[F],
         rate: &mut [F],
-    ) -> Result<ControlOutput<F>, CoreError>;
+    ) -> Result<ControlOutput<F>, CoreError> {
+        let mut out = ControlOutput::default();
+        self.evaluate_into(t, x, r, state, rate, &mut out)?;
+        Ok(out)
+    }
 
     /// $\mu$ alone, and $\dot z$ into `rate`: what an integrator needs of
-    /// [`evaluate`](Self::evaluate), with the same errors. The default discards the terms.
+    /// [`evaluate`](Self::evaluate), with the same errors.
     #[inline]
     fn control(
         &self,
@@ -90,7 +107,10 @@ pub trait Controller<F: Real> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<F, CoreError> {
-        self.evaluate(t, x, r, state, rate).map(|out| out.mu)
+        // `out` stays local: the terms only `evaluate` returns are dropped by the compiler.
+        let mut out = ControlOutput::default();
+        self.evaluate_into(t, x, r, state, rate, &mut out)?;
+        Ok(out.mu)
     }
 
     /// A name for entry `index` of the internal state, as (symbol, subscript): `("zeta", Some(1))`
@@ -305,31 +325,18 @@ impl<F: Real> Controller<F> for AnyController<F> {
         }
     }
     #[inline]
-    fn evaluate(
+    fn evaluate_into(
         &self,
         t: F,
         x: &[F],
         r: Reference<F>,
         state: &[F],
         rate: &mut [F],
-    ) -> Result<ControlOutput<F>, CoreError> {
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError> {
         match self {
-            AnyController::Proposed(c) => c.evaluate(t, x, r, state, rate),
-            AnyController::Qiu(c) => c.evaluate(t, x, r, state, rate),
-        }
-    }
-    #[inline]
-    fn control(
-        &self,
-        t: F,
-        x: &[F],
-        r: Reference<F>,
-        state: &[F],
-        rate: &mut [F],
-    ) -> Result<F, CoreError> {
-        match self {
-            AnyController::Proposed(c) => c.control(t, x, r, state, rate),
-            AnyController::Qiu(c) => c.control(t, x, r, state, rate),
+            AnyController::Proposed(c) => c.evaluate_into(t, x, r, state, rate, out),
+            AnyController::Qiu(c) => c.evaluate_into(t, x, r, state, rate, out),
         }
     }
 }

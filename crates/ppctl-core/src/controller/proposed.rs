@@ -193,30 +193,6 @@ impl<F: Real> ProposedController<F> {
         Ok(())
     }
 
-    /// [`law`](Self::law) after the length checks, with a non-finite $\mu$ an error.
-    #[inline(always)]
-    fn checked_law(
-        &self,
-        t: F,
-        x: &[F],
-        r: Reference<F>,
-        state: &[F],
-        rate: &mut [F],
-        out: &mut ControlOutput<F>,
-    ) -> Result<(), CoreError> {
-        check_lengths(self.order, self.state_len(), x, state, Some(rate))?;
-        let law = if self.order == 2 {
-            // The paper's order: every trip count and index known, so `out` can live in
-            // registers and `control` drops the terms it does not return.
-            self.law(t, &x[..2], r, state, rate, out)
-        } else {
-            let (law, own) = self.law_any_order(t, x, r, state, rate);
-            *out = own;
-            law
-        };
-        finite_output(law, out.mu, t, x, r, state)
-    }
-
     /// [`law`](Self::law) for any order, out of line and into an output of its own: its
     /// run-time indices into `out` would otherwise keep the caller's output in memory for
     /// $n = 2$ as well.
@@ -287,33 +263,28 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         Ok(())
     }
 
-    #[inline]
-    fn evaluate(
+    /// [`law`](Self::law) after the length checks, with a non-finite $\mu$ an error.
+    #[inline(always)]
+    fn evaluate_into(
         &self,
         t: F,
         x: &[F],
         r: Reference<F>,
         state: &[F],
         rate: &mut [F],
-    ) -> Result<ControlOutput<F>, CoreError> {
-        let mut out = ControlOutput::default();
-        self.checked_law(t, x, r, state, rate, &mut out)?;
-        Ok(out)
-    }
-
-    #[inline]
-    fn control(
-        &self,
-        t: F,
-        x: &[F],
-        r: Reference<F>,
-        state: &[F],
-        rate: &mut [F],
-    ) -> Result<F, CoreError> {
-        // `out` stays local: the terms only `evaluate` returns are dropped by the compiler.
-        let mut out = ControlOutput::default();
-        self.checked_law(t, x, r, state, rate, &mut out)?;
-        Ok(out.mu)
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError> {
+        check_lengths(self.order, self.state_len(), x, state, Some(rate))?;
+        let law = if self.order == 2 {
+            // The paper's order: every trip count and index known, so `out` can live in
+            // registers and `control` drops the terms it does not return.
+            self.law(t, &x[..2], r, state, rate, out)
+        } else {
+            let (law, own) = self.law_any_order(t, x, r, state, rate);
+            *out = own;
+            law
+        };
+        finite_output(law, out.mu, t, x, r, state)
     }
 }
 

@@ -151,22 +151,6 @@ impl<F: Real> QiuController<F> {
         out.zeta_rate[0] = zeta_rate;
         Ok(())
     }
-
-    /// [`law`](Self::law) after the length checks, with a non-finite $\mu$ an error.
-    #[inline(always)]
-    fn checked_law(
-        &self,
-        t: F,
-        x: &[F],
-        r: Reference<F>,
-        state: &[F],
-        rate: &mut [F],
-        out: &mut ControlOutput<F>,
-    ) -> Result<(), CoreError> {
-        check_lengths(2, self.state_len(), x, state, Some(rate))?;
-        let law = self.law(t, &x[..2], r, state, rate, out);
-        finite_output(law, out.mu, t, x, r, state)
-    }
 }
 
 impl<F: Real> Controller<F> for QiuController<F> {
@@ -210,33 +194,20 @@ impl<F: Real> Controller<F> for QiuController<F> {
         Ok(())
     }
 
-    #[inline]
-    fn evaluate(
+    /// [`law`](Self::law) after the length checks, with a non-finite $\mu$ an error.
+    #[inline(always)]
+    fn evaluate_into(
         &self,
         t: F,
         x: &[F],
         r: Reference<F>,
         state: &[F],
         rate: &mut [F],
-    ) -> Result<ControlOutput<F>, CoreError> {
-        let mut out = ControlOutput::default();
-        self.checked_law(t, x, r, state, rate, &mut out)?;
-        Ok(out)
-    }
-
-    #[inline]
-    fn control(
-        &self,
-        t: F,
-        x: &[F],
-        r: Reference<F>,
-        state: &[F],
-        rate: &mut [F],
-    ) -> Result<F, CoreError> {
-        // `out` stays local: the terms only `evaluate` returns are dropped by the compiler.
-        let mut out = ControlOutput::default();
-        self.checked_law(t, x, r, state, rate, &mut out)?;
-        Ok(out.mu)
+        out: &mut ControlOutput<F>,
+    ) -> Result<(), CoreError> {
+        check_lengths(2, self.state_len(), x, state, Some(rate))?;
+        let law = self.law(t, &x[..2], r, state, rate, out);
+        finite_output(law, out.mu, t, x, r, state)
     }
 }
 
