@@ -96,7 +96,7 @@ pub fn sampled_column_names(n: usize, first: &Signals) -> Vec<String> {
 /// `alpha…`, `fhat`, `sigma`/`dhat` are what the controller computed from the measurement,
 /// which is recorded as `x1_meas…xn_meas`.
 ///
-/// **Noise**: a [`ChaCha8Rng`] seeded with `seed` draws, at every sample, one
+/// **Noise**: a [`ChaCha8Rng`](rand_chacha::ChaCha8Rng) seeded with `seed` draws, at every sample, one
 /// $\mathcal N(0, \varsigma_i^2)$ value per state in order $i = 1 \dots n$ (also for a zero
 /// $\varsigma_i$, whose draw is discarded, so the noise on one state does not depend on the
 /// others' settings).

@@ -28,7 +28,8 @@
 //! factor in $[0.2, 10]$ with safety $0.9$; after a rejection the step does not grow. A step
 //! whose stages make the right-hand side fail (or go non-finite) is retried with $h/4$.
 //!
-//! **Dense output**: [`dense`].
+//! **Dense output**: Hairer's fourth-order continuous extension, built on request from the last
+//! accepted step's stages ([`Dopri5::dense_output`], in `dopri5/dense.rs`).
 
 mod dense;
 mod tableau;
