@@ -263,7 +263,7 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         Ok(())
     }
 
-    /// [`law`](Self::law) after the length checks, with a non-finite $\mu$ an error.
+    /// The law (3.1)–(3.7) after the length checks; a non-finite $\mu$ is an error.
     #[inline(always)]
     fn evaluate_into(
         &self,

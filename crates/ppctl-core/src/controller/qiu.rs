@@ -194,7 +194,7 @@ impl<F: Real> Controller<F> for QiuController<F> {
         Ok(())
     }
 
-    /// [`law`](Self::law) after the length checks, with a non-finite $\mu$ an error.
+    /// The law (4.3) after the length checks; a non-finite $\mu$ is an error.
     #[inline(always)]
     fn evaluate_into(
         &self,
