@@ -324,7 +324,9 @@ impl<F: Real> Controller<F> for AnyController<F> {
             AnyController::Qiu(c) => c.initial_state(t, x, r, state),
         }
     }
-    #[inline]
+    // Always inline, as each controller's own: `control` keeps `out` local only if the whole
+    // law is inlined into it.
+    #[inline(always)]
     fn evaluate_into(
         &self,
         t: F,

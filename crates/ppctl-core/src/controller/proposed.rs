@@ -264,6 +264,8 @@ impl<F: Real> Controller<F> for ProposedController<F> {
     }
 
     /// The law (3.1)–(3.7) after the length checks; a non-finite $\mu$ is an error.
+    /// Always inlined, so that [`control`](Controller::control) drops the terms it does not
+    /// return.
     #[inline(always)]
     fn evaluate_into(
         &self,

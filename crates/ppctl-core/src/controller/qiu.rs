@@ -195,6 +195,8 @@ impl<F: Real> Controller<F> for QiuController<F> {
     }
 
     /// The law (4.3) after the length checks; a non-finite $\mu$ is an error.
+    /// Always inlined, so that [`control`](Controller::control) drops the terms it does not
+    /// return.
     #[inline(always)]
     fn evaluate_into(
         &self,
