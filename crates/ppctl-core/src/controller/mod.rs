@@ -98,7 +98,7 @@ pub trait Controller<F: Real> {
 
     /// $\mu$ alone, and $\dot z$ into `rate`: what an integrator needs of
     /// [`evaluate`](Self::evaluate), with the same errors.
-    #[inline]
+    #[inline(always)]
     fn control(
         &self,
         t: F,
@@ -107,7 +107,8 @@ pub trait Controller<F: Real> {
         state: &[F],
         rate: &mut [F],
     ) -> Result<F, CoreError> {
-        // `out` stays local: the terms only `evaluate` returns are dropped by the compiler.
+        // Inlined with the law into the caller, `out` stays local and the terms only `evaluate`
+        // returns are dropped by the compiler.
         let mut out = ControlOutput::default();
         self.evaluate_into(t, x, r, state, rate, &mut out)?;
         Ok(out.mu)
