@@ -452,6 +452,32 @@ mod tests {
         assert_eq!(rate_control, rate);
     }
 
+    /// `evaluate_into` runs n = 2 with the order a constant; it must give what the law for any
+    /// order gives, bit for bit, every term.
+    #[test]
+    fn the_second_order_path_equals_the_any_order_law() {
+        let c = ProposedController::paper(15.0).unwrap();
+        let (x, r, mut z) = paper_state(&c);
+        for (j, zj) in z.iter_mut().enumerate() {
+            *zj += 0.01 * (j as f64 + 1.0);
+        }
+        for t in [0.5, 4.0, 20.0] {
+            // The error at 30% of the funnel's width at t.
+            let (lo, up) = c.funnel().bounds(t);
+            let x = [r.yd + lo.value + 0.3 * (up.value - lo.value), x[1]];
+            let (mut rate, mut rate_any) = ([0.0; 13], [0.0; 13]);
+            let out = c.evaluate(t, &x, r, &z, &mut rate).unwrap();
+            let (law, out_any) = c.law_any_order(t, &x, r, &z, &mut rate_any);
+            law.unwrap();
+            assert_eq!(out, out_any, "t = {t}");
+            assert_eq!(
+                rate.map(f64::to_bits),
+                rate_any.map(f64::to_bits),
+                "t = {t}"
+            );
+        }
+    }
+
     #[test]
     fn third_order_chain_follows_3_3_to_3_7() {
         let c = symmetric_funnel_controller(&[2.0, 3.0, 4.0], &[10.0, 15.0], 0.0);
