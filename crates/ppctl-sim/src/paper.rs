@@ -1,7 +1,7 @@
 //! The cases of the paper's Section 4: the one-link manipulator (4.1) with $d = 3\sin 2\pi t$,
 //! a dead-zone $m = 5$, $b_r = b_l = 6$, $\xi_d = \sin t$, $\xi(0) = [5, 0.2]$, under Qiu's
-//! controller (4.3) and the proposed one (4.5). Defaults of EQUATIONS.md §9: RK4, $dt = 10^{-4}$,
-//! 0–30 s, recorded every 0.01 s.
+//! controller (4.3) and the proposed one (4.5). Defaults of `docs/method.md` §9: RK4,
+//! $dt = 10^{-4}$, 0–30 s, recorded every 0.01 s.
 
 use crate::closed_loop::{simulate, ClosedLoop, Run, RunSettings};
 use crate::integrate::Method;

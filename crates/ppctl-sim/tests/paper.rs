@@ -1,5 +1,6 @@
-//! The paper's Section 4, end to end: the claims of its figures and the reference figures of
-//! EQUATIONS.md §10, checked with tolerances (not bit-exact trajectories).
+//! The paper's Section 4, end to end: the claims of its figures and the reference values of an
+//! independent implementation (`docs/method.md` §12), checked with tolerances (not bit-exact
+//! trajectories).
 
 use ppctl_core::controller::Controller;
 use ppctl_core::funnel::ErrorTransform;
@@ -41,7 +42,7 @@ fn proposed_reproduces_section_4() {
     assert!(tr.column("s1").unwrap()[0].abs() < 1e-12);
     let e_max = m.max_abs_error_after_ts.unwrap();
     assert!(e_max < 0.05, "max |e| after t_s = {e_max}");
-    // EQUATIONS.md §10: 0.01763 and 0.0324 from an independent implementation.
+    // docs/method.md §12: 0.01763 and 0.0324 from an independent implementation.
     assert!(
         (e_max - 0.01763).abs() < 2e-4,
         "max |e| after t_s = {e_max}"
