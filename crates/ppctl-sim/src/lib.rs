@@ -28,6 +28,7 @@ pub mod record;
 pub mod sampled;
 pub mod scenario;
 pub mod signal;
+pub mod study;
 #[doc(hidden)]
 pub mod test_support;
 pub mod trig;

@@ -17,7 +17,7 @@ use serde::Serialize;
 
 /// The metrics of one run. `None` (JSON `null`) where a metric is undefined: no finite
 /// preset time, no samples after it, or an error that never settles.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct Metrics {
     /// $\max_{t\ge t_s}|e|$.
     pub max_abs_error_after_ts: Option<f64>,

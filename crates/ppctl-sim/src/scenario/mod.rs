@@ -78,7 +78,7 @@ fn invalid(origin: &str, problems: Vec<Problem>) -> ScenarioError {
     }
 }
 
-fn syntax(origin: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
+pub(crate) fn syntax(origin: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
     let (line, column) = e.span().map_or((1, 1), |span| {
         let before = &text[..span.start.min(text.len())];
         let line = before.matches('\n').count() + 1;
@@ -97,7 +97,7 @@ fn syntax(origin: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
 /// `[2, 2, 2]`, `true`, `"rk4"`); anything that is not TOML is taken as a string, so
 /// `integrator=dopri5` works unquoted. An empty value (`key=`) removes the key, restoring its
 /// default. Missing tables are created.
-fn apply_set(tree: &mut toml::Table, set: &str) -> Result<(), Problem> {
+pub(crate) fn apply_set(tree: &mut toml::Table, set: &str) -> Result<(), Problem> {
     let problem = |message: &str| Problem {
         key: "--set".into(),
         value: set.to_string(),

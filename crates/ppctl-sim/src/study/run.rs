@@ -1,0 +1,119 @@
+//! One run of a study, reduced to a row as soon as it finishes: its status, the time it left
+//! the funnel, its metrics and its error on the envelope's grid. The trajectory is dropped.
+
+use super::design::RunPoint;
+use super::envelope::Envelope;
+use super::spec::Study;
+use crate::metrics::{self, Metrics};
+use crate::SimError;
+use ppctl_core::CoreError;
+use serde::{Deserialize, Serialize};
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Status {
+    /// Reached the end.
+    Complete,
+    /// Stopped early: the funnel was left, or the state went non-finite.
+    Incomplete,
+    /// Could not start: its values make the scenario invalid.
+    Error,
+}
+
+impl Status {
+    /// `complete`, `incomplete` or `error`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Complete => "complete",
+            Status::Incomplete => "incomplete",
+            Status::Error => "error",
+        }
+    }
+}
+
+/// What is kept of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// Run index $i$.
+    pub run: u64,
+    /// The seed of its sensor noise.
+    pub seed: u64,
+    /// The axes' values, in the design's key order.
+    pub values: Vec<toml::Value>,
+    /// How it ended.
+    pub status: Status,
+    /// Why it stopped early or could not start.
+    pub reason: Option<String>,
+    /// When the funnel was left, if it was.
+    pub funnel_left_at: Option<f64>,
+    /// The metrics of what was recorded (none for fewer than two samples).
+    pub metrics: Option<Metrics>,
+    /// Accepted integrator steps.
+    pub steps: u64,
+    /// $e$ on the envelope's grid (NaN after the run stopped), to add to the envelope.
+    #[serde(with = "nan_as_null")]
+    pub e_on_grid: Vec<f64>,
+}
+
+/// Runs `point` of `study` and reduces it; `grid` gives the envelope's times.
+pub fn run_point(study: &Study, point: &RunPoint, grid: &Envelope) -> RunRecord {
+    let mut record = RunRecord {
+        run: point.index,
+        seed: point.noise_seed >> 1,
+        values: point.values.clone(),
+        status: Status::Error,
+        reason: None,
+        funnel_left_at: None,
+        metrics: None,
+        steps: 0,
+        e_on_grid: vec![f64::NAN; grid.t.len()],
+    };
+    let (_, mut built) = match study.scenario(point) {
+        Ok(b) => b,
+        Err(e) => {
+            record.reason = Some(e.to_string());
+            return record;
+        }
+    };
+    let run = match built.run() {
+        Ok(r) => r,
+        Err(e) => {
+            record.reason = Some(format!("the run could not start: {e}"));
+            return record;
+        }
+    };
+    let (band, ts) = (built.final_band(), built.settling_time());
+    record.metrics = metrics::compute(&run.trajectory, ts, band).ok();
+    record.steps = run.stats.steps as u64;
+    record.status = if run.is_complete() {
+        Status::Complete
+    } else {
+        Status::Incomplete
+    };
+    if let Err(e) = &run.outcome {
+        record.reason = Some(e.to_string());
+        if let SimError::Core(CoreError::FunnelViolated { t, .. }) = e {
+            record.funnel_left_at = Some(*t);
+        }
+    }
+    if let Some(e) = run.trajectory.column("e") {
+        record.e_on_grid = grid.on_grid(run.trajectory.t(), e);
+    }
+    record
+}
+
+/// NaN written as `null` in JSON (which has no NaN), and read back as NaN.
+mod nan_as_null {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        let opt: Vec<Option<f64>> = v.iter().map(|&x| x.is_finite().then_some(x)).collect();
+        opt.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        let opt: Vec<Option<f64>> = Vec::deserialize(d)?;
+        Ok(opt.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+    }
+}

@@ -1,0 +1,335 @@
+//! The study file: a scenario, the axes that vary it, and how many samples to draw.
+//!
+//! ```toml
+//! scenario = "../scenarios/paper-proposed.toml"   # relative to this file; or a [scenario] table
+//!
+//! [controllers.proposed]                          # optional: controller tables to compare
+//! kind = "proposed"
+//! [controllers.qiu]
+//! kind = "qiu"
+//!
+//! [study]
+//! seed = 42
+//! runs = 1000               # samples of the random axes, in every grid cell
+//! sampling = "random"       # or "latin-hypercube"
+//! envelope_points = 301     # times of the e(t) envelope
+//!
+//! [study.vary]
+//! "controller.ts" = { grid = [3.0, 7.0, 15.0] }
+//! "parameters.a" = { uniform = [8.0, 12.0] }
+//! "controller" = { grid = ["proposed", "qiu"] }   # the [controllers.*] tables by name
+//! ```
+
+use super::axis::{Axis, AxisSpec};
+use super::design::{Design, RunPoint, Sampling};
+use crate::scenario::{Built, Problem, Scenario, ScenarioError};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The key of the axis that swaps whole controller tables.
+pub const CONTROLLER_AXIS: &str = "controller";
+
+/// The study file as written.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyFile {
+    /// The scenario: a path relative to the study file, or the scenario's tables inline.
+    pub scenario: ScenarioSource,
+    /// Named controller tables, for the `controller` axis.
+    #[serde(default)]
+    pub controllers: BTreeMap<String, toml::Table>,
+    /// How to sample.
+    pub study: StudySection,
+}
+
+/// Where the scenario comes from.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum ScenarioSource {
+    /// A path, relative to the study file.
+    Path(String),
+    /// The scenario's tables.
+    Inline(toml::Table),
+}
+
+/// `[study]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudySection {
+    /// The seed every draw comes from.
+    #[serde(default)]
+    pub seed: u64,
+    /// Samples of the random axes in each grid cell.
+    #[serde(default = "one")]
+    pub runs: u64,
+    /// Random or Latin hypercube.
+    #[serde(default)]
+    pub sampling: Sampling,
+    /// Times of the $e(t)$ envelope, from the start to the end of the simulation.
+    #[serde(default = "envelope_points")]
+    pub envelope_points: usize,
+    /// The axes, by the dotted key they set.
+    #[serde(default)]
+    pub vary: BTreeMap<String, AxisSpec>,
+}
+
+fn one() -> u64 {
+    1
+}
+
+fn envelope_points() -> usize {
+    301
+}
+
+/// A study read and checked: what every run is, and the scenario it starts from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Study {
+    /// The study file, for messages.
+    pub origin: String,
+    /// The scenario file, for messages and replay lines (or the study file, if inline).
+    pub scenario_origin: String,
+    /// The scenario's tree, before any axis is applied.
+    pub base: toml::Table,
+    /// The `[controllers.*]` tables.
+    pub controllers: BTreeMap<String, toml::Table>,
+    /// The axes and samples.
+    pub design: Design,
+    /// Overrides of the scenario given on the command line, applied to every run first.
+    pub sets: Vec<String>,
+    /// Times of the envelope.
+    pub envelope_points: usize,
+    /// The file as read, overrides applied, for the manifest's hash.
+    pub resolved: StudyFile,
+}
+
+impl Study {
+    /// Reads `path`. `sets` are `key=value` overrides: `study.…` keys change the study file,
+    /// the others every run's scenario.
+    pub fn load(path: &Path, sets: &[String]) -> Result<Self, ScenarioError> {
+        let origin = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
+            file: origin.clone(),
+            message: e.to_string(),
+        })?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Self::parse(&text, &origin, &dir, sets)
+    }
+
+    /// As [`load`](Self::load), from text; `dir` is where a relative scenario path starts.
+    pub fn parse(
+        text: &str,
+        origin: &str,
+        dir: &Path,
+        sets: &[String],
+    ) -> Result<Self, ScenarioError> {
+        let invalid = |problems: Vec<Problem>| ScenarioError::Invalid {
+            file: origin.to_string(),
+            problems,
+        };
+        let (study_sets, scenario_sets): (Vec<String>, Vec<String>) =
+            sets.iter().cloned().partition(|s| s.starts_with("study."));
+        // The study's own overrides go through the scenario's parser of `key=value` onto
+        // the study file's tree, so they read exactly like --set on a scenario.
+        let mut tree: toml::Table =
+            toml::from_str(text).map_err(|e| crate::scenario::syntax(origin, text, &e))?;
+        for s in &study_sets {
+            crate::scenario::apply_set(&mut tree, s).map_err(|p| invalid(vec![p]))?;
+        }
+        let tree = toml::Value::Table(tree);
+        let file: StudyFile = serde_path_to_error::deserialize(tree.clone()).map_err(|e| {
+            invalid(vec![Problem {
+                key: e.path().to_string(),
+                value: "(see the file)".into(),
+                message: e.inner().message().trim().to_string(),
+            }])
+        })?;
+        let (scenario_origin, base) = match &file.scenario {
+            ScenarioSource::Inline(t) => (origin.to_string(), t.clone()),
+            ScenarioSource::Path(p) => {
+                let path: PathBuf = dir.join(p);
+                let shown = path.display().to_string();
+                let text = std::fs::read_to_string(&path).map_err(|e| {
+                    invalid(vec![Problem {
+                        key: "scenario".into(),
+                        value: format!("{p:?}"),
+                        message: format!("cannot read {shown}: {e}"),
+                    }])
+                })?;
+                let t: toml::Table = toml::from_str(&text)
+                    .map_err(|e| crate::scenario::syntax(&shown, &text, &e))?;
+                (shown, t)
+            }
+        };
+        let mut problems = Vec::new();
+        let s = &file.study;
+        if s.runs == 0 {
+            problems.push(Problem {
+                key: "study.runs".into(),
+                value: "0".into(),
+                message: "must be at least 1".into(),
+            });
+        }
+        if s.envelope_points < 2 || s.envelope_points > 100_000 {
+            problems.push(Problem {
+                key: "study.envelope_points".into(),
+                value: s.envelope_points.to_string(),
+                message: "must be in 2..=100000".into(),
+            });
+        }
+        let mut axes = Vec::new();
+        for (key, spec) in &s.vary {
+            match Axis::from_spec(key, spec) {
+                Ok(axis) => axes.push((key.clone(), axis)),
+                Err(p) => problems.push(p),
+            }
+        }
+        if !problems.is_empty() {
+            return Err(invalid(problems));
+        }
+        let design = Design::new(axes, s.runs, s.seed, s.sampling);
+        if design.total() > 10_000_000 {
+            return Err(invalid(vec![Problem {
+                key: "study".into(),
+                value: format!("{} runs", design.total()),
+                message: "at most 10 000 000 runs (grid cells × runs)".into(),
+            }]));
+        }
+        let study = Self {
+            origin: origin.to_string(),
+            scenario_origin,
+            base,
+            controllers: file.controllers.clone(),
+            design,
+            sets: scenario_sets,
+            envelope_points: s.envelope_points,
+            resolved: file,
+        };
+        study.check_axes()?;
+        Ok(study)
+    }
+
+    /// Every axis value the study can take applied alone to the scenario must make a valid
+    /// scenario: each grid value, and a random axis at its median. A key that does not exist,
+    /// or a distribution on a key that is not a number, is found here, before any run.
+    fn check_axes(&self) -> Result<(), ScenarioError> {
+        let mut problems = Vec::new();
+        for (key, axis) in &self.design.axes {
+            let values = match axis {
+                Axis::Grid(v) => v.clone(),
+                Axis::Random(d) => vec![toml::Value::Float(d.quantile(0.5))],
+            };
+            for value in values {
+                if let Err(e) = self.scenario_with(&[(key.as_str(), &value)], None) {
+                    problems.push(Problem {
+                        key: format!("study.vary.\"{key}\""),
+                        value: value.to_string(),
+                        message: format!("makes the scenario invalid: {e}"),
+                    });
+                    break;
+                }
+            }
+        }
+        if problems.is_empty() {
+            // And the scenario itself, with the command line's overrides.
+            self.scenario_with(&[], None)?;
+            Ok(())
+        } else {
+            Err(ScenarioError::Invalid {
+                file: self.origin.clone(),
+                problems,
+            })
+        }
+    }
+
+    /// The scenario of run `point`, and its closed loop built.
+    pub fn scenario(&self, point: &RunPoint) -> Result<(Scenario, Built), ScenarioError> {
+        let pairs: Vec<(&str, &toml::Value)> = self
+            .design
+            .axes
+            .iter()
+            .map(|(k, _)| k.as_str())
+            .zip(&point.values)
+            .collect();
+        self.scenario_with(&pairs, Some(point.noise_seed))
+    }
+
+    /// The base scenario with `values` applied (the controller axis first, by table), and the
+    /// sensor noise's seed if the scenario is sampled.
+    fn scenario_with(
+        &self,
+        values: &[(&str, &toml::Value)],
+        noise_seed: Option<u64>,
+    ) -> Result<(Scenario, Built), ScenarioError> {
+        let mut tree = self.base.clone();
+        let mut sets = self.sets.clone();
+        for &(key, value) in values {
+            if key == CONTROLLER_AXIS {
+                let name = value.as_str().unwrap_or_default();
+                let table = self
+                    .controllers
+                    .get(name)
+                    .ok_or_else(|| ScenarioError::Invalid {
+                        file: self.origin.clone(),
+                        problems: vec![Problem {
+                            key: format!("study.vary.{CONTROLLER_AXIS}"),
+                            value: value.to_string(),
+                            message: format!(
+                                "names no [controllers.*] table (defined: {})",
+                                self.controller_names()
+                            ),
+                        }],
+                    })?;
+                tree.insert(CONTROLLER_AXIS.into(), toml::Value::Table(table.clone()));
+            } else {
+                sets.push(format!("{key}={value}"));
+            }
+        }
+        if let (Some(seed), true) = (noise_seed, tree.contains_key("sampled")) {
+            sets.push(format!("sampled.seed={}", seed >> 1));
+        }
+        let text = toml::to_string(&tree).map_err(|e| ScenarioError::Io {
+            file: self.scenario_origin.clone(),
+            message: e.to_string(),
+        })?;
+        let scenario = Scenario::parse(&text, &self.scenario_origin, &sets)?;
+        let built = scenario.build()?;
+        Ok((scenario, built))
+    }
+
+    fn controller_names(&self) -> String {
+        if self.controllers.is_empty() {
+            "none".into()
+        } else {
+            self.controllers
+                .keys()
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", ")
+        }
+    }
+
+    /// The `--set` arguments that replay run `point` with `ppctl run` on the scenario file.
+    pub fn replay_sets(&self, point: &RunPoint) -> Vec<String> {
+        let mut sets = self.sets.clone();
+        for ((key, _), value) in self.design.axes.iter().zip(&point.values) {
+            if key == CONTROLLER_AXIS {
+                if let Some(table) = value.as_str().and_then(|n| self.controllers.get(n)) {
+                    sets.push(format!("controller={}", inline_table(table)));
+                }
+            } else {
+                sets.push(format!("{key}={value}"));
+            }
+        }
+        if self.base.contains_key("sampled") {
+            sets.push(format!("sampled.seed={}", point.noise_seed >> 1));
+        }
+        sets
+    }
+}
+
+/// A table as one line of TOML, `{ a = 1, b = "x" }`.
+fn inline_table(t: &toml::Table) -> String {
+    let items: Vec<String> = t.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+    format!("{{ {} }}", items.join(", "))
+}

@@ -1,0 +1,152 @@
+//! Study files end to end at the library level: reading and checking them, the scenario of
+//! each run, and a run reduced to its record.
+
+use ppctl_sim::scenario::ScenarioError;
+use ppctl_sim::study::{run_point, Envelope, Status, Study};
+use std::path::Path;
+
+fn scenarios() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenarios"))
+}
+
+/// A study of the paper's proposed case, 2 s long, at dt = 1e-3.
+fn study(vary: &str, extra: &str) -> Result<Study, ScenarioError> {
+    let text = format!(
+        "scenario = \"paper-proposed.toml\"\n{extra}\n[study]\nseed = 7\nruns = 3\n[study.vary]\n{vary}\n"
+    );
+    Study::parse(
+        &text,
+        "test-study.toml",
+        scenarios(),
+        &[
+            "simulation.duration=2.0".into(),
+            "simulation.dt=1e-3".into(),
+        ],
+    )
+}
+
+fn problems(e: ScenarioError) -> Vec<(String, String)> {
+    match e {
+        ScenarioError::Invalid { problems, .. } => {
+            problems.into_iter().map(|p| (p.key, p.message)).collect()
+        }
+        other => panic!("not a key problem: {other}"),
+    }
+}
+
+#[test]
+fn every_run_gets_its_values_and_runs_to_a_record() {
+    let s = study(
+        "\"controller.ts\" = { grid = [3.0, 15.0] }\n\"plant.mass\" = { uniform = [0.9, 1.1] }",
+        "",
+    )
+    .unwrap();
+    assert_eq!(s.design.total(), 6);
+    let grid = Envelope::new(0.0, 2.0, 21);
+    let mut env = grid.clone();
+    for i in 0..s.design.total() {
+        let point = s.design.point(i);
+        let (scenario, _) = s.scenario(&point).unwrap();
+        let ts = point.values[0].as_float().unwrap();
+        let mass = point.values[1].as_float().unwrap();
+        assert_eq!(scenario.spec.controller.ts, Some(ts));
+        assert!((0.9..1.1).contains(&mass));
+        let r = run_point(&s, &point, &grid);
+        assert_eq!(r.status, Status::Complete, "{:?}", r.reason);
+        assert!(r.metrics.is_some() && r.steps == 2000);
+        assert_eq!(r.e_on_grid.len(), 21);
+        assert!(r.e_on_grid.iter().all(|e| e.is_finite()));
+        env.add(&r.e_on_grid);
+    }
+    assert_eq!(env.runs, 6);
+    // Run 4 is cell 1 (t_s = 15), sample 1: the same mass as run 1.
+    assert_eq!(s.design.point(4).values[1], s.design.point(1).values[1]);
+    let replay = s.replay_sets(&s.design.point(4));
+    assert!(
+        replay.contains(&"controller.ts=15.0".to_string()),
+        "{replay:?}"
+    );
+}
+
+#[test]
+fn a_controller_axis_swaps_whole_tables() {
+    let s = study(
+        "\"controller\" = { grid = [\"proposed\", \"qiu\"] }",
+        "[controllers.proposed]\nkind = \"proposed\"\nts = 15.0\n[controllers.qiu]\nkind = \"qiu\"\nts = 10.0\n",
+    )
+    .unwrap();
+    assert_eq!(s.design.total(), 6);
+    let (qiu, _) = s.scenario(&s.design.point(3)).unwrap();
+    assert_eq!(qiu.spec.controller.ts, Some(10.0));
+    let r = run_point(&s, &s.design.point(3), &Envelope::new(0.0, 2.0, 5));
+    assert_eq!(r.status, Status::Complete, "{:?}", r.reason);
+}
+
+#[test]
+fn bad_studies_are_refused_naming_the_key() {
+    let cases = [
+        (
+            "\"controller.tss\" = { grid = [3.0] }",
+            "",
+            "study.vary.\"controller.tss\"",
+        ),
+        (
+            "\"simulation.integrator\" = { uniform = [0.0, 1.0] }",
+            "",
+            "study.vary.\"simulation.integrator\"",
+        ),
+        (
+            "\"controller.ts\" = { grid = [] }",
+            "",
+            "study.vary.\"controller.ts\"",
+        ),
+        (
+            "\"controller.ts\" = { normal = [3.0, -1.0] }",
+            "",
+            "study.vary.\"controller.ts\"",
+        ),
+        (
+            "\"controller\" = { grid = [\"nope\"] }",
+            "",
+            "study.vary.\"controller\"",
+        ),
+        (
+            "\"controller.ts\" = { grid = [-3.0] }",
+            "",
+            "study.vary.\"controller.ts\"",
+        ),
+    ];
+    for (vary, extra, key) in cases {
+        let err = study(vary, extra).unwrap_err();
+        let found = problems(err);
+        assert!(found.iter().any(|(k, _)| k == key), "{vary}: {found:?}");
+    }
+    // Keys of the study file itself.
+    let text = "scenario = \"paper-proposed.toml\"\n[study]\nrun = 3\n";
+    let err = Study::parse(text, "s.toml", scenarios(), &[]).unwrap_err();
+    assert!(err.to_string().contains("unknown field `run`"), "{err}");
+    let text = "scenario = \"missing.toml\"\n[study]\n";
+    let err = Study::parse(text, "s.toml", scenarios(), &[]).unwrap_err();
+    assert!(err.to_string().contains("scenario"), "{err}");
+    let text = "scenario = \"paper-proposed.toml\"\n[study]\nruns = 0\n";
+    assert!(Study::parse(text, "s.toml", scenarios(), &[]).is_err());
+}
+
+#[test]
+fn a_value_that_breaks_one_run_is_a_row_not_a_failed_study() {
+    // A normal around a valid t_s whose left tail goes below 0: the median is fine, so the
+    // study is accepted; runs drawing t_s <= 0 are error rows.
+    let s = study("\"controller.ts\" = { normal = [0.5, 2.0] }", "").unwrap();
+    let grid = Envelope::new(0.0, 2.0, 5);
+    let statuses: Vec<Status> = (0..3)
+        .map(|i| run_point(&s, &s.design.point(i), &grid).status)
+        .collect();
+    let negative = (0..3)
+        .filter(|&i| s.design.point(i).values[0].as_float().unwrap() <= 0.0)
+        .count();
+    assert_eq!(
+        statuses.iter().filter(|&&st| st == Status::Error).count(),
+        negative,
+        "{statuses:?}"
+    );
+}
