@@ -150,3 +150,24 @@ fn a_value_that_breaks_one_run_is_a_row_not_a_failed_study() {
         "{statuses:?}"
     );
 }
+
+#[test]
+fn the_self_contained_form_gives_the_same_runs() {
+    let s = study(
+        "\"controller.ts\" = { grid = [3.0, 15.0] }\n\"plant.mass\" = { uniform = [0.9, 1.1] }",
+        "",
+    )
+    .unwrap();
+    let text = s.self_contained();
+    let again = Study::parse(&text, "again.toml", Path::new("/nonexistent"), &[]).unwrap();
+    assert_eq!(again.design, s.design);
+    assert_eq!(again.sets, s.sets);
+    let grid = Envelope::new(0.0, 2.0, 5);
+    for i in [0, 5] {
+        let (a, b) = (
+            run_point(&s, &s.design.point(i), &grid),
+            run_point(&again, &again.design.point(i), &grid),
+        );
+        assert_eq!(a, b);
+    }
+}

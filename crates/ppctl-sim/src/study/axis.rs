@@ -2,7 +2,7 @@
 //!
 //! | form | values |
 //! |---|---|
-//! | `{ grid = [a, b, …] }` | the values given (numbers, strings or booleans) |
+//! | `{ grid = [a, b, …] }` | the values given (numbers, strings, booleans, or arrays for an array key) |
 //! | `{ linspace = [a, b, n] }` | $n$ values evenly spaced from $a$ to $b$ |
 //! | `{ logspace = [a, b, n] }` | $n$ values from $a$ to $b$ evenly spaced in $\ln$ ($a, b > 0$) |
 //! | `{ uniform = [a, b] }` | $U(a, b)$ |
@@ -120,13 +120,10 @@ impl Axis {
             {
                 return Err(problem(v.to_string(), "grid values must be finite"));
             }
-            if let Some(v) = values
-                .iter()
-                .find(|v| matches!(v, toml::Value::Array(_) | toml::Value::Table(_)))
-            {
+            if let Some(v) = values.iter().find(|v| matches!(v, toml::Value::Table(_))) {
                 return Err(problem(
                     v.to_string(),
-                    "grid values are numbers, strings or booleans; vary an array by element (key.0, key.1, …)",
+                    "grid values are numbers, strings, booleans or arrays; a table is set key by key",
                 ));
             }
             return Ok(Axis::Grid(values.clone()));
@@ -347,7 +344,7 @@ mod tests {
             ("uniform = [0.0, 1.0]\ngrid = [1]", "exactly one"),
             ("uniform = [0.0, 1.0]\nmin = 0.5", "normal axis only"),
             ("normal = [0.0, 1.0]\nmin = 2.0\nmax = 1.0", "min < max"),
-            ("grid = [[1, 2]]", "by element"),
+            ("grid = [{ a = 1 }]", "key by key"),
         ] {
             let err = Axis::from_spec("plant.a", &spec(text)).unwrap_err();
             assert_eq!(err.key, "study.vary.\"plant.a\"");

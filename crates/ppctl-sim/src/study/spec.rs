@@ -13,6 +13,7 @@
 //! runs = 1000               # samples of the random axes, in every grid cell
 //! sampling = "random"       # or "latin-hypercube"
 //! envelope_points = 301     # times of the e(t) envelope
+//! set = ["simulation.dt=1e-3"]   # overrides of the scenario for every run, as --set
 //!
 //! [study.vary]
 //! "controller.ts" = { grid = [3.0, 7.0, 15.0] }
@@ -69,6 +70,10 @@ pub struct StudySection {
     /// Times of the $e(t)$ envelope, from the start to the end of the simulation.
     #[serde(default = "envelope_points")]
     pub envelope_points: usize,
+    /// `key=value` overrides of the scenario for every run, as `--set` takes them (applied
+    /// before the command line's).
+    #[serde(default)]
+    pub set: Vec<String>,
     /// The axes, by the dotted key they set.
     #[serde(default)]
     pub vary: BTreeMap<String, AxisSpec>,
@@ -201,7 +206,7 @@ impl Study {
             base,
             controllers: file.controllers.clone(),
             design,
-            sets: scenario_sets,
+            sets: s.set.iter().cloned().chain(scenario_sets).collect(),
             envelope_points: s.envelope_points,
             resolved: file,
         };
@@ -240,6 +245,16 @@ impl Study {
                 problems,
             })
         }
+    }
+
+    /// The study as one file that needs no other: the scenario inline, every override in
+    /// `study.set`. [`parse`](Self::parse) of it gives the same runs; a shard's manifest
+    /// carries it so that `merge` needs neither file.
+    pub fn self_contained(&self) -> String {
+        let mut file = self.resolved.clone();
+        file.scenario = ScenarioSource::Inline(self.base.clone());
+        file.study.set = self.sets.clone();
+        toml::to_string(&file).unwrap_or_default()
     }
 
     /// The scenario of run `point`, and its closed loop built.
@@ -285,7 +300,7 @@ impl Study {
                 sets.push(format!("{key}={value}"));
             }
         }
-        if let (Some(seed), true) = (noise_seed, tree.contains_key("sampled")) {
+        if let (Some(seed), true) = (noise_seed, self.is_sampled(values)) {
             sets.push(format!("sampled.seed={}", seed >> 1));
         }
         let text = toml::to_string(&tree).map_err(|e| ScenarioError::Io {
@@ -321,10 +336,29 @@ impl Study {
                 sets.push(format!("{key}={value}"));
             }
         }
-        if self.base.contains_key("sampled") {
+        let values: Vec<(&str, &toml::Value)> = self
+            .design
+            .axes
+            .iter()
+            .map(|(k, _)| k.as_str())
+            .zip(&point.values)
+            .collect();
+        if self.is_sampled(&values) {
             sets.push(format!("sampled.seed={}", point.noise_seed >> 1));
         }
         sets
+    }
+
+    /// Whether the runs are sampled-data runs: the scenario has `[sampled]`, or an override or
+    /// an axis sets a key of it (and so creates it).
+    fn is_sampled(&self, values: &[(&str, &toml::Value)]) -> bool {
+        let sampled_key = |k: &str| k == "sampled" || k.starts_with("sampled.");
+        self.base.contains_key("sampled")
+            || self
+                .sets
+                .iter()
+                .any(|s| sampled_key(s.split('=').next().unwrap_or("")))
+            || values.iter().any(|(k, _)| sampled_key(k))
     }
 }
 
