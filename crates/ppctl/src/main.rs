@@ -8,6 +8,9 @@ mod plot;
 mod report;
 mod reproduce;
 mod run;
+// Until `ppctl study` (issue 17) calls the study figures, they are used by their tests only.
+#[allow(dead_code)]
+mod study_figures;
 
 use clap::{Parser, Subcommand};
 use ppctl_sim::scenario::ScenarioError;

@@ -1,6 +1,5 @@
 //! Automatic axis ranges that fit the finite data, and tick labels that share their decimals.
 
-use super::Series;
 use plotters::coord::ranged1d::Ranged;
 use plotters::coord::types::RangedCoordf64;
 
@@ -34,6 +33,69 @@ fn decimals_needed(v: f64) -> usize {
         .unwrap_or(6)
 }
 
+/// Tick positions and labels of a logarithmic axis drawn as its decimal logarithm over
+/// `range` (in decades): every decade, thinned to at most `ticks` labels, with 2 and 5 times
+/// each decade too when the range spans fewer than three decades.
+pub(super) fn log_ticks(range: (f64, f64), ticks: usize) -> Vec<(f64, String)> {
+    let (lo, hi) = (range.0.min(range.1), range.0.max(range.1));
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Vec::new();
+    }
+    let first = lo.ceil() as i32;
+    let last = hi.floor() as i32;
+    let decades = (last - first + 1).max(0) as usize;
+    let stride = decades.div_ceil(ticks.max(1)).max(1);
+    let multiples: &[f64] = if hi - lo < 3.0 {
+        &[1.0, 2.0, 5.0]
+    } else {
+        &[1.0]
+    };
+    let mut out = Vec::new();
+    for k in (first - 1)..=last {
+        if (k - first).rem_euclid(stride as i32) != 0 {
+            continue;
+        }
+        for &m in multiples {
+            let v = m * 10f64.powi(k);
+            let at = v.log10();
+            if lo - 1e-9 <= at && at <= hi + 1e-9 {
+                out.push((at, number_label(v)));
+            }
+        }
+    }
+    out
+}
+
+/// `v` with at most four significant digits and no trailing zeros: `0.05`, `200`, `3.142`;
+/// scientific (`1e-4`, `2.5e6`) outside `[1e-3, 1e5)`.
+pub(super) fn number_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return if v.is_finite() {
+            "0".into()
+        } else {
+            format!("{v}")
+        };
+    }
+    let magnitude = v.abs().log10().floor();
+    if (-3.0..5.0).contains(&magnitude) {
+        let decimals = (3.0 - magnitude).max(0.0) as usize;
+        trim_decimals(format!("{v:.decimals$}"))
+    } else {
+        let s = format!("{v:.3e}");
+        let (mantissa, exponent) = s.split_once('e').unwrap_or((&s, "0"));
+        format!("{}e{exponent}", trim_decimals(mantissa.to_owned()))
+    }
+}
+
+/// `2.500` → `2.5`, `3.0` → `3`; numbers without a decimal point are left alone.
+fn trim_decimals(s: String) -> String {
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_owned()
+    } else {
+        s
+    }
+}
+
 /// Smallest and largest finite value, if any.
 pub(super) fn finite_extent(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     values
@@ -45,12 +107,8 @@ pub(super) fn finite_extent(values: impl Iterator<Item = f64>) -> Option<(f64, f
 }
 
 /// The ordinate extent of the finite samples whose abscissa lies in `xr`, widened if flat.
-pub(super) fn fit_y(series: &[Series], xr: (f64, f64)) -> (f64, f64) {
-    let ys = series
-        .iter()
-        .flat_map(|s| s.points())
-        .filter(|&(x, _)| xr.0 <= x && x <= xr.1)
-        .map(|p| p.1);
+pub(super) fn fit_y(points: impl Iterator<Item = (f64, f64)>, xr: (f64, f64)) -> (f64, f64) {
+    let ys = points.filter(|&(x, _)| xr.0 <= x && x <= xr.1).map(|p| p.1);
     nondegenerate(finite_extent(ys).unwrap_or((0.0, 1.0)))
 }
 
@@ -84,5 +142,29 @@ mod tests {
         assert_eq!(f(&-0.0), "0");
         let f = tick_format((-0.37, 6.8), 8);
         assert_eq!(f(&2.0), "2");
+    }
+
+    #[test]
+    fn numbers_print_short() {
+        assert_eq!(number_label(0.05), "0.05");
+        assert_eq!(number_label(2000.0), "2000");
+        assert_eq!(number_label(200.0), "200");
+        assert_eq!(number_label(std::f64::consts::PI), "3.142");
+        assert_eq!(number_label(1e-4), "1e-4");
+        assert_eq!(number_label(-2.5e6), "-2.5e6");
+        assert_eq!(number_label(0.0), "0");
+    }
+
+    #[test]
+    fn log_ticks_fall_on_decades() {
+        let labels = |r, n| -> Vec<String> { log_ticks(r, n).into_iter().map(|t| t.1).collect() };
+        assert_eq!(labels((-3.0, 1.0), 8), ["0.001", "0.01", "0.1", "1", "10"]);
+        // Fewer than three decades: 2 and 5 times each decade as well.
+        assert_eq!(
+            labels((2.3, 4.0), 8),
+            ["200", "500", "1000", "2000", "5000", "10000"]
+        );
+        // Thinned to at most the number asked for.
+        assert!(log_ticks((-12.0, 12.0), 8).len() <= 8);
     }
 }

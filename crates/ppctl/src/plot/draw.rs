@@ -1,26 +1,39 @@
 //! The layout: panels in a grid under the title, each with its mesh, lines, legend and inset.
 
-use super::axes::{fit_y, nondegenerate, tick_format};
+use super::axes::{fit_y, log_ticks, nondegenerate, tick_format};
 use super::clip::{clip_polyline, clip_rect};
 use super::figure::{Corner, Dash, Figure, Inset, Panel, Style};
-use super::FAMILY;
+use super::{Drawing, FAMILY};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// Most tick labels per axis of a panel, and of an inset.
 const MAIN_TICKS: usize = 8;
 const INSET_TICKS: usize = 5;
 
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
+pub(super) type DrawResult<DB> =
+    Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-fn font(size: f64) -> TextStyle<'static> {
+pub(super) fn font(size: f64) -> TextStyle<'static> {
     TextStyle::from((FAMILY, size).into_font())
 }
 
-pub(super) fn draw_figure<DB: DrawingBackend>(
-    fig: &Figure,
-    root: &DrawingArea<DB, Shift>,
-) -> DrawResult<DB> {
+impl Drawing for Figure<'_> {
+    fn size(&self) -> (u32, u32) {
+        Figure::size(self)
+    }
+
+    fn validate(&self) -> anyhow::Result<()> {
+        Figure::validate(self)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+        draw_figure(self, root)
+    }
+}
+
+fn draw_figure<DB: DrawingBackend>(fig: &Figure, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
     root.fill(&WHITE)?;
     let body = match &fig.title {
         Some(title) => root.titled(title, font(26.0))?,
@@ -33,6 +46,15 @@ pub(super) fn draw_figure<DB: DrawingBackend>(
 }
 
 fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
+    // A logarithmic abscissa is drawn as the logarithms on a linear axis, labelled at decades.
+    let x_log = panel.x_log;
+    let logged;
+    let panel = if x_log {
+        logged = panel.with_log_x();
+        &logged
+    } else {
+        panel
+    };
     let (xr, yr) = (panel.x_bounds(), panel.y_bounds());
     let mut chart = ChartBuilder::on(area)
         .caption(&panel.title, font(20.0))
@@ -52,10 +74,20 @@ fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) 
         15.0,
         light,
         Some(descriptions),
+        x_log.then_some(area),
     )?;
 
     // Legend entries are attached to empty series so that a line with no visible sample
     // still appears in the legend.
+    for band in panel.bands.iter().filter(|b| !b.label.is_empty()) {
+        if panel.legend.is_some() {
+            let fill = band.fill();
+            chart
+                .draw_series(std::iter::empty::<PathElement<(f64, f64)>>())?
+                .label(band.label.as_str())
+                .legend(move |(x, y)| Rectangle::new([(x, y - 7), (x + 24, y + 7)], fill));
+        }
+    }
     for (label, style) in panel
         .series
         .iter()
@@ -90,7 +122,7 @@ fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) 
             )))?;
         }
         let (px, py) = chart.plotting_area().get_pixel_range();
-        draw_inset(panel, inset, iy, area, (px, py))?;
+        draw_inset(panel, inset, iy, area, (px, py), x_log)?;
     }
 
     if let Some(corner) = panel.legend {
@@ -113,7 +145,7 @@ fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) 
     Ok(())
 }
 
-type Chart<'c, DB> = ChartContext<
+pub(super) type Chart<'c, DB> = ChartContext<
     'c,
     DB,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
@@ -121,6 +153,9 @@ type Chart<'c, DB> = ChartContext<
 
 /// Grid lines and tick labels over the window `xr` × `yr`: at most `ticks` labels an axis in
 /// `size`-point text, minor lines in `light`, and the axis descriptions when given.
+///
+/// With `log_x_area` (the area the chart was built on) the abscissae are decimal logarithms:
+/// the abscissa is labelled at decades, with the labels drawn on that area.
 fn draw_mesh<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     (xr, yr): ((f64, f64), (f64, f64)),
@@ -128,20 +163,36 @@ fn draw_mesh<DB: DrawingBackend>(
     size: f64,
     light: RGBAColor,
     descriptions: Option<(&str, &str)>,
+    log_x_area: Option<&DrawingArea<DB, Shift>>,
 ) -> DrawResult<DB> {
     let (x_fmt, y_fmt) = (tick_format(xr, ticks), tick_format(yr, ticks));
     let mut mesh = chart.configure_mesh();
     mesh.label_style(font(size))
         .bold_line_style(BLACK.mix(0.12))
         .light_line_style(light)
-        .x_labels(ticks)
+        .x_labels(if log_x_area.is_some() { 0 } else { ticks })
         .y_labels(ticks)
         .x_label_formatter(&x_fmt)
         .y_label_formatter(&y_fmt);
     if let Some((x, y)) = descriptions {
         mesh.x_desc(x).y_desc(y).axis_desc_style(font(18.0));
     }
-    mesh.draw()
+    mesh.draw()?;
+    if let Some(area) = log_x_area {
+        // Unlabelled minor lines at 2…9 times each decade, as on log paper.
+        let minor = (xr.0.floor() as i32..=xr.1.ceil() as i32)
+            .flat_map(|k| (2..=9).map(move |m| (f64::from(m) * 10f64.powi(k)).log10()))
+            .filter(|at| xr.0 < *at && *at < xr.1);
+        for at in minor {
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(at, yr.0), (at, yr.1)],
+                light,
+            )))?;
+        }
+        let grid = Some(BLACK.mix(0.12));
+        draw_ticks(chart, area, Side::Bottom, &log_ticks(xr, ticks), size, grid)?;
+    }
+    Ok(())
 }
 
 /// Draws the series and vertical lines of `panel`, clipped to the window `xr` × `yr`.
@@ -151,9 +202,28 @@ fn draw_lines<DB: DrawingBackend>(
     xr: (f64, f64),
     yr: (f64, f64),
 ) -> DrawResult<DB> {
+    let clamp = |(x, y): (f64, f64)| (x.clamp(xr.0, xr.1), y.clamp(yr.0, yr.1));
+    for band in &panel.bands {
+        // Clamping the outline to the window is exact for the automatic ranges, which
+        // hold every band.
+        for run in band.runs() {
+            let outline = run.iter().map(|&(x, _, hi)| clamp((x, hi)));
+            let outline = outline.chain(run.iter().rev().map(|&(x, lo, _)| clamp((x, lo))));
+            chart.draw_series(std::iter::once(Polygon::new(
+                outline.collect::<Vec<_>>(),
+                band.fill(),
+            )))?;
+        }
+    }
     for s in &panel.series {
         for run in clip_polyline(&s.x, &s.y, xr, yr) {
             draw_run(chart, run, s.style)?;
+        }
+        if s.markers {
+            let shape = s.style.shape().filled();
+            let inside =
+                |&(x, y): &(f64, f64)| (xr.0..=xr.1).contains(&x) && (yr.0..=yr.1).contains(&y);
+            chart.draw_series(s.points().filter(inside).map(|p| Circle::new(p, 4, shape)))?;
         }
     }
     for v in &panel.vlines {
@@ -196,7 +266,7 @@ fn legend_pieces(dash: Dash) -> [(i32, i32); 4] {
 
 fn inset_y_bounds(panel: &Panel, inset: &Inset) -> (f64, f64) {
     inset.y_range.unwrap_or_else(|| {
-        let (lo, hi) = fit_y(&panel.series, inset.x_range);
+        let (lo, hi) = fit_y(panel.points(), inset.x_range);
         let span = hi - lo;
         (lo - 0.08 * span, hi + 0.08 * span)
     })
@@ -209,6 +279,7 @@ fn draw_inset<DB: DrawingBackend>(
     yr: (f64, f64),
     area: &DrawingArea<DB, Shift>,
     (px, py): (std::ops::Range<i32>, std::ops::Range<i32>),
+    x_log: bool,
 ) -> DrawResult<DB> {
     let xr = nondegenerate(inset.x_range);
     let yr = nondegenerate(yr);
@@ -242,6 +313,86 @@ fn draw_inset<DB: DrawingBackend>(
         .x_label_area_size(24)
         .y_label_area_size(54)
         .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)?;
-    draw_mesh(&mut chart, (xr, yr), INSET_TICKS, 12.0, TRANSPARENT, None)?;
+    let log_x_area = x_log.then_some(&sub);
+    draw_mesh(
+        &mut chart,
+        (xr, yr),
+        INSET_TICKS,
+        12.0,
+        TRANSPARENT,
+        None,
+        log_x_area,
+    )?;
     draw_lines(&mut chart, panel, xr, yr)
+}
+
+/// Where [`draw_ticks`] puts its labels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Side {
+    /// Under the plotting area, for abscissae.
+    Bottom,
+    /// Left of it, for ordinates.
+    Left,
+    /// Right of it, for ordinates.
+    Right,
+}
+
+/// Tick marks and labels at the given positions (data coordinates of the chart's axis on
+/// `side`, in increasing order), drawn on `area`, the area the chart was built on; with
+/// `grid`, a grid line across the plotting area at each tick too. A label that would overlap
+/// the previous one is left out (its tick mark stays). For axes whose ticks plotters cannot
+/// place: decades of a logarithmic axis, the cells of a heatmap.
+pub(super) fn draw_ticks<DB: DrawingBackend>(
+    chart: &Chart<'_, DB>,
+    area: &DrawingArea<DB, Shift>,
+    side: Side,
+    ticks: &[(f64, String)],
+    size: f64,
+    grid: Option<RGBAColor>,
+) -> DrawResult<DB> {
+    let plot = chart.plotting_area();
+    let (xr, yr) = (plot.get_x_range(), plot.get_y_range());
+    let base = area.get_base_pixel();
+    let style = font(size);
+    let mut last: Option<(i32, i32)> = None; // the previous label's pixel extent along the axis
+    for (at, label) in ticks {
+        let (start, end) = match side {
+            Side::Bottom => ((*at, yr.start), (*at, yr.end)),
+            Side::Left => ((xr.start, *at), (xr.end, *at)),
+            Side::Right => ((xr.end, *at), (xr.start, *at)),
+        };
+        if let Some(color) = grid {
+            plot.draw(&PathElement::new(vec![start, end], color))?;
+        }
+        let (px, py) = chart.backend_coord(&start);
+        let (px, py) = (px - base.0, py - base.1);
+        let (tick_end, text_at, pos) = match side {
+            Side::Bottom => (
+                (px, py + 5),
+                (px, py + 8),
+                Pos::new(HPos::Center, VPos::Top),
+            ),
+            Side::Left => (
+                (px - 5, py),
+                (px - 8, py),
+                Pos::new(HPos::Right, VPos::Center),
+            ),
+            Side::Right => (
+                (px + 5, py),
+                (px + 8, py),
+                Pos::new(HPos::Left, VPos::Center),
+            ),
+        };
+        area.draw(&PathElement::new(vec![(px, py), tick_end], BLACK))?;
+        let (w, h) = area.estimate_text_size(label, &style)?;
+        let half = i32::try_from(if side == Side::Bottom { w } else { h }).unwrap_or(0) / 2 + 4;
+        let centre = if side == Side::Bottom { px } else { py };
+        let extent = (centre - half, centre + half);
+        if last.is_some_and(|(lo, hi)| extent.0 < hi && lo < extent.1) {
+            continue;
+        }
+        last = Some(extent);
+        area.draw(&Text::new(label.as_str(), text_at, style.pos(pos)))?;
+    }
+    Ok(())
 }

@@ -79,6 +79,8 @@ pub struct Series<'a> {
     pub y: Cow<'a, [f64]>,
     /// How the line is stroked.
     pub style: Style,
+    /// Whether a dot marks every finite sample (a lone sample is then visible too).
+    pub markers: bool,
 }
 
 impl<'a> Series<'a> {
@@ -94,11 +96,88 @@ impl<'a> Series<'a> {
             x: x.into(),
             y: y.into(),
             style,
+            markers: false,
+        }
+    }
+
+    /// The same series with a dot on every finite sample.
+    pub fn with_markers(self) -> Self {
+        Self {
+            markers: true,
+            ..self
         }
     }
 
     pub(super) fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
         self.x.iter().copied().zip(self.y.iter().copied())
+    }
+}
+
+/// A filled area between two curves over the same abscissae, e.g. a quantile band.
+///
+/// A sample where `x`, `lower` or `upper` is not finite breaks the band, as it breaks a line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Band<'a> {
+    /// Legend text; empty for no legend entry.
+    pub label: String,
+    /// Abscissae.
+    pub x: Cow<'a, [f64]>,
+    /// Lower edge (only the first `min` of the three lengths is drawn).
+    pub lower: Cow<'a, [f64]>,
+    /// Upper edge.
+    pub upper: Cow<'a, [f64]>,
+    /// Index into the palette (see [`palette`](super::palette)).
+    pub color: usize,
+    /// Opacity of the fill in `[0, 1]`: overlapping bands stay visible below 0.5.
+    pub opacity: f64,
+}
+
+impl<'a> Band<'a> {
+    /// A band from borrowed or owned samples.
+    pub fn new(
+        label: impl Into<String>,
+        x: impl Into<Cow<'a, [f64]>>,
+        lower: impl Into<Cow<'a, [f64]>>,
+        upper: impl Into<Cow<'a, [f64]>>,
+        color: usize,
+        opacity: f64,
+    ) -> Self {
+        Self {
+            label: label.into(),
+            x: x.into(),
+            lower: lower.into(),
+            upper: upper.into(),
+            color,
+            opacity,
+        }
+    }
+
+    /// The fill colour.
+    pub(super) fn fill(&self) -> ShapeStyle {
+        PALETTE[self.color % PALETTE.len()]
+            .mix(self.opacity.clamp(0.0, 1.0))
+            .filled()
+    }
+
+    /// The maximal runs of consecutive finite samples, as `(x, lower, upper)` triples.
+    pub(super) fn runs(&self) -> Vec<Vec<(f64, f64, f64)>> {
+        let mut runs = vec![Vec::new()];
+        for ((&x, &lo), &hi) in self.x.iter().zip(self.lower.iter()).zip(self.upper.iter()) {
+            if x.is_finite() && lo.is_finite() && hi.is_finite() {
+                runs.last_mut().expect("never empty").push((x, lo, hi));
+            } else if !runs.last().expect("never empty").is_empty() {
+                runs.push(Vec::new());
+            }
+        }
+        runs.retain(|r| !r.is_empty());
+        runs
+    }
+
+    /// Both edges as points, for fitting ranges.
+    pub(super) fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let x = self.x.iter().copied();
+        let lower = x.clone().zip(self.lower.iter().copied());
+        lower.chain(x.zip(self.upper.iter().copied()))
     }
 }
 
@@ -150,6 +229,8 @@ pub struct Panel<'a> {
     pub x_label: String,
     /// Ordinate description.
     pub y_label: String,
+    /// Filled areas, drawn first (under the lines) and listed in the legend first.
+    pub bands: Vec<Band<'a>>,
     /// Lines, drawn in order (later on top) and listed in the legend in order.
     pub series: Vec<Series<'a>>,
     /// Vertical markers, drawn after the series.
@@ -165,6 +246,9 @@ pub struct Panel<'a> {
     pub legend: Option<Corner>,
     /// Optional zoom inset.
     pub inset: Option<Inset>,
+    /// Logarithmic abscissa, labelled at decades: every abscissa must then be positive
+    /// (others are dropped like non-finite samples).
+    pub x_log: bool,
 }
 
 impl<'a> Panel<'a> {
@@ -178,6 +262,7 @@ impl<'a> Panel<'a> {
             title: title.into(),
             x_label: x_label.into(),
             y_label: y_label.into(),
+            bands: Vec::new(),
             series: Vec::new(),
             vlines: Vec::new(),
             x_range: None,
@@ -185,12 +270,19 @@ impl<'a> Panel<'a> {
             headroom: 0.0,
             legend: Some(Corner::UpperRight),
             inset: None,
+            x_log: false,
         }
     }
 
     /// Adds a series.
     pub fn with(mut self, series: Series<'a>) -> Self {
         self.series.push(series);
+        self
+    }
+
+    /// Adds a filled band.
+    pub fn with_band(mut self, band: Band<'a>) -> Self {
+        self.bands.push(band);
         self
     }
 
@@ -204,10 +296,39 @@ impl<'a> Panel<'a> {
         self
     }
 
+    /// Every sample of the series and both edges of the bands.
+    pub(super) fn points(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        let lines = self.series.iter().flat_map(|s| s.points());
+        lines.chain(self.bands.iter().flat_map(|b| b.points()))
+    }
+
+    /// The panel with every abscissa replaced by its decimal logarithm (NaN where not
+    /// positive), drawn on a linear axis: how [`Self::x_log`] is drawn.
+    pub(super) fn with_log_x(&self) -> Panel<'a> {
+        let log = |v: f64| if v > 0.0 { v.log10() } else { f64::NAN };
+        let logs = |x: &[f64]| -> Cow<'a, [f64]> { x.iter().map(|&v| log(v)).collect() };
+        let mut p = self.clone();
+        p.x_log = false;
+        for s in &mut p.series {
+            s.x = logs(&s.x);
+        }
+        for b in &mut p.bands {
+            b.x = logs(&b.x);
+        }
+        for v in &mut p.vlines {
+            v.x = log(v.x);
+        }
+        p.x_range = self.x_range.map(|(a, b)| (log(a), log(b)));
+        if let Some(inset) = &mut p.inset {
+            inset.x_range = (log(inset.x_range.0), log(inset.x_range.1));
+        }
+        p
+    }
+
     /// The abscissa range drawn: the given one or the data's.
     pub fn x_bounds(&self) -> (f64, f64) {
         self.x_range.unwrap_or_else(|| {
-            let xs = self.series.iter().flat_map(|s| s.points()).map(|p| p.0);
+            let xs = self.points().map(|p| p.0);
             let xs = xs.chain(self.vlines.iter().map(|v| v.x));
             nondegenerate(finite_extent(xs).unwrap_or((0.0, 1.0)))
         })
@@ -216,7 +337,7 @@ impl<'a> Panel<'a> {
     /// The ordinate range drawn: the given one or the data's (within [`Self::x_bounds`]).
     pub fn y_bounds(&self) -> (f64, f64) {
         self.y_range.unwrap_or_else(|| {
-            let (lo, hi) = fit_y(&self.series, self.x_bounds());
+            let (lo, hi) = fit_y(self.points(), self.x_bounds());
             let span = hi - lo;
             (
                 lo - 0.05 * span,

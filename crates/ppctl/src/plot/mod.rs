@@ -16,18 +16,33 @@
 //! | `axes.rs` | automatic ranges and tick labels |
 //! | `clip.rs` | clipping lines to the axis window |
 //! | `draw.rs` | the layout of panels, legends and insets on a plotters drawing area |
-//! | `render.rs` | rendering to SVG text and RGB pixels, and writing the two files |
+//! | `heatmap.rs` | a [`Heatmap`]: cells coloured by value, with a colour bar |
+//! | `render.rs` | rendering any [`Drawing`] to SVG text and RGB pixels, and writing the two files |
 
 mod axes;
 mod clip;
 mod draw;
 mod figure;
+mod heatmap;
 mod render;
 
-pub use figure::{Figure, Inset, Panel, Series, Style};
+pub use figure::{Band, Figure, Inset, Panel, Series, Style};
+pub use heatmap::Heatmap;
 pub use render::{outputs, save};
 
+use plotters::coord::Shift;
+use plotters::prelude::{DrawingArea, DrawingBackend};
 use plotters::style::RGBColor;
+
+/// What [`save`] can write: a [`Figure`] of line panels or a [`Heatmap`].
+pub trait Drawing {
+    /// Pixel size.
+    fn size(&self) -> (u32, u32);
+    /// Refuses a drawing that cannot be laid out, before anything is drawn.
+    fn validate(&self) -> anyhow::Result<()>;
+    /// Draws on the whole of `root`.
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> draw::DrawResult<DB>;
+}
 
 /// Pixel width of every figure.
 pub const WIDTH: u32 = 1200;

@@ -1,8 +1,6 @@
 //! Rendering a figure to SVG text and to RGB pixels, and writing `stem.svg` and `stem.png`.
 
-use super::draw::draw_figure;
-use super::figure::Figure;
-use super::FAMILY;
+use super::{Drawing, FAMILY};
 use crate::output::{write_atomic, write_atomic_with};
 use anyhow::{anyhow, bail, Context};
 use plotters::prelude::*;
@@ -18,7 +16,7 @@ pub fn outputs(stem: &Path) -> [PathBuf; 2] {
 ///
 /// Both images are rendered in memory first, then each is written atomically: a file with the
 /// final name is always complete.
-pub fn save(fig: &Figure, stem: &Path) -> anyhow::Result<()> {
+pub fn save(fig: &impl Drawing, stem: &Path) -> anyhow::Result<()> {
     let [svg_path, png_path] = outputs(stem);
     let svg = render_svg(fig).with_context(|| format!("drawing {}", svg_path.display()))?;
     let (pixels, size) =
@@ -30,27 +28,27 @@ pub fn save(fig: &Figure, stem: &Path) -> anyhow::Result<()> {
 }
 
 /// The figure as an SVG document.
-pub fn render_svg(fig: &Figure) -> anyhow::Result<String> {
+pub fn render_svg(fig: &impl Drawing) -> anyhow::Result<String> {
     fig.validate()?;
     register_font()?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, fig.size()).into_drawing_area();
-        draw_figure(fig, &root).map_err(|e| anyhow!("{e}"))?;
+        fig.draw(&root).map_err(|e| anyhow!("{e}"))?;
         root.present().map_err(|e| anyhow!("{e}"))?;
     }
     Ok(svg)
 }
 
 /// The figure rasterised: RGB bytes, row by row, and the pixel size.
-pub fn render_rgb(fig: &Figure) -> anyhow::Result<(Vec<u8>, (u32, u32))> {
+pub fn render_rgb(fig: &impl Drawing) -> anyhow::Result<(Vec<u8>, (u32, u32))> {
     fig.validate()?;
     register_font()?;
     let (w, h) = fig.size();
     let mut pixels = vec![255u8; 3 * w as usize * h as usize];
     {
         let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
-        draw_figure(fig, &root).map_err(|e| anyhow!("{e}"))?;
+        fig.draw(&root).map_err(|e| anyhow!("{e}"))?;
         root.present().map_err(|e| anyhow!("{e}"))?;
     }
     Ok((pixels, (w, h)))
@@ -95,7 +93,7 @@ fn with_suffix(stem: &Path, ext: &str) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plot::figure::{Inset, Panel, Series, Style};
+    use crate::plot::figure::{Figure, Inset, Panel, Series, Style};
     use crate::plot::{palette, PALETTE, ROW_HEIGHT, WIDTH};
     use std::sync::atomic::{AtomicUsize, Ordering};
 

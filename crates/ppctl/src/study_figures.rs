@@ -1,0 +1,808 @@
+//! Figures of a study (issue 17): the envelope of $e(t)$ over the runs, histograms of the
+//! metrics, a metric against one grid axis, and a heatmap over two.
+//!
+//! Each function takes plain data (reduced by the study as its runs finish), writes
+//! `stem.svg` and `stem.png` into a folder through [`plot::save`] (so each file is written
+//! atomically), and refuses inconsistent input with an error naming the argument.
+//!
+//! | function | shows |
+//! |---|---|
+//! | [`envelope`] | $e(t)$: min–max and 5–95 % bands, the median, the nominal funnel dashed |
+//! | [`histograms`] | one histogram a metric, bins by Freedman–Diaconis (5 to 50) |
+//! | [`metric_vs_axis`] | median and 5–95 % band of a metric against one axis, a line a controller |
+//! | [`heatmap`] | a metric over two axes, colour-mapped, marked cells crossed out |
+//!
+//! Axes whose values are positive and span more than two decades are drawn logarithmic, and
+//! so is a heatmap's colour scale.
+
+use std::path::Path;
+
+use anyhow::{bail, ensure, Context};
+
+use crate::plot::{self, palette, Band, Figure, Heatmap, Panel, Series, Style};
+
+/// Quantiles of $e(t)$ over the runs on a common time grid: each vector holds one value per
+/// entry of `t`, NaN where no run reached that time (drawn as a gap).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Envelope {
+    /// Times of the grid.
+    pub t: Vec<f64>,
+    /// Smallest error over the runs at each time.
+    pub min: Vec<f64>,
+    /// 5 % quantile.
+    pub p05: Vec<f64>,
+    /// Median.
+    pub p50: Vec<f64>,
+    /// 95 % quantile.
+    pub p95: Vec<f64>,
+    /// Largest error.
+    pub max: Vec<f64>,
+    /// Lower funnel bound of the nominal scenario, if it has one.
+    pub lower: Option<Vec<f64>>,
+    /// Upper funnel bound of the nominal scenario.
+    pub upper: Option<Vec<f64>>,
+    /// Number of runs reduced.
+    pub runs: usize,
+}
+
+/// Writes `stem.svg` and `stem.png` into `dir`: the envelope of $e(t)$ over the runs.
+pub fn envelope(dir: &Path, stem: &str, env: &Envelope) -> anyhow::Result<()> {
+    let n = env.t.len();
+    for (name, v) in [
+        ("min", &env.min),
+        ("p05", &env.p05),
+        ("p50", &env.p50),
+        ("p95", &env.p95),
+        ("max", &env.max),
+    ]
+    .into_iter()
+    .chain(env.lower.iter().map(|v| ("lower", v)))
+    .chain(env.upper.iter().map(|v| ("upper", v)))
+    {
+        ensure!(
+            v.len() == n,
+            "envelope {stem}: `{name}` has {} values, `t` has {n}",
+            v.len()
+        );
+    }
+    let t = env.t.as_slice();
+    // One run has no spread: its bands are the line, not worth a legend entry.
+    let (spread, inner) = if env.runs > 1 {
+        ("min–max", "5–95 %")
+    } else {
+        ("", "")
+    };
+    let mut panel = Panel {
+        headroom: 0.3,
+        ..Panel::new("", "t [s]", "e")
+            .with_band(Band::new(
+                spread,
+                t,
+                env.min.as_slice(),
+                env.max.as_slice(),
+                palette::BLUE,
+                0.15,
+            ))
+            .with_band(Band::new(
+                inner,
+                t,
+                env.p05.as_slice(),
+                env.p95.as_slice(),
+                palette::BLUE,
+                0.4,
+            ))
+            .with(Series::new(
+                "median",
+                t,
+                env.p50.as_slice(),
+                Style::solid(palette::BLUE),
+            ))
+    };
+    let mut funnel_label = "funnel (nominal)";
+    for bound in [&env.lower, &env.upper].into_iter().flatten() {
+        panel = panel.with(Series::new(
+            std::mem::take(&mut funnel_label),
+            t,
+            bound.as_slice(),
+            Style::dashed(palette::RED),
+        ));
+    }
+    let runs = match env.runs {
+        1 => "1 run".to_owned(),
+        n => format!("{n} runs"),
+    };
+    save(dir, stem, &single(format!("Error e(t) over {runs}"), panel))
+}
+
+/// Writes `stem.svg` and `stem.png` into `dir`: one histogram a metric, `(name, values)`.
+///
+/// Bins follow Freedman–Diaconis (the square-root rule when the quartiles coincide), between
+/// 5 and 50; non-finite values are counted in the panel's title, not drawn.
+pub fn histograms(dir: &Path, stem: &str, metrics: &[(&str, &[f64])]) -> anyhow::Result<()> {
+    const MOST: usize = 48;
+    ensure!(!metrics.is_empty(), "histograms {stem}: `metrics` is empty");
+    ensure!(
+        metrics.len() <= MOST,
+        "histograms {stem}: `metrics` has {} entries, at most {MOST} fit one figure",
+        metrics.len()
+    );
+    let panels: Vec<Panel> = metrics
+        .iter()
+        .map(|&(name, values)| histogram_panel(name, values))
+        .collect();
+    let cols = panels.len().min(3);
+    let rows = panels.len().div_ceil(cols);
+    let fig = Figure {
+        title: Some(format!("Metrics over the runs ({})", runs_label(metrics))),
+        panels,
+        layout: (rows, cols),
+    };
+    save(dir, stem, &fig)
+}
+
+/// 5 %, 50 % and 95 % quantiles of a metric at one axis value.
+pub type Quantiles = (f64, f64, f64);
+
+/// Writes `stem.svg` and `stem.png` into `dir`: `metric_name` against the grid axis
+/// `axis_name`, a median line and a 5–95 % band for each `(series_name, [(q05, q50, q95)])`,
+/// one triple per entry of `axis_values`.
+pub fn metric_vs_axis(
+    dir: &Path,
+    stem: &str,
+    axis_name: &str,
+    axis_values: &[f64],
+    metric_name: &str,
+    series: &[(&str, Vec<Quantiles>)],
+) -> anyhow::Result<()> {
+    let n = axis_values.len();
+    ensure!(n > 0, "metric_vs_axis {stem}: `axis_values` is empty");
+    ensure!(
+        !series.is_empty(),
+        "metric_vs_axis {stem}: `series` is empty"
+    );
+    ensure!(
+        axis_values.iter().all(|v| v.is_finite()),
+        "metric_vs_axis {stem}: `axis_values` {axis_values:?} must be finite"
+    );
+    for (name, q) in series {
+        ensure!(
+            q.len() == n,
+            "metric_vs_axis {stem}: series `{name}` has {} quantile triples, `axis_values` has {n}",
+            q.len()
+        );
+    }
+    let order = sorted_order(axis_values);
+    let x: Vec<f64> = order.iter().map(|&i| axis_values[i]).collect();
+    let x_log = log_axis(&x);
+    const COLOURS: [usize; 6] = [
+        palette::BLUE,
+        palette::RED,
+        palette::GREEN,
+        palette::ORANGE,
+        palette::PURPLE,
+        palette::BLACK,
+    ];
+    let mut panel = Panel {
+        x_log,
+        x_range: Some(padded(&x, x_log)),
+        headroom: 0.15 * series.len() as f64,
+        ..Panel::new("", axis_name, metric_name)
+    };
+    for (k, (name, q)) in series.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        let pick = |f: fn(&(f64, f64, f64)) -> f64| -> Vec<f64> {
+            order.iter().map(|&i| f(&q[i])).collect()
+        };
+        let (q05, q50, q95) = (pick(|q| q.0), pick(|q| q.1), pick(|q| q.2));
+        panel = panel
+            .with_band(Band::new(
+                format!("{name}: 5–95 %"),
+                x.clone(),
+                q05.clone(),
+                q95.clone(),
+                colour,
+                0.2,
+            ))
+            .with(
+                Series::new(
+                    format!("{name}: median"),
+                    x.clone(),
+                    q50,
+                    Style::solid(colour),
+                )
+                .with_markers(),
+            );
+        // Thin edges keep overlapping bands apart in grey print.
+        for edge in [q05, q95] {
+            panel = panel.with(Series::new(
+                "",
+                x.clone(),
+                edge,
+                Style::solid(colour).width(1),
+            ));
+        }
+    }
+    let title = format!("{metric_name} against {axis_name}: median and 5–95 %");
+    save(dir, stem, &single(title, panel))
+}
+
+/// Writes `stem.svg` and `stem.png` into `dir`: `metric_name` over the grid `xs` × `ys`,
+/// `z[iy][ix]` coloured (NaN grey), cells where `marked[iy][ix]` crossed out and explained as
+/// `mark_label` (e.g. "funnel left in a run") under the chart. Cell values are printed on
+/// grids of at most 12 × 12.
+#[allow(
+    clippy::too_many_arguments,
+    reason = "two axes, their names and the cells' data"
+)]
+pub fn heatmap(
+    dir: &Path,
+    stem: &str,
+    x_name: &str,
+    xs: &[f64],
+    y_name: &str,
+    ys: &[f64],
+    metric_name: &str,
+    z: &[Vec<f64>],
+    marked: &[Vec<bool>],
+    mark_label: &str,
+) -> anyhow::Result<()> {
+    for (name, v) in [("xs", xs), ("ys", ys)] {
+        ensure!(!v.is_empty(), "heatmap {stem}: `{name}` is empty");
+        ensure!(
+            v.iter().all(|x| x.is_finite()),
+            "heatmap {stem}: `{name}` {v:?} must be finite"
+        );
+        let sorted: Vec<f64> = sorted_order(v).into_iter().map(|i| v[i]).collect();
+        ensure!(
+            sorted.windows(2).all(|w| w[0] < w[1]),
+            "heatmap {stem}: `{name}` {v:?} repeats a value"
+        );
+    }
+    check_grid(stem, "z", z.iter().map(Vec::len), xs.len(), ys.len())?;
+    check_grid(
+        stem,
+        "marked",
+        marked.iter().map(Vec::len),
+        xs.len(),
+        ys.len(),
+    )?;
+    let (ox, oy) = (sorted_order(xs), sorted_order(ys));
+    let xs: Vec<f64> = ox.iter().map(|&i| xs[i]).collect();
+    let ys: Vec<f64> = oy.iter().map(|&i| ys[i]).collect();
+    let z: Vec<Vec<f64>> = oy
+        .iter()
+        .map(|&j| ox.iter().map(|&i| z[j][i]).collect())
+        .collect();
+    let marked: Vec<Vec<bool>> = oy
+        .iter()
+        .map(|&j| ox.iter().map(|&i| marked[j][i]).collect())
+        .collect();
+    let finite_z: Vec<f64> = z
+        .iter()
+        .flatten()
+        .copied()
+        .filter(|v| v.is_finite())
+        .collect();
+    let map = Heatmap {
+        title: format!("{metric_name} over {x_name} × {y_name}"),
+        x_label: x_name.into(),
+        y_label: y_name.into(),
+        z_label: metric_name.into(),
+        x_log: log_axis(&xs),
+        y_log: log_axis(&ys),
+        z_log: spans_decades(&finite_z),
+        show_values: xs.len() <= 12 && ys.len() <= 12,
+        xs,
+        ys,
+        z,
+        marked,
+        mark_label: mark_label.into(),
+    };
+    plot::save(&map, &dir.join(stem)).with_context(|| format!("heatmap {stem}"))
+}
+
+fn histogram_panel<'a>(name: &str, values: &[f64]) -> Panel<'a> {
+    let finite: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    let dropped = values.len() - finite.len();
+    let mut title = format!("{name} (n = {})", finite.len());
+    if dropped > 0 {
+        title = format!("{title}, {dropped} non-finite not drawn");
+    }
+    if finite.len() > 1 && finite.iter().all(|&v| v == finite[0]) {
+        title = format!("{title}, all {}", finite[0]);
+    }
+    let mut panel = Panel {
+        legend: None,
+        ..Panel::new(title, name, "runs")
+    };
+    let Some((edges, counts)) = bin(&finite) else {
+        panel.y_range = Some((0.0, 1.0));
+        return panel;
+    };
+    // A step outline: up and down at every edge, from zero to zero.
+    let mut x = vec![edges[0]];
+    let mut y = vec![0.0];
+    for (k, &c) in counts.iter().enumerate() {
+        x.extend([edges[k], edges[k + 1]]);
+        y.extend([c, c]);
+    }
+    x.push(edges[edges.len() - 1]);
+    y.push(0.0);
+    let top = counts.iter().copied().fold(0.0, f64::max);
+    panel.y_range = Some((0.0, 1.12 * top));
+    panel.x_range = Some((edges[0], edges[edges.len() - 1]));
+    let zeros = vec![0.0; y.len()];
+    panel
+        .with_band(Band::new(
+            "",
+            x.clone(),
+            zeros,
+            y.clone(),
+            palette::BLUE,
+            0.45,
+        ))
+        .with(Series::new("", x, y, Style::solid(palette::BLUE).width(1)))
+}
+
+/// Bin edges and counts of finite `values` (`None` if there are none): Freedman–Diaconis
+/// width, the square-root rule when the quartiles coincide, 5 to 50 bins; equal values get
+/// bins around them.
+fn bin(values: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let (lo, hi) = (*v.first()?, *v.last()?);
+    let n = v.len() as f64;
+    let iqr = quantile(&v, 0.75) - quantile(&v, 0.25);
+    let bins = if hi == lo {
+        5.0 // equal values: the middle bin holds them all
+    } else if iqr > 0.0 {
+        ((hi - lo) / (2.0 * iqr * n.powf(-1.0 / 3.0))).ceil()
+    } else {
+        n.sqrt().ceil()
+    };
+    let bins = (bins as usize).clamp(5, 50);
+    let (lo, hi) = if hi > lo {
+        (lo, hi)
+    } else {
+        let d = if lo == 0.0 { 0.5 } else { 0.1 * lo.abs() };
+        (lo - d, hi + d)
+    };
+    let width = (hi - lo) / bins as f64;
+    let edges: Vec<f64> = (0..=bins).map(|k| lo + k as f64 * width).collect();
+    let mut counts = vec![0.0; bins];
+    for &x in &v {
+        let k = (((x - lo) / width) as usize).min(bins - 1);
+        counts[k] += 1.0;
+    }
+    Some((edges, counts))
+}
+
+/// The `p` quantile of sorted `v` (not empty), interpolating linearly.
+fn quantile(v: &[f64], p: f64) -> f64 {
+    let at = p * (v.len() - 1) as f64;
+    let (i, r) = (at.floor() as usize, at.fract());
+    let next = v[(i + 1).min(v.len() - 1)];
+    v[i] + r * (next - v[i])
+}
+
+/// Indices of `v` in increasing order of value.
+fn sorted_order(v: &[f64]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..v.len()).collect();
+    order.sort_by(|&a, &b| v[a].total_cmp(&v[b]));
+    order
+}
+
+/// Whether `v` is positive throughout and spans more than two decades: then a log scale.
+fn spans_decades(v: &[f64]) -> bool {
+    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    lo > 0.0 && hi / lo > 100.0
+}
+
+/// Whether the axis values `v` are drawn on a log axis: over more than two decades, or over
+/// more than one when they are spaced evenly in their logarithm (a `logspace` grid such as
+/// 200 Hz to 10 kHz), so that each grid value gets a cell of the same width.
+fn log_axis(v: &[f64]) -> bool {
+    if spans_decades(v) {
+        return true;
+    }
+    let sorted: Vec<f64> = sorted_order(v).into_iter().map(|i| v[i]).collect();
+    let positive = sorted.first().is_some_and(|&lo| lo > 0.0);
+    if !positive || sorted.len() < 3 || sorted[sorted.len() - 1] / sorted[0] <= 10.0 {
+        return false;
+    }
+    let logs: Vec<f64> = sorted.iter().map(|x| x.ln()).collect();
+    spread_of_steps(&logs) < spread_of_steps(&sorted)
+}
+
+/// Largest over smallest step between neighbours of increasing `v`.
+fn spread_of_steps(v: &[f64]) -> f64 {
+    let steps = v.windows(2).map(|w| w[1] - w[0]);
+    let (lo, hi) = steps.fold((f64::INFINITY, 0.0f64), |(lo, hi), d| {
+        (lo.min(d), hi.max(d))
+    });
+    hi / lo
+}
+
+/// The extent of sorted, finite `x` widened by 4 % each side (in decades when `log`), so that
+/// the end markers are not cut.
+fn padded(x: &[f64], log: bool) -> (f64, f64) {
+    let (lo, hi) = (x[0], x[x.len() - 1]);
+    if log {
+        let span = (hi / lo).log10();
+        let f = 10f64.powf(0.04 * span);
+        (lo / f, hi * f)
+    } else if hi > lo {
+        let d = 0.04 * (hi - lo);
+        (lo - d, hi + d)
+    } else {
+        let d = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+        (lo - d, hi + d)
+    }
+}
+
+fn check_grid(
+    stem: &str,
+    name: &str,
+    rows: impl ExactSizeIterator<Item = usize>,
+    nx: usize,
+    ny: usize,
+) -> anyhow::Result<()> {
+    if rows.len() != ny {
+        bail!(
+            "heatmap {stem}: `{name}` has {} rows, `ys` has {ny} values",
+            rows.len()
+        );
+    }
+    for (iy, len) in rows.enumerate() {
+        ensure!(
+            len == nx,
+            "heatmap {stem}: row {iy} of `{name}` has {len} values, `xs` has {nx}"
+        );
+    }
+    Ok(())
+}
+
+/// "1000 runs", or "runs" when the metrics have different counts.
+fn runs_label(metrics: &[(&str, &[f64])]) -> String {
+    let n = metrics[0].1.len();
+    if metrics.iter().all(|m| m.1.len() == n) {
+        if n == 1 {
+            "1 run".into()
+        } else {
+            format!("{n} runs")
+        }
+    } else {
+        "runs".into()
+    }
+}
+
+fn single(title: String, panel: Panel) -> Figure {
+    Figure {
+        title: Some(title),
+        panels: vec![panel],
+        layout: (1, 1),
+    }
+}
+
+fn save(dir: &Path, stem: &str, fig: &Figure) -> anyhow::Result<()> {
+    plot::save(fig, &dir.join(stem)).with_context(|| format!("figure {stem}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    fn scratch_dir(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("ppctl-study-figures-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn assert_written(dir: &Path, stem: &str) {
+        for ext in ["svg", "png"] {
+            let path = dir.join(format!("{stem}.{ext}"));
+            let len = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+            assert!(len > 1000, "{} missing or tiny", path.display());
+        }
+    }
+
+    /// A study-like envelope: funnel bounds from 5.5 down to 0.05 at t = 3, runs that stop
+    /// early (NaN after t = 8 for the quantiles' tail) and a gap in the middle.
+    pub(super) fn synthetic_envelope(runs: usize) -> Envelope {
+        let t: Vec<f64> = (0..=500).map(|i| f64::from(i) * 0.02).collect();
+        let h = |t: f64| {
+            if t < 3.0 {
+                0.05 + 5.45 * (1.0 - t / 3.0).powi(3)
+            } else {
+                0.05
+            }
+        };
+        let e = |t: f64, s: f64| 5.0 * (-1.6 * t).exp() * (1.0 + s) + 0.02 * s * (7.0 * t).sin();
+        let mut env = Envelope {
+            min: t.iter().map(|&t| e(t, -0.4)).collect(),
+            p05: t.iter().map(|&t| e(t, -0.25)).collect(),
+            p50: t.iter().map(|&t| e(t, 0.0)).collect(),
+            p95: t.iter().map(|&t| e(t, 0.25)).collect(),
+            max: t.iter().map(|&t| e(t, 0.45)).collect(),
+            lower: Some(t.iter().map(|&t| -h(t)).collect()),
+            upper: Some(t.iter().map(|&t| h(t)).collect()),
+            t,
+            runs,
+        };
+        for v in [
+            &mut env.min,
+            &mut env.p05,
+            &mut env.p50,
+            &mut env.p95,
+            &mut env.max,
+        ] {
+            for x in &mut v[200..215] {
+                *x = f64::NAN;
+            }
+            for x in &mut v[400..] {
+                *x = f64::NAN;
+            }
+        }
+        env
+    }
+
+    pub(super) fn write_examples(dir: &Path) -> anyhow::Result<()> {
+        envelope(dir, "envelope", &synthetic_envelope(1000))?;
+        let mut one = synthetic_envelope(1);
+        one.min = one.p50.clone();
+        one.p05 = one.p50.clone();
+        one.p95 = one.p50.clone();
+        one.max = one.p50.clone();
+        one.lower = None;
+        one.upper = None;
+        envelope(dir, "envelope_one_run", &one)?;
+
+        let iae: Vec<f64> = (0..1000)
+            .map(|i| 0.8 + 0.1 * (f64::from(i) * 0.7).sin() + 0.002 * f64::from(i % 37))
+            .collect();
+        let mut margin: Vec<f64> = (0..1000)
+            .map(|i| 0.01 * (f64::from(i) * 1.3).cos())
+            .collect();
+        margin[3] = f64::NAN;
+        margin[9] = f64::INFINITY;
+        let tv: Vec<f64> = (0..1000).map(|i| (f64::from(i) * 0.01).exp()).collect();
+        let same = vec![2.5; 1000];
+        histograms(
+            dir,
+            "histograms",
+            &[
+                ("iae", &iae),
+                ("min_margin", &margin),
+                ("tv_u", &tv),
+                ("steps", &same),
+            ],
+        )?;
+        histograms(dir, "histogram_single", &[("iae", &iae[..1])])?;
+
+        let ts = [3.0, 7.0, 15.0];
+        let q = |a: f64| -> Vec<(f64, f64, f64)> {
+            ts.iter()
+                .map(|t| (a / t - 0.02, a / t, a / t + 0.05))
+                .collect()
+        };
+        metric_vs_axis(
+            dir,
+            "metric_vs_ts",
+            "t_s [s]",
+            &ts,
+            "iae",
+            &[("proposed", q(1.0)), ("qiu", q(1.4))],
+        )?;
+        let rate: Vec<f64> = (0..12).map(|k| 100.0 * 1.8f64.powi(k)).collect();
+        let tv_q = |a: f64| -> Vec<(f64, f64, f64)> {
+            rate.iter()
+                .map(|r| (a * r.sqrt() * 0.8, a * r.sqrt(), a * r.sqrt() * 1.3))
+                .collect()
+        };
+        let mut tv_qiu = tv_q(3.0);
+        tv_qiu[5] = (f64::NAN, f64::NAN, f64::NAN);
+        metric_vs_axis(
+            dir,
+            "metric_vs_rate",
+            "sampling rate [Hz]",
+            &rate,
+            "total variation of u",
+            &[("proposed", tv_q(1.0)), ("qiu", tv_qiu)],
+        )?;
+
+        let tau: [f64; 7] = [0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1];
+        let k: [f64; 5] = [1.0, 2.0, 4.0, 8.0, 16.0];
+        let z: Vec<Vec<f64>> = k
+            .iter()
+            .map(|k| tau.iter().map(|t| 0.04 - 0.3 * t / k.sqrt()).collect())
+            .collect();
+        let mut z = z;
+        z[0][6] = f64::NAN;
+        let marked: Vec<Vec<bool>> = z
+            .iter()
+            .map(|r| r.iter().map(|&v| v < 0.0).collect())
+            .collect();
+        heatmap(
+            dir,
+            "heatmap",
+            "τ [s]",
+            &tau,
+            "k",
+            &k,
+            "min funnel margin",
+            &z,
+            &marked,
+            "funnel left in a run",
+        )?;
+        let rates: Vec<f64> = (0..20).map(|k| 200.0 * 1.23f64.powi(k)).collect();
+        let sigma: Vec<f64> = (0..16).map(|k| 5e-3 * f64::from(k) / 15.0).collect();
+        let z: Vec<Vec<f64>> = sigma
+            .iter()
+            .map(|s| rates.iter().map(|r| (1.0 + 1e4 * s) * r / 10.0).collect())
+            .collect();
+        let none = vec![vec![false; rates.len()]; sigma.len()];
+        heatmap(
+            dir,
+            "heatmap_large",
+            "sampling rate [Hz]",
+            &rates,
+            "noise σ",
+            &sigma,
+            "total variation of u",
+            &z,
+            &none,
+            "funnel left in a run",
+        )?;
+        heatmap(
+            dir,
+            "heatmap_1x1",
+            "τ [s]",
+            &[0.01],
+            "k",
+            &[2.0],
+            "min funnel margin",
+            &[vec![0.5]],
+            &[vec![true]],
+            "funnel left in a run",
+        )?;
+        heatmap(
+            dir,
+            "heatmap_equal",
+            "τ [s]",
+            &[0.01, 0.02],
+            "k",
+            &[1.0, 2.0],
+            "min funnel margin",
+            &[vec![0.5, 0.5], vec![0.5, 0.5]],
+            &[vec![false, false], vec![false, false]],
+            "",
+        )?;
+        Ok(())
+    }
+
+    #[test]
+    fn every_figure_writes_both_files() {
+        let dir = scratch_dir("all");
+        write_examples(&dir).unwrap();
+        for stem in [
+            "envelope",
+            "envelope_one_run",
+            "histograms",
+            "histogram_single",
+            "metric_vs_ts",
+            "metric_vs_rate",
+            "heatmap",
+            "heatmap_large",
+            "heatmap_1x1",
+            "heatmap_equal",
+        ] {
+            assert_written(&dir, stem);
+        }
+        let names = std::fs::read_dir(&dir).unwrap().count();
+        assert_eq!(names, 20, "only the figures, no temporaries");
+        let svg = std::fs::read_to_string(dir.join("heatmap.svg")).unwrap();
+        assert!(svg.contains("funnel left in a run"), "mark legend");
+        let svg = std::fs::read_to_string(dir.join("histograms.svg")).unwrap();
+        assert!(svg.contains("2 non-finite not drawn"), "non-finite count");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn length_mismatches_are_errors_naming_the_argument() {
+        let dir = scratch_dir("bad");
+        let mut env = synthetic_envelope(3);
+        env.p95.pop();
+        let msg = format!("{:#}", envelope(&dir, "e", &env).unwrap_err());
+        assert!(msg.contains("`p95` has 500 values, `t` has 501"), "{msg}");
+        let mut env = synthetic_envelope(3);
+        env.upper = Some(vec![1.0]);
+        let msg = format!("{:#}", envelope(&dir, "e", &env).unwrap_err());
+        assert!(msg.contains("`upper`"), "{msg}");
+
+        let msg = format!(
+            "{:#}",
+            metric_vs_axis(
+                &dir,
+                "m",
+                "k",
+                &[1.0, 2.0],
+                "iae",
+                &[("qiu", vec![(0.0, 1.0, 2.0)])]
+            )
+            .unwrap_err()
+        );
+        assert!(msg.contains("series `qiu` has 1 quantile triples"), "{msg}");
+        let msg = format!("{:#}", histograms(&dir, "h", &[]).unwrap_err());
+        assert!(msg.contains("`metrics` is empty"), "{msg}");
+
+        let heat = |z: &[Vec<f64>], marked: &[Vec<bool>], xs: &[f64]| {
+            let err =
+                heatmap(&dir, "h", "x", xs, "y", &[1.0, 2.0], "m", z, marked, "").unwrap_err();
+            format!("{err:#}")
+        };
+        let ok_marks = vec![vec![false; 2]; 2];
+        let msg = heat(&[vec![0.0; 2]], &ok_marks, &[1.0, 2.0]);
+        assert!(msg.contains("`z` has 1 rows, `ys` has 2"), "{msg}");
+        let msg = heat(&[vec![0.0; 2], vec![0.0; 3]], &ok_marks, &[1.0, 2.0]);
+        assert!(
+            msg.contains("row 1 of `z` has 3 values, `xs` has 2"),
+            "{msg}"
+        );
+        let msg = heat(
+            &[vec![0.0; 2], vec![0.0; 2]],
+            &[vec![false; 2]],
+            &[1.0, 2.0],
+        );
+        assert!(msg.contains("`marked` has 1 rows"), "{msg}");
+        let msg = heat(&[vec![0.0; 2], vec![0.0; 2]], &ok_marks, &[1.0, 1.0]);
+        assert!(msg.contains("`xs` [1.0, 1.0] repeats a value"), "{msg}");
+        // Nothing half-written.
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn bins_follow_freedman_diaconis_within_bounds() {
+        let uniform: Vec<f64> = (0..1000).map(|i| f64::from(i) / 999.0).collect();
+        // IQR 0.5, n^(-1/3) = 0.1: width 0.1, so 10 bins of 100.
+        let (edges, counts) = bin(&uniform).unwrap();
+        assert_eq!(counts.len(), 10);
+        assert!(counts.iter().all(|&c| c == 100.0), "{counts:?}");
+        assert_eq!((edges[0], edges[10]), (0.0, 1.0));
+        let (_, counts) = bin(&[1.0, 1.0, 1.0]).unwrap();
+        assert_eq!(counts.len(), 5);
+        assert_eq!(counts.iter().sum::<f64>(), 3.0);
+        assert!(bin(&[]).is_none());
+    }
+
+    #[test]
+    fn log_axes_only_for_positive_values_over_two_decades() {
+        assert!(spans_decades(&[100.0, 20_000.0]));
+        assert!(!spans_decades(&[200.0, 10_000.0]));
+        assert!(!spans_decades(&[1.0, 100.0]));
+        assert!(!spans_decades(&[0.0, 1e6]));
+        assert!(!spans_decades(&[]));
+        // A logspace grid over more than a decade is log, a linspace one is not.
+        assert!(log_axis(&[200.0, 632.5, 2000.0, 6325.0, 10_000.0]));
+        assert!(log_axis(&[0.001, 0.002, 0.005, 0.01, 0.02, 0.05, 0.1]));
+        assert!(!log_axis(&[1.0, 4.0, 7.0, 10.0, 13.0]));
+        assert!(!log_axis(&[3.0, 7.0, 15.0]));
+        assert!(!log_axis(&[0.0, 1.0, 10.0, 100.0]));
+    }
+
+    /// Writes every example figure into `$PPCTL_STUDY_FIGURES_DIR`, to look at:
+    /// `PPCTL_STUDY_FIGURES_DIR=/tmp/figs cargo test -p ppctl --bin ppctl study_figures -- --ignored`.
+    #[test]
+    #[ignore = "writes example figures into $PPCTL_STUDY_FIGURES_DIR"]
+    fn write_examples_to_look_at() {
+        let dir = std::env::var_os("PPCTL_STUDY_FIGURES_DIR")
+            .map(PathBuf::from)
+            .expect("set PPCTL_STUDY_FIGURES_DIR to a folder");
+        std::fs::create_dir_all(&dir).unwrap();
+        write_examples(&dir).unwrap();
+    }
+}
