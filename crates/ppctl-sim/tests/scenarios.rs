@@ -143,3 +143,31 @@ fn sampled_mode_converges_to_the_continuous_run() {
     }
     assert!(last < 1e-4, "{last}");
 }
+
+#[test]
+fn parameters_give_the_trajectory_of_the_numbers_they_name_bit_for_bit() {
+    let short = "simulation.duration=3";
+    let named = run(&load("one-link-expression.toml", &[short]));
+    let literal = run(&load(
+        "one-link-expression.toml",
+        &[
+            short,
+            "plant.f=\"-2*x2 - 10*sin(x1)\"",
+            "disturbance.d=\"3*sin(2*pi*t)\"",
+        ],
+    ));
+    for col in ["x1", "x2", "e", "mu", "u"] {
+        assert_eq!(max_difference(&named, &literal, col), 0.0, "{col}");
+    }
+    // Overriding a parameter changes the run as the number would.
+    let louder = run(&load(
+        "one-link-expression.toml",
+        &[short, "parameters.amp=4"],
+    ));
+    let literal = run(&load(
+        "one-link-expression.toml",
+        &[short, "disturbance.d=4*sin(2*pi*t)"],
+    ));
+    assert!(max_difference(&louder, &named, "u") > 1e-3);
+    assert_eq!(max_difference(&louder, &literal, "u"), 0.0);
+}

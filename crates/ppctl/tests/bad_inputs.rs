@@ -374,6 +374,22 @@ const SCENARIOS: &[ScenarioCase] = &[
     ("expression_syntax_error", Edit(&[r#"reference.yd = "sin(t""#]),
         &["reference.yd", "unclosed `(`"]),
     ("empty_expression", Edit(&[r#"disturbance.d = """#]), &["disturbance.d", "empty expression"]),
+    ("expression_with_an_unknown_name_lists_the_parameters", Edit(&[
+        "parameters.amp = 3.0", r#"disturbance.d = "ampl*sin(t)""#]),
+        &["disturbance.d", "unknown variable `ampl`", "allowed: t, x1, x2, amp"]),
+    // --------------------------------------------------------------------------------------------
+    // [parameters]
+    ("parameter_named_like_a_state", Edit(&["parameters.x1 = 1.0"]),
+        &["parameters.x1 = 1", "is a variable", "t, x1, x2"]),
+    ("parameter_named_like_a_constant", Edit(&["parameters.pi = 3.0"]),
+        &["parameters.pi = 3", "the constant `pi`"]),
+    ("parameter_named_like_a_function", Edit(&["parameters.sin = 1.0"]),
+        &["parameters.sin = 1", "the function `sin`"]),
+    ("parameter_name_not_a_name", Edit(&[r#"parameters."2a" = 1.0"#]),
+        &["parameters.2a = 1", "not a name"]),
+    ("infinite_parameter", Edit(&["parameters.a = inf"]), &["parameters.a = inf", "must be finite"]),
+    ("parameter_as_string", Edit(&[r#"parameters.a = "ten""#]),
+        &["parameters.a", "ten", "expected f64"]),
     // --------------------------------------------------------------------------------------------
     // Command lines
     ("no_plots_twice", Flags(&["--no-plots", "--no-plots"]),

@@ -34,6 +34,7 @@
 //! | `2`, `0.5`, `.5`, `1e-3`, `2.5E+4` | a number | |
 //! | `t`, `x1`, `x2`, … | a variable | only the names allowed where the expression is used; any other name is an error naming it and its column |
 //! | `pi`, `e` | $\pi$, Euler's $e$ | a variable of the same name wins: with variables `t, e`, `e` is the variable (`2e3` stays the number 2000) |
+//! | `a`, `amp`, … | a named constant | only those given to [`Expr::parse_with`]; folded into the expression as its number |
 //! | `a + b`, `a - b` | sum, difference | lowest precedence, left to right: `a - b - c` is $(a-b)-c$ |
 //! | `a * b`, `a / b` | product, quotient | left to right; the `*` is required: `2t`, `2 sin(t)` are errors |
 //! | `-a`, `+a` | sign | binds looser than `^`: `-t^2` is $-(t^2)$; `2^-t` is $2^{-t}$ |
@@ -141,13 +142,33 @@ impl Expr {
     /// nesting deeper than 200; without a column for empty text or an invalid `vars`
     /// (a name that is not letters, digits and `_`, or a name listed twice).
     pub fn parse(text: &str, vars: &[&str]) -> Result<Expr, ExprError> {
+        Expr::parse_with(text, vars, &[])
+    }
+
+    /// As [`parse`](Expr::parse), where each name of `constants` stands for its number: a
+    /// scenario's `[parameters]`. The number is folded into the expression as it is read, so
+    /// `a*sin(x1)` with `a = 10` is the same expression as `10*sin(x1)`, and derivatives
+    /// treat it as a constant.
+    ///
+    /// # Errors
+    ///
+    /// As [`parse`](Expr::parse), and without a column for an invalid `constants`: a name
+    /// that is not letters, digits and `_`, is listed twice, is a variable, or is one of the
+    /// [reserved names](reserved) (`pi`, `e`, a function). An unknown name's message lists
+    /// the constants among the allowed names.
+    pub fn parse_with(
+        text: &str,
+        vars: &[&str],
+        constants: &[(&str, f64)],
+    ) -> Result<Expr, ExprError> {
         let vars: Vec<String> = vars.iter().map(|v| v.to_string()).collect();
         check_var_list(text, &vars)?;
+        check_constants(text, &vars, constants)?;
         let tokens = lexer::lex(text)?;
         if tokens.is_empty() {
             return Err(error(text, None, "empty expression".to_string()));
         }
-        let tree = parser::parse(text, tokens, &vars)?;
+        let tree = parser::parse(text, tokens, &vars, constants)?;
         Expr::build(text.to_string(), vars, tree)
     }
 
@@ -287,12 +308,47 @@ fn list_or_none(vars: &[String]) -> String {
     }
 }
 
-fn is_name(s: &str) -> bool {
+/// Whether `s` can name a variable or a constant: ASCII letters, digits and `_`, not starting
+/// with a digit.
+pub fn is_name(s: &str) -> bool {
     let mut chars = s.chars();
     chars
         .next()
         .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
         && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+}
+
+/// What `name` means in every expression, if it means something of its own: `"constant"` for
+/// `pi` and `e`, `"function"` for `sin`, `cos`, … A constant given to
+/// [`parse_with`](Expr::parse_with) may not take these names.
+pub fn reserved(name: &str) -> Option<&'static str> {
+    if matches!(name, "pi" | "e") {
+        Some("constant")
+    } else if tree::Func::lookup(name).is_some() {
+        Some("function")
+    } else {
+        None
+    }
+}
+
+fn check_constants(
+    text: &str,
+    vars: &[String],
+    constants: &[(&str, f64)],
+) -> Result<(), ExprError> {
+    let invalid = |why: String| Err(error(text, None, format!("invalid constant list: {why}")));
+    for (i, &(c, _)) in constants.iter().enumerate() {
+        if !is_name(c) {
+            return invalid(format!("`{c}` is not a name"));
+        }
+        if vars.iter().any(|v| v == c) || constants[..i].iter().any(|&(d, _)| d == c) {
+            return invalid(format!("`{c}` is listed twice or is a variable"));
+        }
+        if let Some(what) = reserved(c) {
+            return invalid(format!("`{c}` is the {what} `{c}`"));
+        }
+    }
+    Ok(())
 }
 
 fn check_var_list(text: &str, vars: &[String]) -> Result<(), ExprError> {
@@ -416,6 +472,44 @@ mod tests {
         assert!(Expr::parse("t", &["t", "x 1"]).is_err());
         assert!(Expr::parse("t", &["t", "1x"]).is_err());
         assert!(Expr::parse("t", &["t", ""]).is_err());
+    }
+
+    #[test]
+    fn constants_are_folded_like_the_numbers_they_stand_for() {
+        let consts = [("a", 10.0), ("amp", 3.0), ("w_2", 2.0)];
+        let named = Expr::parse_with("-2*x2 - a*sin(x1) + amp*cos(w_2*t)", &TXX, &consts).unwrap();
+        let literal = parse("-2*x2 - 10*sin(x1) + 3*cos(2*t)", &TXX);
+        assert_eq!(named.code, literal.code);
+        assert_eq!(named.text(), "-2*x2 - a*sin(x1) + amp*cos(w_2*t)");
+        let d = named.derivative("t").unwrap();
+        assert_eq!(d.code, literal.derivative("t").unwrap().code);
+        assert!(!named.derivative("x2").unwrap().uses("t"));
+    }
+
+    #[test]
+    fn unknown_names_list_the_constants_too() {
+        let err = Expr::parse_with("b*t", &["t"], &[("a", 1.0)]).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "in `b*t`: unknown variable `b` at column 1 (allowed: t, a)"
+        );
+    }
+
+    #[test]
+    fn invalid_constant_lists_are_refused() {
+        for (name, needle) in [
+            ("1a", "not a name"),
+            ("t", "is a variable"),
+            ("pi", "the constant `pi`"),
+            ("e", "the constant `e`"),
+            ("sin", "the function `sin`"),
+        ] {
+            let err = Expr::parse_with("t", &["t"], &[(name, 1.0)]).unwrap_err();
+            assert!(err.message.contains(needle), "{name}: {err}");
+        }
+        assert!(Expr::parse_with("t", &["t"], &[("a", 1.0), ("a", 2.0)]).is_err());
+        assert_eq!(reserved("cosh"), Some("function"));
+        assert_eq!(reserved("amp"), None);
     }
 
     #[test]

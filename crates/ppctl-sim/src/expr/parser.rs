@@ -10,13 +10,20 @@ use std::f64::consts;
 /// Deepest tree a parsed text may give (guards the recursive passes against stack overflow).
 const MAX_PARSED_DEPTH: usize = 200;
 
-/// The tree of the non-empty token list `tokens` lexed from `text`, over the variables `vars`.
-pub(super) fn parse(text: &str, tokens: Vec<Token>, vars: &[String]) -> Result<Node, ExprError> {
+/// The tree of the non-empty token list `tokens` lexed from `text`, over the variables `vars`;
+/// each name of `constants` stands for its number.
+pub(super) fn parse(
+    text: &str,
+    tokens: Vec<Token>,
+    vars: &[String],
+    constants: &[(&str, f64)],
+) -> Result<Node, ExprError> {
     let mut parser = Parser {
         text,
         tokens,
         next: 0,
         vars,
+        constants,
         nesting: 0,
     };
     let (tree, _) = parser.expr()?;
@@ -30,6 +37,8 @@ struct Parser<'a> {
     tokens: Vec<Token>,
     next: usize,
     vars: &'a [String],
+    /// Named numbers, folded into the tree as they are read.
+    constants: &'a [(&'a str, f64)],
     /// Depth of recursion through `unary`, which every nesting passes.
     nesting: usize,
 }
@@ -184,6 +193,9 @@ impl Parser<'_> {
         if let Some(i) = self.vars.iter().position(|v| v == name) {
             return Ok((Node::Var(i), 1));
         }
+        if let Some(&(_, value)) = self.constants.iter().find(|(c, _)| *c == name) {
+            return Ok((Node::Num(value), 1));
+        }
         match name {
             "pi" => return Ok((Node::Num(consts::PI), 1)),
             "e" => return Ok((Node::Num(consts::E), 1)),
@@ -200,9 +212,15 @@ impl Parser<'_> {
                 names.join(", ")
             )
         } else {
+            let allowed: Vec<String> = self
+                .vars
+                .iter()
+                .cloned()
+                .chain(self.constants.iter().map(|(c, _)| c.to_string()))
+                .collect();
             format!(
                 "unknown variable `{name}` at column {col} (allowed: {})",
-                list_or_none(self.vars)
+                list_or_none(&allowed)
             )
         };
         Err(self.fail(col, message))

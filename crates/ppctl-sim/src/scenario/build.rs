@@ -96,9 +96,16 @@ fn core_problem(c: &mut Checker, section: &str, e: CoreError) {
     }
 }
 
-fn parse(c: &mut Checker, key: &str, text: &str, vars: &[String]) -> Option<Expr> {
+/// Parses the expression at `key`; the scenario's parameters stand for their numbers.
+fn parse(
+    c: &mut Checker,
+    key: &str,
+    text: &str,
+    vars: &[String],
+    parameters: &[(&str, f64)],
+) -> Option<Expr> {
     let vars: Vec<&str> = vars.iter().map(String::as_str).collect();
-    match Expr::parse(text, &vars) {
+    match Expr::parse_with(text, &vars, parameters) {
         Ok(e) => Some(e),
         Err(err) => {
             c.fail(key, format!("{text:?}"), err.to_string());
@@ -230,6 +237,7 @@ pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
     let x0 = s.plant.initial_state.clone();
     let state_vars = ExpressionPlant::variables(n);
     let t_var = vec!["t".to_string()];
+    let parameters: Vec<(&str, f64)> = s.parameters.iter().map(|(k, &v)| (k.as_str(), v)).collect();
 
     let plant = match s.plant.kind {
         PlantKind::OneLink => Some(AnyPlant::OneLink(OneLinkManipulator {
@@ -247,12 +255,18 @@ pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
         })),
         PlantKind::Chain => {
             let text = s.plant.f.as_deref().unwrap_or("0");
-            parse(&mut c, "plant.f", text, &state_vars)
+            parse(&mut c, "plant.f", text, &state_vars, &parameters)
                 .map(|f| AnyPlant::Expression(ExpressionPlant::new(n, f)))
         }
     };
-    let d = parse(&mut c, "disturbance.d", &s.disturbance.d, &state_vars);
-    let yd = parse(&mut c, "reference.yd", &s.reference.yd, &t_var);
+    let d = parse(
+        &mut c,
+        "disturbance.d",
+        &s.disturbance.d,
+        &state_vars,
+        &parameters,
+    );
+    let yd = parse(&mut c, "reference.yd", &s.reference.yd, &t_var, &parameters);
     let yd_dot = yd.as_ref().and_then(|e| match e.derivative("t") {
         Ok(d) => Some(d),
         Err(err) => {
@@ -377,4 +391,109 @@ pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
         settings: run_settings(&s.simulation),
         sampled,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::plant::Plant;
+    use crate::scenario::Scenario;
+    use crate::signal::{Disturbance, ReferenceSignal};
+
+    /// A chain of order 2 whose expressions are `f`, `yd` and `d`, after `extra` lines.
+    fn chain(f: &str, yd: &str, d: &str, extra: &str) -> String {
+        format!(
+            "{extra}\n[plant]\nkind = \"chain\"\norder = 2\nf = \"{f}\"\n\
+             initial_state = [5.0, 0.0]\n[reference]\nyd = \"{yd}\"\n\
+             [disturbance]\nd = \"{d}\"\n[controller]\nkind = \"proposed\"\n"
+        )
+    }
+
+    fn built(text: &str, sets: &[&str]) -> super::Built {
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        Scenario::parse(text, "test.toml", &sets)
+            .and_then(|s| s.build())
+            .unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// f, d, ξ_d and ξ̇_d at a few points.
+    fn samples(b: &super::Built) -> Vec<f64> {
+        let l = &b.closed_loop;
+        let mut out = Vec::new();
+        for (t, x) in [(0.0, [0.5, 0.0]), (0.7, [-1.2, 2.5]), (3.3, [2.0, -0.4])] {
+            let r = l.reference.reference(t);
+            out.extend([
+                l.plant.drift(t, &x),
+                l.disturbance.value(t, &x),
+                r.yd,
+                r.yd_dot,
+            ]);
+        }
+        out
+    }
+
+    #[test]
+    fn parameters_stand_for_their_numbers_in_every_expression() {
+        let params = "[parameters]\na = 10.0\nb = 2\namp = 3.0\nw = 2.0\nphase = 0.25\n";
+        let named = built(
+            &chain(
+                "-b*x2 - a*sin(x1)",
+                "amp*sin(w*t + phase)",
+                "amp*sin(2*pi*t)",
+                params,
+            ),
+            &[],
+        );
+        let literal = built(
+            &chain(
+                "-2*x2 - 10*sin(x1)",
+                "3*sin(2*t + 0.25)",
+                "3*sin(2*pi*t)",
+                "",
+            ),
+            &[],
+        );
+        assert_eq!(samples(&named), samples(&literal));
+        // The derivative treats them as constants: d/dt amp sin(w t + phase).
+        let r = named.closed_loop.reference.reference(0.7);
+        assert!((r.yd_dot - 3.0 * 2.0 * (2.0f64 * 0.7 + 0.25).cos()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_set_overrides_a_parameter() {
+        let text = chain(
+            "-a*sin(x1)",
+            "sin(t)",
+            "amp*t",
+            "[parameters]\na = 10.0\namp = 1",
+        );
+        let b = built(&text, &["parameters.a=12", "parameters.amp=-0.5"]);
+        let l = &b.closed_loop;
+        assert_eq!(
+            l.plant.drift(0.0, &[1.0, 0.0]),
+            -12.0 * crate::trig::sin(1.0)
+        );
+        assert_eq!(l.disturbance.value(2.0, &[0.0, 0.0]), -1.0);
+        // A parameter used nowhere is allowed (a study may vary it), and so is one added by --set.
+        built(&text, &["parameters.unused=3"]);
+    }
+
+    #[test]
+    fn unknown_names_list_the_parameters() {
+        let text = chain(
+            "-a*sin(x1) - c",
+            "sin(t)",
+            "0",
+            "[parameters]\na = 10.0\nb = 1.0",
+        );
+        let err = Scenario::parse(&text, "test.toml", &[])
+            .unwrap()
+            .build()
+            .err()
+            .unwrap();
+        assert_eq!(
+            err.to_string(),
+            "test.toml: plant.f = \"-a*sin(x1) - c\": in `-a*sin(x1) - c`: unknown variable `c` \
+             at column 14 (allowed: t, x1, x2, a, b)"
+        );
+    }
 }

@@ -2,7 +2,9 @@
 
 use super::error::Problem;
 use super::schema::*;
+use crate::expr;
 use ppctl_core::controller::MAX_ORDER;
+use std::collections::BTreeMap;
 
 /// Collects problems, each naming its key and value.
 #[derive(Default)]
@@ -84,6 +86,7 @@ pub fn resolve(mut s: ScenarioFile) -> Result<ScenarioFile, Vec<Problem>> {
     let mut c = Checker::default();
     simulation(&mut c, &s.simulation);
     let n = plant(&mut c, &mut s.plant);
+    parameters(&mut c, &s.parameters, n);
     actuator(&mut c, &mut s.actuator);
     if let Some(n) = n {
         controller(&mut c, &mut s.controller, &s.actuator, n);
@@ -310,6 +313,43 @@ fn plant(c: &mut Checker, p: &mut PlantSection) -> Option<usize> {
         c.finite(&format!("plant.initial_state[{i}]"), v);
     }
     n
+}
+
+/// `[parameters]`: each name must be free to stand for its number in every expression, so it
+/// may not be a variable (`t`, `x1..xn`), a constant or a function of the expressions.
+fn parameters(c: &mut Checker, params: &BTreeMap<String, f64>, n: Option<usize>) {
+    let vars: Vec<String> = n.map_or_else(
+        || vec!["t".to_string()],
+        crate::plant::ExpressionPlant::variables,
+    );
+    for (name, &v) in params {
+        let key = format!("parameters.{name}");
+        if !expr::is_name(name) {
+            c.fail(
+                &key,
+                v,
+                format!(
+                    "`{name}` is not a name an expression can use: ASCII letters, digits and                      `_`, not starting with a digit"
+                ),
+            );
+        } else if vars.contains(name) {
+            c.fail(
+                &key,
+                v,
+                format!(
+                    "`{name}` is a variable of the expressions ({}); choose another name",
+                    vars.join(", ")
+                ),
+            );
+        } else if let Some(what) = expr::reserved(name) {
+            c.fail(
+                &key,
+                v,
+                format!("`{name}` is the {what} `{name}` of the expressions; choose another name"),
+            );
+        }
+        c.finite(&key, v);
+    }
 }
 
 fn actuator(c: &mut Checker, a: &mut ActuatorSection) {
@@ -595,5 +635,83 @@ fn funnel(c: &mut Checker, f: &mut FunnelSection, kind: ControllerKind) {
             c.unused(&key("order"), &f.order, &when("exponential"));
             c.unused(&key("l"), &f.l, &when("exponential"));
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scenario::{Problem, Scenario, ScenarioError};
+
+    /// The problems of the paper's one-link case with these `[parameters]` lines.
+    fn problems(parameters: &str) -> Vec<Problem> {
+        let text = format!(
+            "[parameters]\n{parameters}\n[plant]\nkind = \"one-link\"\n\
+             initial_state = [5.0, 0.2]\n[controller]\nkind = \"proposed\"\n"
+        );
+        match Scenario::parse(&text, "test.toml", &[]) {
+            Err(ScenarioError::Invalid { problems, .. }) => problems,
+            other => panic!("{parameters}: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn parameter_names_that_an_expression_cannot_use_are_refused() {
+        let cases = [
+            ("\"1a\" = 1.0", "parameters.1a", "is not a name"),
+            ("\"a b\" = 1.0", "parameters.a b", "is not a name"),
+            (
+                "t = 1.0",
+                "parameters.t",
+                "a variable of the expressions (t, x1, x2)",
+            ),
+            (
+                "x2 = 1.0",
+                "parameters.x2",
+                "a variable of the expressions (t, x1, x2)",
+            ),
+            ("pi = 3.0", "parameters.pi", "the constant `pi`"),
+            ("e = 2.7", "parameters.e", "the constant `e`"),
+            ("sin = 1.0", "parameters.sin", "the function `sin`"),
+            ("log10 = 1.0", "parameters.log10", "the function `log10`"),
+        ];
+        for (line, key, needle) in cases {
+            let p = problems(line);
+            assert_eq!(p.len(), 1, "{line}: {p:?}");
+            assert_eq!(p[0].key, key, "{line}");
+            assert!(p[0].message.contains(needle), "{line}: {}", p[0].message);
+            assert!(p[0].message.contains("choose another name") || needle == "is not a name");
+        }
+    }
+
+    #[test]
+    fn parameter_values_must_be_finite_numbers() {
+        for (line, value) in [("a = nan", "NaN"), ("a = inf", "inf"), ("a = -inf", "-inf")] {
+            let p = problems(line);
+            assert_eq!(
+                (p[0].key.as_str(), p[0].value.as_str()),
+                ("parameters.a", value)
+            );
+            assert_eq!(p[0].message, "must be finite");
+        }
+        let p = problems("a = \"ten\"");
+        assert_eq!(p[0].key, "parameters.a");
+        assert_eq!(p[0].value, "\"ten\"");
+        assert!(p[0].message.contains("expected f64"), "{}", p[0].message);
+        // Every problem at once, an integer is a number.
+        let p = problems("a = 3\nt = nan\nsin = 1.0");
+        let keys: Vec<&str> = p.iter().map(|p| p.key.as_str()).collect();
+        assert_eq!(keys, ["parameters.sin", "parameters.t", "parameters.t"]);
+    }
+
+    #[test]
+    fn state_names_follow_the_plant_order() {
+        let text = "[parameters]\nx3 = 1.0\n[plant]\nkind = \"third-order\"\n\
+                    initial_state = [5.0, 0.0, 0.0]\n[controller]\nkind = \"proposed\"\n";
+        let err = Scenario::parse(text, "test.toml", &[]).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("parameters.x3 = 1: `x3` is a variable"),
+            "{err}"
+        );
     }
 }

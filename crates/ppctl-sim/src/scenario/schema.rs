@@ -4,6 +4,7 @@
 //! `docs/scenarios.md` documents each key.
 
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 
 /// A whole scenario file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -15,6 +16,9 @@ pub struct ScenarioFile {
     /// What the scenario shows.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub description: Option<String>,
+    /// `[parameters]`: named numbers every expression may use.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub parameters: BTreeMap<String, f64>,
     /// `[simulation]`.
     #[serde(default)]
     pub simulation: Simulation,
