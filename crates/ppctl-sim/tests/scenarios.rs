@@ -171,3 +171,20 @@ fn parameters_give_the_trajectory_of_the_numbers_they_name_bit_for_bit() {
     assert!(max_difference(&louder, &named, "u") > 1e-3);
     assert_eq!(max_difference(&louder, &literal, "u"), 0.0);
 }
+
+#[test]
+fn an_indexed_set_changes_one_element() {
+    let s = load("third-order-chain.toml", &["plant.initial_state.1=0.25"]);
+    let file = load("third-order-chain.toml", &[]);
+    let (a, b) = (&s.spec.plant.initial_state, &file.spec.plant.initial_state);
+    assert_eq!((a[0], a[1], a[2]), (b[0], 0.25, b[2]));
+    let err = Scenario::load(
+        &scenario_dir().join("third-order-chain.toml"),
+        &["plant.initial_state.3=1".to_string()],
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string().contains("has 3 elements, so index 3"),
+        "{err}"
+    );
+}

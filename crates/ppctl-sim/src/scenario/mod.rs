@@ -1,7 +1,8 @@
 //! Scenario files: a whole run — plant, reference, disturbance, actuator, controller,
 //! integrator, sampled-data settings — in one TOML file, validated key by key.
 //!
-//! Reading goes: TOML text → `--set key=value` overrides on the tree → serde with the path
+//! Reading goes: TOML text ([`parse_tree`]) → `--set key=value` overrides on the tree
+//! ([`apply_set`], [`set_value`]) → serde with the path
 //! of every key ([`schema`]) → defaults that depend on other keys and range checks
 //! ([`resolve`]) → the closed loop itself ([`build`]). Every failure is a
 //! [`ScenarioError`] naming the file, the key and the value; `docs/scenarios.md` documents
@@ -9,11 +10,13 @@
 
 pub mod build;
 mod error;
+mod overrides;
 pub mod resolve;
 pub mod schema;
 
 pub use build::Built;
 pub use error::{Problem, ScenarioError};
+pub use overrides::{apply_set, apply_sets, set_value};
 pub use schema::ScenarioFile;
 
 use std::path::Path;
@@ -40,16 +43,15 @@ impl Scenario {
 
     /// As [`load`](Self::load), from text; `origin` names it in messages.
     pub fn parse(text: &str, origin: &str, sets: &[String]) -> Result<Self, ScenarioError> {
-        let mut tree: toml::Table = toml::from_str(text).map_err(|e| syntax(origin, text, &e))?;
-        let mut problems = Vec::new();
-        for s in sets {
-            if let Err(p) = apply_set(&mut tree, s) {
-                problems.push(p);
-            }
-        }
-        if !problems.is_empty() {
-            return Err(invalid(origin, problems));
-        }
+        let mut tree = parse_tree(text, origin)?;
+        apply_sets(&mut tree, sets).map_err(|p| invalid(origin, p))?;
+        Self::from_tree(tree, origin)
+    }
+
+    /// Reads, resolves and validates a tree (from [`parse_tree`], with overrides applied by
+    /// [`apply_set`] or [`set_value`]); `origin` names it in messages. A study parses its
+    /// scenario once and calls this for each run's tree.
+    pub fn from_tree(tree: toml::Table, origin: &str) -> Result<Self, ScenarioError> {
         let tree = toml::Value::Table(tree);
         let spec: ScenarioFile = serde_path_to_error::deserialize(tree.clone())
             .map_err(|e| invalid(origin, vec![serde_problem(&tree, &e)]))?;
@@ -69,6 +71,12 @@ impl Scenario {
     pub fn build(&self) -> Result<Built, ScenarioError> {
         build::build(&self.spec).map_err(|p| invalid(&self.origin, p))
     }
+}
+
+/// The TOML tree of a scenario's text, not yet read as a scenario; `origin` names it in
+/// messages.
+pub fn parse_tree(text: &str, origin: &str) -> Result<toml::Table, ScenarioError> {
+    toml::from_str(text).map_err(|e| syntax(origin, text, &e))
 }
 
 fn invalid(origin: &str, problems: Vec<Problem>) -> ScenarioError {
@@ -93,52 +101,7 @@ fn syntax(origin: &str, text: &str, e: &toml::de::Error) -> ScenarioError {
     }
 }
 
-/// Applies one `key=value` override to the tree. The value is read as TOML (`3`, `1e-4`,
-/// `[2, 2, 2]`, `true`, `"rk4"`); anything that is not TOML is taken as a string, so
-/// `integrator=dopri5` works unquoted. An empty value (`key=`) removes the key, restoring its
-/// default. Missing tables are created.
-fn apply_set(tree: &mut toml::Table, set: &str) -> Result<(), Problem> {
-    let problem = |message: &str| Problem {
-        key: "--set".into(),
-        value: set.to_string(),
-        message: message.to_string(),
-    };
-    let (key, raw) = set
-        .split_once('=')
-        .ok_or_else(|| problem("expected key=value, e.g. controller.ts=3"))?;
-    let key = key.trim();
-    let parts: Vec<&str> = key.split('.').collect();
-    if parts.iter().any(|p| p.is_empty()) {
-        return Err(problem("the key is empty or has an empty part"));
-    }
-    let value = toml::from_str::<toml::Table>(&format!("v = {raw}"))
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| toml::Value::String(raw.trim().to_string()));
-    let (last, tables) = parts.split_last().expect("split yields one part");
-    let mut node = tree;
-    for (i, part) in tables.iter().enumerate() {
-        let entry = node
-            .entry(part.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        if !entry.is_table() {
-            return Err(Problem {
-                key: parts[..=i].join("."),
-                value: entry_repr(entry),
-                message: format!("is not a table, so `{key}` cannot be set"),
-            });
-        }
-        node = entry.as_table_mut().expect("checked above");
-    }
-    if raw.trim().is_empty() {
-        node.remove(*last);
-    } else {
-        node.insert(last.to_string(), value);
-    }
-    Ok(())
-}
-
-fn entry_repr(v: &toml::Value) -> String {
+pub(super) fn entry_repr(v: &toml::Value) -> String {
     match v {
         toml::Value::String(s) => format!("{s:?}"),
         other => other.to_string(),
