@@ -374,6 +374,22 @@ const SCENARIOS: &[ScenarioCase] = &[
     ("expression_syntax_error", Edit(&[r#"reference.yd = "sin(t""#]),
         &["reference.yd", "unclosed `(`"]),
     ("empty_expression", Edit(&[r#"disturbance.d = """#]), &["disturbance.d", "empty expression"]),
+    ("expression_with_an_unknown_name_lists_the_parameters", Edit(&[
+        "parameters.amp = 3.0", r#"disturbance.d = "ampl*sin(t)""#]),
+        &["disturbance.d", "unknown variable `ampl`", "allowed: t, x1, x2, amp"]),
+    // --------------------------------------------------------------------------------------------
+    // [parameters]
+    ("parameter_named_like_a_state", Edit(&["parameters.x1 = 1.0"]),
+        &["parameters.x1 = 1", "is a variable", "t, x1, x2"]),
+    ("parameter_named_like_a_constant", Edit(&["parameters.pi = 3.0"]),
+        &["parameters.pi = 3", "the constant `pi`"]),
+    ("parameter_named_like_a_function", Edit(&["parameters.sin = 1.0"]),
+        &["parameters.sin = 1", "the function `sin`"]),
+    ("parameter_name_not_a_name", Edit(&[r#"parameters."2a" = 1.0"#]),
+        &["parameters.2a = 1", "not a name"]),
+    ("infinite_parameter", Edit(&["parameters.a = inf"]), &["parameters.a = inf", "must be finite"]),
+    ("parameter_as_string", Edit(&[r#"parameters.a = "ten""#]),
+        &["parameters.a", "ten", "expected f64"]),
     // --------------------------------------------------------------------------------------------
     // Command lines
     ("no_plots_twice", Flags(&["--no-plots", "--no-plots"]),
@@ -388,6 +404,12 @@ const SCENARIOS: &[ScenarioCase] = &[
     ("set_of_an_unknown_key", Args(&["--set", "simulation.dtt=1e-4"]),
         &["simulation.dtt", "did you mean `dt`"]),
     ("set_of_a_bad_value", Args(&["--set", "controller.ts=nan"]), &["controller.ts = NaN", "> 0"]),
+    ("set_of_a_parameter_named_like_a_function", Args(&["--set", "parameters.exp=1"]),
+        &["parameters.exp = 1", "the function `exp`"]),
+    ("set_of_an_index_beyond_the_array", Args(&["--set", "plant.initial_state.2=1"]),
+        &["plant.initial_state = [5.0, 0.2]", "has 2 elements", "indices 0..=1"]),
+    ("set_of_an_index_into_a_number", Args(&["--set", "controller.ts.0=3"]),
+        &["controller.ts = 15", "is not a table or an array"]),
     ("verify_threshold_without_verify", Flags(&["--verify-threshold", "1e-3"]), &["--verify"]),
     ("negative_verify_threshold", Flags(&["--verify", "--verify-threshold=-1"]),
         &["--verify-threshold", "-1", "> 0"]),
