@@ -8,6 +8,7 @@ mod plot;
 mod report;
 mod reproduce;
 mod run;
+mod table;
 
 use clap::{Parser, Subcommand};
 use ppctl_sim::scenario::ScenarioError;

@@ -1,0 +1,729 @@
+//! The runs table of a study: named, typed columns of equal length, written as `runs.parquet`
+//! and `runs.csv` (issue 17), one row per run.
+//!
+//! A [`Table`] holds three kinds of [`Column`]: `f64` values that may be missing (a metric a
+//! failed run never reached, the time the funnel was left when it was not), `u64` counters
+//! (the run index, the seed, the steps) and strings (the status, the reason).
+//!
+//! ## The two files
+//!
+//! - **Parquet**, for pandas, polars, pyarrow, DuckDB and the like: typed, compact, and read
+//!   column by column. `F64` is a nullable `DOUBLE`, `U64` a non-null `INT64` annotated
+//!   `UINT_64` (pandas and polars read it as `uint64`), `Str` a non-null `BYTE_ARRAY` annotated
+//!   `UTF8`; the Arrow schema rides along in the file's metadata, as every Arrow writer does.
+//!   One row group, Snappy-compressed: Snappy is pyarrow's own default, so every reader that
+//!   reads Parquet at all reads it, and the `snap` crate behind it is small and pure Rust
+//!   (zstd would pull in a C build for files of a few hundred kilobytes).
+//!   [`read_parquet`] reads back what [`write_parquet`] wrote, for `study merge` and `--resume`.
+//! - **CSV**, for a spreadsheet or `grep`: a header row of the column names, then one line per
+//!   row, ends of line `\n`. Numbers are written in Rust's shortest round-trip form (`{}` of
+//!   `f64`: parsing the text gives the same bits back), a missing value as an empty field, and a
+//!   field is quoted only if it holds a comma, a double quote or an end of line, quotes inside
+//!   doubled (RFC 4180).
+//!
+//! **NaN and infinities are values, not missing**: Parquet stores their bits as they are, the
+//! CSV writes `NaN`, `inf` and `-inf` (pandas and polars read all three as floats). pandas then
+//! shows both NaN and missing as `NaN`; polars and pyarrow keep them apart (`NaN` vs `null`).
+//!
+//! **Byte for byte**: the same table gives the same bytes on every write: nothing in either file
+//! depends on the time, the machine or the thread count. The Parquet footer names its writer
+//! (`parquet-rs version 59.3.3`), which changes only with a new version of that crate, as the
+//! numbers may with a new ppctl; the study's manifest records the ppctl version for that reason.
+//!
+//! Every file goes through [`crate::output::write_atomic_with`]: a crash never leaves a file
+//! with the final name that is incomplete.
+
+// Until `ppctl study` (issue 17) writes and merges its runs tables, only the tests use this.
+#![allow(dead_code)]
+
+use crate::output::write_atomic_with;
+use anyhow::{bail, ensure, Context, Result};
+use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch, StringArray, UInt64Array};
+use arrow_schema::{DataType, Field, Schema};
+use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+use parquet::arrow::ArrowWriter;
+use parquet::basic::Compression;
+use parquet::file::properties::{WriterProperties, WriterVersion};
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+use std::sync::Arc;
+
+/// One column of a [`Table`].
+#[derive(Debug, Clone)]
+pub enum Column {
+    /// Real values; `None` is missing (an empty CSV field, a Parquet null).
+    F64(Vec<Option<f64>>),
+    /// Counters and indices (run, seed, steps); never missing.
+    U64(Vec<u64>),
+    /// Text (status, reason); never missing, possibly empty.
+    Str(Vec<String>),
+}
+
+impl Column {
+    /// The number of values.
+    pub fn len(&self) -> usize {
+        match self {
+            Column::F64(v) => v.len(),
+            Column::U64(v) => v.len(),
+            Column::Str(v) => v.len(),
+        }
+    }
+
+    /// Whether the column holds no values.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The kind's name, for messages: `f64`, `u64` or `str`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Column::F64(_) => "f64",
+            Column::U64(_) => "u64",
+            Column::Str(_) => "str",
+        }
+    }
+
+    /// An empty column of the same kind.
+    fn empty_like(&self) -> Column {
+        match self {
+            Column::F64(_) => Column::F64(Vec::new()),
+            Column::U64(_) => Column::U64(Vec::new()),
+            Column::Str(_) => Column::Str(Vec::new()),
+        }
+    }
+
+    /// Appends `other`'s values; the caller has checked that the kinds agree.
+    fn extend_from(&mut self, other: &Column) {
+        match (self, other) {
+            (Column::F64(a), Column::F64(b)) => a.extend_from_slice(b),
+            (Column::U64(a), Column::U64(b)) => a.extend_from_slice(b),
+            (Column::Str(a), Column::Str(b)) => a.extend_from_slice(b),
+            (a, b) => unreachable!("appending a {} column to a {} one", b.kind(), a.kind()),
+        }
+    }
+
+    /// The values in the order `order` gives (a permutation of the indices).
+    fn permuted(&self, order: &[usize]) -> Column {
+        match self {
+            Column::F64(v) => Column::F64(order.iter().map(|&i| v[i]).collect()),
+            Column::U64(v) => Column::U64(order.iter().map(|&i| v[i]).collect()),
+            Column::Str(v) => Column::Str(order.iter().map(|&i| v[i].clone()).collect()),
+        }
+    }
+
+    /// The Arrow type the column is stored as in Parquet.
+    fn data_type(&self) -> DataType {
+        match self {
+            Column::F64(_) => DataType::Float64,
+            Column::U64(_) => DataType::UInt64,
+            Column::Str(_) => DataType::Utf8,
+        }
+    }
+}
+
+/// Equal when every value is: `f64`s compare by their bits, so NaN equals NaN and `-0.0` does
+/// not equal `0.0`. Two equal tables write the same bytes.
+impl PartialEq for Column {
+    fn eq(&self, other: &Column) -> bool {
+        match (self, other) {
+            (Column::F64(a), Column::F64(b)) => {
+                a.len() == b.len()
+                    && a.iter()
+                        .zip(b)
+                        .all(|(x, y)| x.map(f64::to_bits) == y.map(f64::to_bits))
+            }
+            (Column::U64(a), Column::U64(b)) => a == b,
+            (Column::Str(a), Column::Str(b)) => a == b,
+            _ => false,
+        }
+    }
+}
+
+/// Named columns of equal length, in the order they were pushed; names are unique.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Table {
+    names: Vec<String>,
+    columns: Vec<Column>,
+}
+
+impl Table {
+    /// A table with no columns and no rows.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Appends a column; refuses an empty or repeated name and a length other than the
+    /// table's.
+    pub fn push_column(&mut self, name: impl Into<String>, column: Column) -> Result<()> {
+        let name = name.into();
+        ensure!(!name.is_empty(), "a column needs a name");
+        ensure!(
+            !self.names.contains(&name),
+            "column `{name}` is in the table already"
+        );
+        if let Some(first) = self.columns.first() {
+            ensure!(
+                column.len() == first.len(),
+                "column `{name}` has {} rows, the table {}",
+                column.len(),
+                first.len()
+            );
+        }
+        self.names.push(name);
+        self.columns.push(column);
+        Ok(())
+    }
+
+    /// The number of rows (0 for a table without columns).
+    pub fn len(&self) -> usize {
+        self.columns.first().map_or(0, Column::len)
+    }
+
+    /// Whether the table has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The column names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The columns, in the order of [`Table::names`].
+    pub fn columns(&self) -> &[Column] {
+        &self.columns
+    }
+
+    /// The column named `name`, if there is one.
+    pub fn column(&self, name: &str) -> Option<&Column> {
+        let i = self.names.iter().position(|n| n == name)?;
+        Some(&self.columns[i])
+    }
+
+    /// The rows of every part, one part after the other (the shards of a study, merged). All
+    /// parts must have the same columns, in the same order and of the same kinds; the error
+    /// names the first column that differs. No parts give an empty table.
+    pub fn concat(parts: &[Table]) -> Result<Table> {
+        let Some(first) = parts.first() else {
+            return Ok(Table::new());
+        };
+        for (p, part) in parts.iter().enumerate().skip(1) {
+            let width = first.names.len().max(part.names.len());
+            for i in 0..width {
+                match (first.names.get(i), part.names.get(i)) {
+                    (Some(a), Some(b)) if a != b => {
+                        bail!("part {p} has column `{b}` where part 0 has `{a}` (column {i})")
+                    }
+                    (Some(a), None) => bail!("part {p} lacks column `{a}` of part 0"),
+                    (None, Some(b)) => bail!("part {p} has column `{b}`, which part 0 lacks"),
+                    _ => {}
+                }
+                let (a, b) = (&first.columns[i], &part.columns[i]);
+                ensure!(
+                    a.kind() == b.kind(),
+                    "column `{}` is {} in part 0 but {} in part {p}",
+                    first.names[i],
+                    a.kind(),
+                    b.kind()
+                );
+            }
+        }
+        let mut columns: Vec<Column> = first.columns.iter().map(Column::empty_like).collect();
+        for part in parts {
+            for (c, pc) in columns.iter_mut().zip(&part.columns) {
+                c.extend_from(pc);
+            }
+        }
+        Ok(Table {
+            names: first.names.clone(),
+            columns,
+        })
+    }
+
+    /// Reorders every column by the values of the `u64` column `name`, ascending; rows with
+    /// equal keys keep their order.
+    pub fn sort_by_u64(&mut self, name: &str) -> Result<()> {
+        let key = match self.column(name) {
+            Some(Column::U64(v)) => v,
+            Some(c) => bail!(
+                "cannot sort by column `{name}`: it is {}, not u64",
+                c.kind()
+            ),
+            None => bail!("cannot sort by column `{name}`: the table has no such column"),
+        };
+        let mut order: Vec<usize> = (0..key.len()).collect();
+        order.sort_by_key(|&i| key[i]);
+        for c in &mut self.columns {
+            *c = c.permuted(&order);
+        }
+        Ok(())
+    }
+}
+
+/// Appends `s` as a CSV field, quoted only if it must be (RFC 4180).
+fn push_csv_field(out: &mut String, s: &str) {
+    if s.contains([',', '"', '\n', '\r']) {
+        out.push('"');
+        out.push_str(&s.replace('"', "\"\""));
+        out.push('"');
+    } else {
+        out.push_str(s);
+    }
+}
+
+/// The table as CSV text (see the module doc for the format).
+fn csv_text(t: &Table) -> String {
+    let mut s = String::with_capacity((t.len() + 1) * t.names.len() * 12);
+    for (j, name) in t.names.iter().enumerate() {
+        if j > 0 {
+            s.push(',');
+        }
+        push_csv_field(&mut s, name);
+    }
+    s.push('\n');
+    for i in 0..t.len() {
+        for (j, c) in t.columns.iter().enumerate() {
+            if j > 0 {
+                s.push(',');
+            }
+            match c {
+                Column::F64(v) => {
+                    if let Some(x) = v[i] {
+                        let _ = write!(s, "{x}");
+                    }
+                }
+                Column::U64(v) => {
+                    let _ = write!(s, "{}", v[i]);
+                }
+                Column::Str(v) => push_csv_field(&mut s, &v[i]),
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Writes `t` to `path` as CSV, atomically.
+pub fn write_csv(path: &Path, t: &Table) -> Result<()> {
+    let text = csv_text(t);
+    write_atomic_with(path, |tmp| {
+        let mut f = std::fs::File::create(tmp)?;
+        f.write_all(text.as_bytes())?;
+        Ok(())
+    })
+}
+
+/// The table as one Arrow record batch, with its schema.
+fn record_batch(t: &Table) -> Result<RecordBatch> {
+    let fields: Vec<Field> = t
+        .names
+        .iter()
+        .zip(&t.columns)
+        .map(|(n, c)| Field::new(n, c.data_type(), matches!(c, Column::F64(_))))
+        .collect();
+    let arrays: Vec<ArrayRef> = t
+        .columns
+        .iter()
+        .map(|c| -> ArrayRef {
+            match c {
+                Column::F64(v) => Arc::new(Float64Array::from(v.clone())),
+                Column::U64(v) => Arc::new(UInt64Array::from(v.clone())),
+                Column::Str(v) => Arc::new(StringArray::from(v.clone())),
+            }
+        })
+        .collect();
+    Ok(RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays)?)
+}
+
+/// The writer's settings, every one that shapes the bytes set here rather than left to the
+/// crate's defaults, so that an upgrade does not change the files silently.
+fn writer_properties() -> WriterProperties {
+    WriterProperties::builder()
+        .set_writer_version(WriterVersion::PARQUET_1_0)
+        .set_compression(Compression::SNAPPY)
+        .set_dictionary_enabled(true)
+        .build()
+}
+
+/// Writes `t` to `path` as Parquet, atomically. A table needs at least one column.
+pub fn write_parquet(path: &Path, t: &Table) -> Result<()> {
+    ensure!(
+        !t.names.is_empty(),
+        "cannot write {}: the table has no columns",
+        path.display()
+    );
+    let batch = record_batch(t)?;
+    write_atomic_with(path, |tmp| {
+        let file = std::fs::File::create(tmp)?;
+        let mut w = ArrowWriter::try_new(file, batch.schema(), Some(writer_properties()))?;
+        w.write(&batch)?;
+        w.close()?;
+        Ok(())
+    })
+}
+
+/// Reads a Parquet file that [`write_parquet`] wrote: `DOUBLE` columns as `F64`, unsigned
+/// 64-bit ones as `U64`, UTF-8 ones as `Str`. Any other type, or a null outside an `F64`
+/// column, is an error naming the file and the column.
+pub fn read_parquet(path: &Path) -> Result<Table> {
+    read_parquet_inner(path).with_context(|| format!("cannot read {}", path.display()))
+}
+
+fn read_parquet_inner(path: &Path) -> Result<Table> {
+    let file = std::fs::File::open(path)?;
+    let builder = ParquetRecordBatchReaderBuilder::try_new(file)?;
+    let schema = builder.schema().clone();
+    let mut columns = Vec::with_capacity(schema.fields().len());
+    for f in schema.fields() {
+        columns.push(match f.data_type() {
+            DataType::Float64 => Column::F64(Vec::new()),
+            DataType::UInt64 => Column::U64(Vec::new()),
+            DataType::Utf8 => Column::Str(Vec::new()),
+            other => bail!(
+                "column `{}` is of type {other}, not f64, u64 or utf8",
+                f.name()
+            ),
+        });
+    }
+    for batch in builder.build()? {
+        let batch = batch?;
+        for ((c, a), f) in columns.iter_mut().zip(batch.columns()).zip(schema.fields()) {
+            ensure!(
+                matches!(c, Column::F64(_)) || a.null_count() == 0,
+                "column `{}` holds missing values, which only f64 columns may",
+                f.name()
+            );
+            let wrong = || format!("column `{}` changes type between batches", f.name());
+            match c {
+                Column::F64(v) => v.extend(
+                    a.as_any()
+                        .downcast_ref::<Float64Array>()
+                        .with_context(wrong)?
+                        .iter(),
+                ),
+                Column::U64(v) => v.extend_from_slice(
+                    a.as_any()
+                        .downcast_ref::<UInt64Array>()
+                        .with_context(wrong)?
+                        .values(),
+                ),
+                Column::Str(v) => v.extend(
+                    a.as_any()
+                        .downcast_ref::<StringArray>()
+                        .with_context(wrong)?
+                        .iter()
+                        .map(|s| s.unwrap_or_default().to_owned()),
+                ),
+            }
+        }
+    }
+    let mut t = Table::new();
+    for (f, c) in schema.fields().iter().zip(columns) {
+        t.push_column(f.name().clone(), c)?;
+    }
+    Ok(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::PathBuf;
+
+    fn temp_dir(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("ppctl-table-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    /// A runs table as a study writes it, with every awkward value: missing, NaN, ±inf, -0,
+    /// the extremes of u64, strings that need quotes and one that is not ASCII.
+    fn sample() -> Table {
+        let mut t = Table::new();
+        t.push_column("run", Column::U64(vec![0, 1, 2, 3])).unwrap();
+        t.push_column("seed", Column::U64(vec![u64::MAX, 0, 42, 7]))
+            .unwrap();
+        t.push_column(
+            "controller.ts",
+            Column::F64(vec![Some(3.0), Some(0.1), Some(-0.0), Some(1e-7)]),
+        )
+        .unwrap();
+        t.push_column(
+            "funnel_left_at",
+            Column::F64(vec![
+                None,
+                Some(f64::NAN),
+                Some(f64::INFINITY),
+                Some(-2.5e10),
+            ]),
+        )
+        .unwrap();
+        t.push_column(
+            "status",
+            Column::Str(
+                ["complete", "incomplete", "error", "complete"]
+                    .map(String::from)
+                    .to_vec(),
+            ),
+        )
+        .unwrap();
+        t.push_column(
+            "reason",
+            Column::Str(
+                [
+                    "",
+                    "left the funnel, lower bound",
+                    "said \"no\"\nthen stopped",
+                    "τ ≤ 0",
+                ]
+                .map(String::from)
+                .to_vec(),
+            ),
+        )
+        .unwrap();
+        t
+    }
+
+    fn runs(t: &Table) -> Vec<u64> {
+        match t.column("run") {
+            Some(Column::U64(v)) => v.clone(),
+            other => panic!("no u64 column run: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn push_column_refuses_a_length_a_repeat_and_no_name() {
+        let mut t = Table::new();
+        t.push_column("a", Column::U64(vec![1, 2])).unwrap();
+        let e = t.push_column("b", Column::F64(vec![None])).unwrap_err();
+        assert_eq!(e.to_string(), "column `b` has 1 rows, the table 2");
+        let e = t.push_column("a", Column::U64(vec![3, 4])).unwrap_err();
+        assert_eq!(e.to_string(), "column `a` is in the table already");
+        assert!(t.push_column("", Column::U64(vec![3, 4])).is_err());
+        assert_eq!(t.len(), 2);
+        assert_eq!(t.names(), ["a"]);
+        assert!(t.column("b").is_none());
+    }
+
+    #[test]
+    fn parquet_round_trip_keeps_every_value_and_bit() {
+        let d = temp_dir("round-trip");
+        let p = d.join("runs.parquet");
+        let t = sample();
+        write_parquet(&p, &t).unwrap();
+        let back = read_parquet(&p).unwrap();
+        assert_eq!(back, t);
+        // Equality is by bits, so this checks NaN stayed NaN and -0 stayed -0.
+        let Some(Column::F64(v)) = back.column("funnel_left_at") else {
+            panic!("funnel_left_at is not f64");
+        };
+        assert!(v[0].is_none() && v[1].unwrap().is_nan());
+    }
+
+    #[test]
+    fn parquet_round_trip_of_a_table_without_rows() {
+        let d = temp_dir("no-rows");
+        let p = d.join("runs.parquet");
+        let mut t = Table::new();
+        t.push_column("run", Column::U64(vec![])).unwrap();
+        t.push_column("x", Column::F64(vec![])).unwrap();
+        t.push_column("status", Column::Str(vec![])).unwrap();
+        write_parquet(&p, &t).unwrap();
+        assert_eq!(read_parquet(&p).unwrap(), t);
+    }
+
+    #[test]
+    fn a_table_without_columns_is_no_parquet_file() {
+        let d = temp_dir("no-columns");
+        let p = d.join("runs.parquet");
+        assert!(write_parquet(&p, &Table::new()).is_err());
+        assert!(!p.exists());
+    }
+
+    #[test]
+    fn repeated_writes_give_identical_bytes() {
+        let d = temp_dir("repeat");
+        let t = sample();
+        for name in ["a", "b"] {
+            write_parquet(&d.join(format!("{name}.parquet")), &t).unwrap();
+            write_csv(&d.join(format!("{name}.csv")), &t).unwrap();
+        }
+        for ext in ["parquet", "csv"] {
+            let a = std::fs::read(d.join(format!("a.{ext}"))).unwrap();
+            let b = std::fs::read(d.join(format!("b.{ext}"))).unwrap();
+            assert_eq!(a, b, "two writes of the same table differ ({ext})");
+        }
+        // A copy built anew (not a clone) writes the same file too.
+        write_parquet(&d.join("c.parquet"), &sample()).unwrap();
+        assert_eq!(
+            std::fs::read(d.join("a.parquet")).unwrap(),
+            std::fs::read(d.join("c.parquet")).unwrap()
+        );
+    }
+
+    #[test]
+    fn csv_quotes_only_what_must_be_and_writes_floats_round_trip() {
+        let expected = "run,seed,controller.ts,funnel_left_at,status,reason\n\
+                        0,18446744073709551615,3,,complete,\n\
+                        1,0,0.1,NaN,incomplete,\"left the funnel, lower bound\"\n\
+                        2,42,-0,inf,error,\"said \"\"no\"\"\nthen stopped\"\n\
+                        3,7,0.0000001,-25000000000,complete,τ ≤ 0\n";
+        assert_eq!(csv_text(&sample()), expected);
+        let d = temp_dir("csv");
+        let p = d.join("runs.csv");
+        write_csv(&p, &sample()).unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), expected);
+    }
+
+    #[test]
+    fn csv_floats_parse_back_to_the_same_bits() {
+        let xs = [
+            0.1 + 0.2,
+            1.0 / 3.0,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            5e-324,
+            -1e21,
+        ];
+        let mut t = Table::new();
+        t.push_column("x", Column::F64(xs.map(Some).to_vec()))
+            .unwrap();
+        let text = csv_text(&t);
+        let back: Vec<u64> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.parse::<f64>().unwrap().to_bits())
+            .collect();
+        assert_eq!(back, xs.map(f64::to_bits));
+    }
+
+    #[test]
+    fn concat_appends_the_rows_of_every_part() {
+        let t = sample();
+        let all = Table::concat(&[t.clone(), t.clone(), t.clone()]).unwrap();
+        assert_eq!(all.len(), 12);
+        assert_eq!(all.names(), t.names());
+        assert_eq!(runs(&all), [0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3]);
+        assert_eq!(Table::concat(&[]).unwrap(), Table::new());
+        assert_eq!(Table::concat(std::slice::from_ref(&t)).unwrap(), t);
+    }
+
+    #[test]
+    fn concat_names_the_column_that_differs() {
+        let t = sample();
+        let mut renamed = t.clone();
+        renamed.names[3] = "left_at".into();
+        let e = Table::concat(&[t.clone(), renamed]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "part 1 has column `left_at` where part 0 has `funnel_left_at` (column 3)"
+        );
+
+        let mut retyped = t.clone();
+        retyped.columns[1] = Column::F64(vec![None; 4]);
+        let e = Table::concat(&[t.clone(), t.clone(), retyped]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "column `seed` is u64 in part 0 but f64 in part 2"
+        );
+
+        let mut shorter = t.clone();
+        shorter.names.pop();
+        shorter.columns.pop();
+        let e = Table::concat(&[t.clone(), shorter.clone()]).unwrap_err();
+        assert_eq!(e.to_string(), "part 1 lacks column `reason` of part 0");
+        let e = Table::concat(&[shorter, t]).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "part 1 has column `reason`, which part 0 lacks"
+        );
+    }
+
+    #[test]
+    fn sort_by_u64_reorders_every_column_together() {
+        // Shards hold runs interleaved: 0, 3 / 1, 4 / 2 (and a repeat of run 1 to show
+        // stability).
+        let part = |run: &[u64], x: &[Option<f64>], s: &[&str]| {
+            let mut t = Table::new();
+            t.push_column("run", Column::U64(run.to_vec())).unwrap();
+            t.push_column("x", Column::F64(x.to_vec())).unwrap();
+            t.push_column("s", Column::Str(s.iter().map(|s| s.to_string()).collect()))
+                .unwrap();
+            t
+        };
+        let mut all = Table::concat(&[
+            part(&[0, 3], &[Some(0.0), Some(3.0)], &["a", "d"]),
+            part(&[1, 4, 1], &[None, Some(4.0), Some(1.5)], &["b", "e", "b2"]),
+            part(&[2], &[Some(f64::NAN)], &["c"]),
+        ])
+        .unwrap();
+        all.sort_by_u64("run").unwrap();
+        let expected = part(
+            &[0, 1, 1, 2, 3, 4],
+            &[
+                Some(0.0),
+                None,
+                Some(1.5),
+                Some(f64::NAN),
+                Some(3.0),
+                Some(4.0),
+            ],
+            &["a", "b", "b2", "c", "d", "e"],
+        );
+        assert_eq!(all, expected);
+
+        let e = all.sort_by_u64("x").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "cannot sort by column `x`: it is f64, not u64"
+        );
+        assert!(all.sort_by_u64("nope").is_err());
+    }
+
+    #[test]
+    fn a_failed_write_leaves_no_file() {
+        let d = temp_dir("atomic");
+        // The file cannot even be created: nothing appears.
+        let missing = d.join("no-such-folder").join("runs.parquet");
+        assert!(write_parquet(&missing, &sample()).is_err());
+        assert!(write_csv(&missing.with_extension("csv"), &sample()).is_err());
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0);
+
+        // The whole file is written, then the rename fails (a non-empty folder holds the
+        // final name): the complete temporary file is removed, no file takes the name.
+        for name in ["runs.parquet", "runs.csv"] {
+            let p = d.join(name);
+            std::fs::create_dir_all(p.join("occupied")).unwrap();
+            let result = if name.ends_with("parquet") {
+                write_parquet(&p, &sample())
+            } else {
+                write_csv(&p, &sample())
+            };
+            let e = format!("{:#}", result.unwrap_err());
+            assert!(
+                e.starts_with(&format!("cannot write {}", p.display())),
+                "{e}"
+            );
+            assert!(p.is_dir());
+        }
+        let mut left: Vec<_> = std::fs::read_dir(&d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["runs.csv", "runs.parquet"]);
+    }
+
+    #[test]
+    fn reading_a_file_that_is_not_parquet_names_it() {
+        let d = temp_dir("not-parquet");
+        let p = d.join("runs.parquet");
+        std::fs::write(&p, b"run,seed\n0,1\n").unwrap();
+        let e = format!("{:#}", read_parquet(&p).unwrap_err());
+        assert!(
+            e.starts_with(&format!("cannot read {}", p.display())),
+            "{e}"
+        );
+    }
+}
