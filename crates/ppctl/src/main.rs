@@ -11,6 +11,7 @@ mod run;
 // Until `ppctl study` (issue 17) calls the study figures, they are used by their tests only.
 #[allow(dead_code)]
 mod study_figures;
+mod table;
 
 use clap::{Parser, Subcommand};
 use ppctl_sim::scenario::ScenarioError;
