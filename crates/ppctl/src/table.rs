@@ -10,10 +10,13 @@
 //! - **Parquet**, for pandas, polars, pyarrow, DuckDB and the like: typed, compact, and read
 //!   column by column. `F64` is a nullable `DOUBLE`, `U64` a non-null `INT64` annotated
 //!   `UINT_64` (pandas and polars read it as `uint64`), `Str` a non-null `BYTE_ARRAY` annotated
-//!   `UTF8`; the Arrow schema rides along in the file's metadata, as every Arrow writer does.
-//!   One row group, Snappy-compressed: Snappy is pyarrow's own default, so every reader that
-//!   reads Parquet at all reads it, and the `snap` crate behind it is small and pure Rust
-//!   (zstd would pull in a C build for files of a few hundred kilobytes).
+//!   `UTF8`. One row group, Snappy-compressed: Snappy is pyarrow's own default, so every
+//!   reader that reads Parquet at all reads it, and the `snap` crate behind it is small and
+//!   pure Rust (zstd would pull in a C build for files of a few hundred kilobytes).
+//!   The file is written column by column with the `parquet` crate's own writer, without its
+//!   Arrow bridge: a flat table of three types needs none of Arrow, and the bridge (the
+//!   `arrow-*` crates and parquet's `arrow` module) would triple the release build of ppctl.
+//!   Readers take the types from Parquet's own annotations; no Arrow schema is embedded.
 //!   [`read_parquet`] reads back what [`write_parquet`] wrote, for `study merge` and `--resume`.
 //! - **CSV**, for a spreadsheet or `grep`: a header row of the column names, then one line per
 //!   row, ends of line `\n`. Numbers are written in Rust's shortest round-trip form (`{}` of
@@ -38,12 +41,13 @@
 
 use crate::output::write_atomic_with;
 use anyhow::{bail, ensure, Context, Result};
-use arrow_array::{Array, ArrayRef, Float64Array, RecordBatch, StringArray, UInt64Array};
-use arrow_schema::{DataType, Field, Schema};
-use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-use parquet::arrow::ArrowWriter;
-use parquet::basic::Compression;
+use parquet::basic::{Compression, LogicalType, Repetition, Type as PhysicalType};
+use parquet::column::reader::ColumnReader;
+use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::properties::{WriterProperties, WriterVersion};
+use parquet::file::reader::{FileReader, SerializedFileReader};
+use parquet::file::writer::SerializedFileWriter;
+use parquet::schema::types::{ColumnDescriptor, Type};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
@@ -112,13 +116,25 @@ impl Column {
         }
     }
 
-    /// The Arrow type the column is stored as in Parquet.
-    fn data_type(&self) -> DataType {
-        match self {
-            Column::F64(_) => DataType::Float64,
-            Column::U64(_) => DataType::UInt64,
-            Column::Str(_) => DataType::Utf8,
-        }
+    /// The Parquet field the column is stored as (see the module doc).
+    fn parquet_type(&self, name: &str) -> Result<Type> {
+        let (physical, logical, repetition) = match self {
+            Column::F64(_) => (PhysicalType::DOUBLE, None, Repetition::OPTIONAL),
+            Column::U64(_) => (
+                PhysicalType::INT64,
+                Some(LogicalType::integer(64, false)),
+                Repetition::REQUIRED,
+            ),
+            Column::Str(_) => (
+                PhysicalType::BYTE_ARRAY,
+                Some(LogicalType::String),
+                Repetition::REQUIRED,
+            ),
+        };
+        Ok(Type::primitive_type_builder(name, physical)
+            .with_logical_type(logical)
+            .with_repetition(repetition)
+            .build()?)
     }
 }
 
@@ -314,28 +330,6 @@ pub fn write_csv(path: &Path, t: &Table) -> Result<()> {
     })
 }
 
-/// The table as one Arrow record batch, with its schema.
-fn record_batch(t: &Table) -> Result<RecordBatch> {
-    let fields: Vec<Field> = t
-        .names
-        .iter()
-        .zip(&t.columns)
-        .map(|(n, c)| Field::new(n, c.data_type(), matches!(c, Column::F64(_))))
-        .collect();
-    let arrays: Vec<ArrayRef> = t
-        .columns
-        .iter()
-        .map(|c| -> ArrayRef {
-            match c {
-                Column::F64(v) => Arc::new(Float64Array::from(v.clone())),
-                Column::U64(v) => Arc::new(UInt64Array::from(v.clone())),
-                Column::Str(v) => Arc::new(StringArray::from(v.clone())),
-            }
-        })
-        .collect();
-    Ok(RecordBatch::try_new(Arc::new(Schema::new(fields)), arrays)?)
-}
-
 /// The writer's settings, every one that shapes the bytes set here rather than left to the
 /// crate's defaults, so that an upgrade does not change the files silently.
 fn writer_properties() -> WriterProperties {
@@ -353,74 +347,135 @@ pub fn write_parquet(path: &Path, t: &Table) -> Result<()> {
         "cannot write {}: the table has no columns",
         path.display()
     );
-    let batch = record_batch(t)?;
+    let fields = t
+        .names
+        .iter()
+        .zip(&t.columns)
+        .map(|(n, c)| c.parquet_type(n).map(Arc::new))
+        .collect::<Result<Vec<_>>>()?;
+    let schema = Arc::new(
+        Type::group_type_builder("runs")
+            .with_fields(fields)
+            .build()?,
+    );
     write_atomic_with(path, |tmp| {
         let file = std::fs::File::create(tmp)?;
-        let mut w = ArrowWriter::try_new(file, batch.schema(), Some(writer_properties()))?;
-        w.write(&batch)?;
+        let mut w = SerializedFileWriter::new(file, schema, Arc::new(writer_properties()))?;
+        // One row group; none for no rows, as Arrow's writer does.
+        if !t.is_empty() {
+            let mut rg = w.next_row_group()?;
+            for c in &t.columns {
+                let mut cw = rg.next_column()?.context("fewer columns than the schema")?;
+                match c {
+                    Column::F64(v) => {
+                        // Present values, and a definition level per row: 1 present, 0 missing.
+                        let values: Vec<f64> = v.iter().flatten().copied().collect();
+                        let defined: Vec<i16> = v.iter().map(|x| i16::from(x.is_some())).collect();
+                        cw.typed::<DoubleType>()
+                            .write_batch(&values, Some(&defined), None)?;
+                    }
+                    Column::U64(v) => {
+                        // UINT_64 is stored as the bits of an INT64.
+                        let values: Vec<i64> = v.iter().map(|&x| x as i64).collect();
+                        cw.typed::<Int64Type>().write_batch(&values, None, None)?;
+                    }
+                    Column::Str(v) => {
+                        let values: Vec<ByteArray> =
+                            v.iter().map(|s| ByteArray::from(s.as_str())).collect();
+                        cw.typed::<ByteArrayType>()
+                            .write_batch(&values, None, None)?;
+                    }
+                }
+                cw.close()?;
+            }
+            rg.close()?;
+        }
         w.close()?;
         Ok(())
     })
 }
 
-/// Reads a Parquet file that [`write_parquet`] wrote: `DOUBLE` columns as `F64`, unsigned
-/// 64-bit ones as `U64`, UTF-8 ones as `Str`. Any other type, or a null outside an `F64`
-/// column, is an error naming the file and the column.
+/// Reads a Parquet file that [`write_parquet`] wrote: its flat columns of optional `DOUBLE`
+/// as `F64`, required unsigned `INT64` as `U64` and required UTF-8 `BYTE_ARRAY` as `Str`.
+/// Any other column is an error naming the file and the column.
 pub fn read_parquet(path: &Path) -> Result<Table> {
     read_parquet_inner(path).with_context(|| format!("cannot read {}", path.display()))
 }
 
+/// The empty column a Parquet leaf column is read into, if it is one [`write_parquet`] writes.
+fn column_for(d: &ColumnDescriptor) -> Result<Column> {
+    let optional = d.self_type().get_basic_info().repetition() == Repetition::OPTIONAL;
+    let logical = d.logical_type_ref();
+    Ok(match (d.physical_type(), logical, optional) {
+        (PhysicalType::DOUBLE, None, true) => Column::F64(Vec::new()),
+        (PhysicalType::INT64, Some(LogicalType::Integer(i)), false)
+            if i.bit_width == 64 && !i.is_signed =>
+        {
+            Column::U64(Vec::new())
+        }
+        (PhysicalType::BYTE_ARRAY, Some(LogicalType::String), false) => Column::Str(Vec::new()),
+        (physical, logical, optional) => bail!(
+            "column `{}` is {} {physical} ({logical:?}), not optional double, \
+             required uint64 or required utf8",
+            d.path(),
+            if optional { "optional" } else { "required" }
+        ),
+    })
+}
+
 fn read_parquet_inner(path: &Path) -> Result<Table> {
-    let file = std::fs::File::open(path)?;
-    let builder = ParquetRecordBatchReaderBuilder::try_new(file)?;
-    let schema = builder.schema().clone();
-    let mut columns = Vec::with_capacity(schema.fields().len());
-    for f in schema.fields() {
-        columns.push(match f.data_type() {
-            DataType::Float64 => Column::F64(Vec::new()),
-            DataType::UInt64 => Column::U64(Vec::new()),
-            DataType::Utf8 => Column::Str(Vec::new()),
-            other => bail!(
-                "column `{}` is of type {other}, not f64, u64 or utf8",
-                f.name()
-            ),
-        });
-    }
-    for batch in builder.build()? {
-        let batch = batch?;
-        for ((c, a), f) in columns.iter_mut().zip(batch.columns()).zip(schema.fields()) {
-            ensure!(
-                matches!(c, Column::F64(_)) || a.null_count() == 0,
-                "column `{}` holds missing values, which only f64 columns may",
-                f.name()
-            );
-            let wrong = || format!("column `{}` changes type between batches", f.name());
-            match c {
-                Column::F64(v) => v.extend(
-                    a.as_any()
-                        .downcast_ref::<Float64Array>()
-                        .with_context(wrong)?
-                        .iter(),
-                ),
-                Column::U64(v) => v.extend_from_slice(
-                    a.as_any()
-                        .downcast_ref::<UInt64Array>()
-                        .with_context(wrong)?
-                        .values(),
-                ),
-                Column::Str(v) => v.extend(
-                    a.as_any()
-                        .downcast_ref::<StringArray>()
-                        .with_context(wrong)?
-                        .iter()
-                        .map(|s| s.unwrap_or_default().to_owned()),
-                ),
+    let reader = SerializedFileReader::new(std::fs::File::open(path)?)?;
+    let schema = reader.metadata().file_metadata().schema_descr();
+    ensure!(
+        schema.root_schema().get_fields().len() == schema.num_columns(),
+        "the columns are nested; a runs table is flat"
+    );
+    let mut columns = schema
+        .columns()
+        .iter()
+        .map(|d| column_for(d))
+        .collect::<Result<Vec<_>>>()?;
+    for g in 0..reader.num_row_groups() {
+        let rg = reader.get_row_group(g)?;
+        let rows = usize::try_from(rg.metadata().num_rows())?;
+        for (i, c) in columns.iter_mut().enumerate() {
+            let name = schema.column(i).path().string();
+            let short = || format!("column `{name}` ends before its row group's {rows} rows");
+            match (c, rg.get_column_reader(i)?) {
+                (Column::F64(v), ColumnReader::DoubleColumnReader(mut r)) => {
+                    let (mut values, mut defined) = (Vec::new(), Vec::new());
+                    let (n, ..) = r.read_records(rows, Some(&mut defined), None, &mut values)?;
+                    ensure!(n == rows, short());
+                    let mut present = values.into_iter();
+                    for d in defined {
+                        v.push(if d == 1 { present.next() } else { None });
+                    }
+                }
+                (Column::U64(v), ColumnReader::Int64ColumnReader(mut r)) => {
+                    let mut values = Vec::new();
+                    let (n, ..) = r.read_records(rows, None, None, &mut values)?;
+                    ensure!(n == rows, short());
+                    v.extend(values.into_iter().map(|x| x as u64));
+                }
+                (Column::Str(v), ColumnReader::ByteArrayColumnReader(mut r)) => {
+                    let mut values = Vec::new();
+                    let (n, ..) = r.read_records(rows, None, None, &mut values)?;
+                    ensure!(n == rows, short());
+                    for s in values {
+                        v.push(
+                            s.as_utf8()
+                                .with_context(|| format!("column `{name}` holds invalid UTF-8"))?
+                                .to_owned(),
+                        );
+                    }
+                }
+                _ => unreachable!("column_for chose the column by its physical type"),
             }
         }
     }
     let mut t = Table::new();
-    for (f, c) in schema.fields().iter().zip(columns) {
-        t.push_column(f.name().clone(), c)?;
+    for (d, c) in schema.columns().iter().zip(columns) {
+        t.push_column(d.name(), c)?;
     }
     Ok(t)
 }
@@ -529,6 +584,22 @@ mod tests {
         t.push_column("run", Column::U64(vec![])).unwrap();
         t.push_column("x", Column::F64(vec![])).unwrap();
         t.push_column("status", Column::Str(vec![])).unwrap();
+        write_parquet(&p, &t).unwrap();
+        assert_eq!(read_parquet(&p).unwrap(), t);
+    }
+
+    #[test]
+    fn a_table_of_many_pages_round_trips() {
+        // Some 2.4 MB of doubles: several data pages, read back across their boundaries.
+        let n = 300_000u64;
+        let mut t = Table::new();
+        t.push_column("run", Column::U64((0..n).collect())).unwrap();
+        let x = (0..n).map(|i| (i % 7 != 0).then(|| (i as f64).sqrt()));
+        t.push_column("x", Column::F64(x.collect())).unwrap();
+        let s = (0..n).map(|i| format!("s{}", i % 1000));
+        t.push_column("s", Column::Str(s.collect())).unwrap();
+        let d = temp_dir("pages");
+        let p = d.join("runs.parquet");
         write_parquet(&p, &t).unwrap();
         assert_eq!(read_parquet(&p).unwrap(), t);
     }
