@@ -8,8 +8,7 @@ mod plot;
 mod report;
 mod reproduce;
 mod run;
-// Until `ppctl study` (issue 17) calls the study figures, they are used by their tests only.
-#[allow(dead_code)]
+mod study;
 mod study_figures;
 mod table;
 
@@ -54,6 +53,28 @@ enum Command {
         /// Threshold of --verify.
         #[arg(long, default_value_t = 1e-6, requires = "verify", value_parser = positive_f64)]
         verify_threshold: f64,
+    },
+    /// Run a study: one scenario over grids of its keys and random draws, in parallel;
+    /// runs.csv, runs.parquet, summary.json, summary.md and figures (see docs/studies.md).
+    Study {
+        /// The study file (TOML).
+        study: PathBuf,
+        /// Output directory (default: `studies/out/<study file stem>`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: every core).
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+        threads: Option<u16>,
+        /// Complete an interrupted study in its output folder, without redoing finished runs.
+        #[arg(long)]
+        resume: bool,
+        /// Write no figures.
+        #[arg(long)]
+        no_plots: bool,
+        /// Override a key by its dotted path: `study.…` keys change the study, others the
+        /// scenario of every run (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
     },
     /// Validate a scenario without running it and print it with every default.
     Check {
@@ -103,6 +124,24 @@ fn main() -> ExitCode {
             verify.then_some(*verify_threshold),
         ),
         Command::Check { scenario, sets } => run::check(scenario, sets),
+        Command::Study {
+            study,
+            out,
+            threads,
+            resume,
+            no_plots,
+            sets,
+        } => {
+            let out = out.clone().unwrap_or_else(|| study::default_out(study));
+            study::study(&study::Options {
+                path: study,
+                out: &out,
+                threads: threads.map(usize::from),
+                resume: *resume,
+                plots: !no_plots,
+                sets,
+            })
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

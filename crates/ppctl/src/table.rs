@@ -36,7 +36,8 @@
 //! Every file goes through [`crate::output::write_atomic_with`]: a crash never leaves a file
 //! with the final name that is incomplete.
 
-// Until `ppctl study` (issue 17) writes and merges its runs tables, only the tests use this.
+// Reading back, concatenating and sorting serve merging a study's shards, which `ppctl study`
+// does not do yet; until it does, only the tests use them.
 #![allow(dead_code)]
 
 use crate::output::write_atomic_with;

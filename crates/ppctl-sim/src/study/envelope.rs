@@ -3,16 +3,16 @@
 //! Each finished run is reduced to its error on a fixed time grid (linear interpolation
 //! between its samples, nothing after it stopped) and added to one histogram per grid time.
 //! The bins are symmetric-logarithmic: $\lvert e\rvert$ from $10^{-6}$ to $10^{3}$ in
-//! [`BINS_PER_SIGN`] bins per sign, equal in $\ln\lvert e\rvert$, plus one bin for
+//! [`BINS_PER_SIGN`] bins per sign, equal in $\ln\lvert e\rvert$ (2.2% wide), plus one bin for
 //! $\lvert e\rvert < 10^{-6}$ and one per sign beyond $10^3$. A quantile is then known to
-//! within one bin, about 4% of its value (or $10^{-6}$ absolute); the minimum and maximum are
-//! exact. Histograms add, so the envelope is the same for any order of the runs, thread count
+//! within half a bin, about 1.1% of its value (or $10^{-6}$ absolute); the minimum and maximum
+//! are exact. Histograms add, so the envelope is the same for any order of the runs, thread count
 //! or shard split.
 
 use serde::{Deserialize, Serialize};
 
 /// Bins per sign between $10^{-6}$ and $10^{3}$.
-pub const BINS_PER_SIGN: usize = 240;
+pub const BINS_PER_SIGN: usize = 960;
 const LOG_LO: f64 = -6.0 * core::f64::consts::LN_10;
 const LOG_HI: f64 = 3.0 * core::f64::consts::LN_10;
 /// Negative overflow, the negative bins (large to small), the zero bin, the positive bins,
@@ -202,7 +202,7 @@ mod tests {
         assert!(bins.windows(2).all(|w| w[0] <= w[1]), "{bins:?}");
         for &v in &[0.5_f64, -0.3, 0.01, 7.0] {
             let c = centre(bin(v));
-            assert!((c / v - 1.0).abs() < 0.05, "{v} -> {c}");
+            assert!((c / v - 1.0).abs() < 0.012, "{v} -> {c}");
         }
         assert_eq!(centre(bin(1e-9)), 0.0);
     }
@@ -217,9 +217,9 @@ mod tests {
         }
         let q = env.quantiles();
         assert_eq!((q.min[0], q.max[0]), (0.01, 1.0));
-        assert!((q.p50[1] / 0.5 - 1.0).abs() < 0.05, "{}", q.p50[1]);
-        assert!((q.p05[1] / 0.05 - 1.0).abs() < 0.05, "{}", q.p05[1]);
-        assert!((q.p95[2] / 0.95 - 1.0).abs() < 0.05, "{}", q.p95[2]);
+        assert!((q.p50[1] / 0.5 - 1.0).abs() < 0.012, "{}", q.p50[1]);
+        assert!((q.p05[1] / 0.05 - 1.0).abs() < 0.012, "{}", q.p05[1]);
+        assert!((q.p95[2] / 0.95 - 1.0).abs() < 0.012, "{}", q.p95[2]);
     }
 
     #[test]

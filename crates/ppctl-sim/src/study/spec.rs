@@ -23,7 +23,7 @@
 
 use super::axis::{Axis, AxisSpec};
 use super::design::{Design, RunPoint, Sampling};
-use crate::scenario::{Built, Problem, Scenario, ScenarioError};
+use crate::scenario::{apply_set, apply_sets, set_value, Built, Problem, Scenario, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -139,7 +139,7 @@ impl Study {
         let mut tree: toml::Table =
             toml::from_str(text).map_err(|e| crate::scenario::syntax(origin, text, &e))?;
         for s in &study_sets {
-            crate::scenario::apply_set(&mut tree, s).map_err(|p| invalid(vec![p]))?;
+            apply_set(&mut tree, s).map_err(|p| invalid(vec![p]))?;
         }
         let tree = toml::Value::Table(tree);
         let file: StudyFile = serde_path_to_error::deserialize(tree.clone()).map_err(|e| {
@@ -276,8 +276,13 @@ impl Study {
         values: &[(&str, &toml::Value)],
         noise_seed: Option<u64>,
     ) -> Result<(Scenario, Built), ScenarioError> {
+        let invalid = |problems: Vec<Problem>| ScenarioError::Invalid {
+            file: self.scenario_origin.clone(),
+            problems,
+        };
+        // The overrides first, then the axes: an axis varies what an override fixed.
         let mut tree = self.base.clone();
-        let mut sets = self.sets.clone();
+        apply_sets(&mut tree, &self.sets).map_err(invalid)?;
         for &(key, value) in values {
             if key == CONTROLLER_AXIS {
                 let name = value.as_str().unwrap_or_default();
@@ -297,17 +302,14 @@ impl Study {
                     })?;
                 tree.insert(CONTROLLER_AXIS.into(), toml::Value::Table(table.clone()));
             } else {
-                sets.push(format!("{key}={value}"));
+                set_value(&mut tree, key, Some(value.clone())).map_err(|p| invalid(vec![p]))?;
             }
         }
         if let (Some(seed), true) = (noise_seed, self.is_sampled(values)) {
-            sets.push(format!("sampled.seed={}", seed >> 1));
+            let seed = toml::Value::Integer((seed >> 1) as i64);
+            set_value(&mut tree, "sampled.seed", Some(seed)).map_err(|p| invalid(vec![p]))?;
         }
-        let text = toml::to_string(&tree).map_err(|e| ScenarioError::Io {
-            file: self.scenario_origin.clone(),
-            message: e.to_string(),
-        })?;
-        let scenario = Scenario::parse(&text, &self.scenario_origin, &sets)?;
+        let scenario = Scenario::from_tree(tree, &self.scenario_origin)?;
         let built = scenario.build()?;
         Ok((scenario, built))
     }

@@ -1,0 +1,278 @@
+//! `ppctl study` end to end: outputs, determinism across thread counts, an interrupted study
+//! resumed, and bad study input refused with exit 2.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+fn ppctl() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_ppctl"))
+}
+
+fn scenarios() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ppctl-study-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Writes a study of the paper's proposed case into `dir` and returns its path.
+fn write_study(dir: &Path, duration: f64, runs: u64, vary: &str) -> PathBuf {
+    write_study_dt(dir, duration, 1e-3, runs, vary)
+}
+
+/// As [`write_study`], at the step `dt`.
+fn write_study_dt(dir: &Path, duration: f64, dt: f64, runs: u64, vary: &str) -> PathBuf {
+    let scenario = scenarios().join("paper-proposed.toml");
+    let text = format!(
+        "scenario = {:?}\n[study]\nseed = 11\nruns = {runs}\nset = [\"simulation.duration={duration}\", \"simulation.dt={dt:e}\"]\n[study.vary]\n{vary}\n",
+        scenario.display().to_string()
+    );
+    let path = dir.join("study.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn run(args: &[&str]) -> Output {
+    ppctl().args(args).output().unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+const VARY: &str =
+    "\"controller.ts\" = { grid = [3.0, 15.0] }\n\"plant.mass\" = { uniform = [0.8, 1.2] }";
+
+#[test]
+fn a_study_writes_its_results_the_same_for_any_thread_count() {
+    let dir = temp_dir("threads");
+    let study = write_study(&dir, 3.0, 4, VARY);
+    let (one, two) = (dir.join("one"), dir.join("two"));
+    for (out, threads) in [(&one, "1"), (&two, "2")] {
+        let o = run(&[
+            "study",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+        ]);
+        assert!(o.status.success(), "{}", text(&o));
+    }
+    for f in ["runs.csv", "runs.parquet", "summary.md"] {
+        assert_eq!(
+            std::fs::read(one.join(f)).unwrap(),
+            std::fs::read(two.join(f)).unwrap(),
+            "{f} differs between 1 and 2 threads"
+        );
+    }
+    let csv = std::fs::read_to_string(one.join("runs.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in [
+        "run",
+        "seed",
+        "controller.ts",
+        "plant.mass",
+        "status",
+        "reason",
+        "funnel_left_at",
+        "min_funnel_margin",
+        "steps",
+    ] {
+        assert!(header.contains(&col), "no column {col}: {header:?}");
+    }
+    assert_eq!(lines.count(), 8);
+    assert!(csv.contains(",complete,"));
+    for f in [
+        "summary.json",
+        "envelope.png",
+        "envelope.svg",
+        "histograms.png",
+        "margin-vs-controller-ts.png",
+        "study.json",
+        "runs.jsonl",
+    ] {
+        assert!(one.join(f).exists(), "missing {f}");
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(one.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["runs"], 8);
+    assert_eq!(summary["cells"].as_array().unwrap().len(), 2);
+    assert!(summary["worst"]["replay"]
+        .as_str()
+        .unwrap()
+        .starts_with("ppctl run "));
+    // The same folder again without --resume is refused; with it there is nothing to do.
+    let again = run(&[
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    assert_eq!(again.status.code(), Some(2), "{}", text(&again));
+    assert!(text(&again).contains("--resume"));
+    let resumed = run(&[
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        one.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert!(resumed.status.success(), "{}", text(&resumed));
+    assert!(text(&resumed).contains("0 to run"), "{}", text(&resumed));
+}
+
+/// Killed (SIGKILL) in the middle, the study keeps its finished runs; `--resume` completes it,
+/// and the result is the uninterrupted study's.
+#[test]
+fn a_killed_study_resumes_to_the_uninterrupted_result() {
+    let dir = temp_dir("kill");
+    // About a tenth of a second a run, so that the kill lands in the middle.
+    let study = write_study_dt(
+        &dir,
+        6.0,
+        1e-4,
+        40,
+        "\"plant.mass\" = { uniform = [0.8, 1.2] }",
+    );
+    let (whole, killed) = (dir.join("whole"), dir.join("killed"));
+    let o = run(&[
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+
+    let mut child = ppctl()
+        .args([
+            "study",
+            study.to_str().unwrap(),
+            "--out",
+            killed.to_str().unwrap(),
+            "--threads",
+            "1",
+            "--no-plots",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let journal = killed.join("runs.jsonl");
+    let start = Instant::now();
+    let lines = |p: &Path| std::fs::read_to_string(p).map_or(0, |t| t.lines().count());
+    while lines(&journal) < 3 && start.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let kept = lines(&journal);
+    assert!(kept >= 3, "the journal kept {kept} runs");
+    assert!(
+        kept < 30,
+        "the study finished before it was killed; make it longer"
+    );
+    assert!(
+        !killed.join("runs.csv").exists(),
+        "no results before every run is done"
+    );
+
+    let o = run(&[
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        killed.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(text(&o).contains(&format!("{kept} done")), "{}", text(&o));
+    for f in ["runs.csv", "runs.parquet", "summary.md"] {
+        assert_eq!(
+            std::fs::read(whole.join(f)).unwrap(),
+            std::fs::read(killed.join(f)).unwrap(),
+            "{f}: resumed differs from uninterrupted"
+        );
+    }
+}
+
+#[test]
+fn bad_study_input_is_exit_2_naming_the_key() {
+    let dir = temp_dir("bad");
+    let cases: [(&str, &str); 5] = [
+        ("\"controller.tss\" = { grid = [3.0] }", "controller.tss"),
+        ("\"controller.ts\" = { grid = [] }", "at least one value"),
+        ("\"controller.ts\" = { normal = [3.0, -1.0] }", "std >= 0"),
+        (
+            "\"simulation.integrator\" = { uniform = [0.0, 1.0] }",
+            "simulation.integrator",
+        ),
+        (
+            "\"controller\" = { grid = [\"nope\"] }",
+            "no [controllers.*] table",
+        ),
+    ];
+    for (i, (vary, fragment)) in cases.iter().enumerate() {
+        let sub = dir.join(format!("case{i}"));
+        std::fs::create_dir_all(&sub).unwrap();
+        let study = write_study(&sub, 1.0, 2, vary);
+        let o = run(&[
+            "study",
+            study.to_str().unwrap(),
+            "--out",
+            sub.join("out").to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "{vary}: {}", text(&o));
+        assert!(text(&o).contains(fragment), "{vary}: {}", text(&o));
+    }
+    // A folder holding another study.
+    let study = write_study(&dir, 1.0, 2, VARY);
+    let out = dir.join("out");
+    let o = run(&[
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let other = write_study(&dir.join("case0"), 1.0, 3, VARY);
+    let o = run(&[
+        "study",
+        other.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("another study"), "{}", text(&o));
+    let o = run(&["study", study.to_str().unwrap(), "--threads", "0"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+}
+
+#[test]
+fn runs_that_fail_are_rows_not_a_failed_study() {
+    let dir = temp_dir("rows");
+    // t_s drawn around 0.5 with a tail below 0: those runs cannot start; and a tight funnel
+    // (t_s = 0.2 is legal but the plant cannot follow) ends runs early.
+    let study = write_study(&dir, 2.0, 6, "\"controller.ts\" = { normal = [0.5, 1.0] }");
+    let out = dir.join("out");
+    let o = run(&[
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    assert!(csv.contains(",error,"), "{csv}");
+}
