@@ -56,10 +56,16 @@ enum Command {
     },
     /// Run a study: one scenario over grids of its keys and random draws, in parallel;
     /// runs.csv, runs.parquet, summary.json, summary.md and figures (see docs/studies.md).
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Study {
+        /// `merge`: join the parts of a sharded study.
+        #[command(subcommand)]
+        action: Option<StudyAction>,
         /// The study file (TOML).
-        study: PathBuf,
-        /// Output directory (default: `studies/out/<study file stem>`).
+        #[arg(required = true)]
+        study: Option<PathBuf>,
+        /// Output directory (default: `studies/out/<study file stem>`, and for a shard
+        /// `…/part-K-of-N`).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Worker threads (default: every core).
@@ -71,6 +77,14 @@ enum Command {
         /// Write no figures.
         #[arg(long)]
         no_plots: bool,
+        /// Run only share K of N (1 <= K <= N) into a part folder, for `ppctl study merge`.
+        /// Also taken from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// With Kubernetes' JOB_COMPLETION_INDEX (0-based) in the environment: the number of
+        /// shards N.
+        #[arg(long, value_name = "N")]
+        shards: Option<u64>,
         /// Override a key by its dotted path: `study.…` keys change the study, others the
         /// scenario of every run (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -83,6 +97,22 @@ enum Command {
         /// Override a key by its dotted path (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum StudyAction {
+    /// Join the part folders of a sharded study into the files the unsharded study writes.
+    Merge {
+        /// The part folders, one per shard.
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Write no figures.
+        #[arg(long)]
+        no_plots: bool,
     },
 }
 
@@ -125,21 +155,39 @@ fn main() -> ExitCode {
         ),
         Command::Check { scenario, sets } => run::check(scenario, sets),
         Command::Study {
+            action:
+                Some(StudyAction::Merge {
+                    parts,
+                    out,
+                    no_plots,
+                }),
+            ..
+        } => study::merge(parts, out, !no_plots),
+        Command::Study {
+            action: None,
             study,
             out,
             threads,
             resume,
             no_plots,
+            shard,
+            shards,
             sets,
         } => {
-            let out = out.clone().unwrap_or_else(|| study::default_out(study));
-            study::study(&study::Options {
-                path: study,
-                out: &out,
-                threads: threads.map(usize::from),
-                resume: *resume,
-                plots: !no_plots,
-                sets,
+            let path = study.as_deref().expect("clap requires the study file");
+            study::shard_from(shard.as_deref(), *shards).and_then(|shard| {
+                let out = out
+                    .clone()
+                    .unwrap_or_else(|| study::default_out(path, shard));
+                study::study(&study::Options {
+                    path,
+                    out: &out,
+                    threads: threads.map(usize::from),
+                    resume: *resume,
+                    plots: !no_plots,
+                    shard,
+                    sets,
+                })
             })
         }
     };

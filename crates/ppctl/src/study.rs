@@ -42,14 +42,102 @@ struct Manifest {
     ppctl_version: String,
     /// Runs in the study.
     runs: u64,
+    /// The share of a sharded study this folder holds, if it is a part.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    shard: Option<Shard>,
+    /// A part's study as one self-contained file, and where its files were: what `merge`
+    /// rebuilds it from.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    part: Option<PartOrigin>,
 }
 
-/// The default output folder of a study: `studies/out/<file stem>`.
-pub fn default_out(study: &Path) -> std::path::PathBuf {
+/// Where a part's study came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct PartOrigin {
+    study_file: String,
+    scenario_file: String,
+    study: String,
+}
+
+/// Share `k` of `n` (1-based): the runs $i$ with $i \bmod n = k - 1$.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// $k$.
+    pub k: u64,
+    /// $n$.
+    pub n: u64,
+}
+
+impl Shard {
+    fn holds(&self, run: u64) -> bool {
+        run % self.n == self.k - 1
+    }
+}
+
+/// The shard of `--shard K/N`, else of Slurm's `SLURM_ARRAY_TASK_ID` and
+/// `SLURM_ARRAY_TASK_COUNT` (less `SLURM_ARRAY_TASK_MIN`), else of Kubernetes'
+/// `JOB_COMPLETION_INDEX` with `--shards N`; none if none is given.
+pub fn shard_from(flag: Option<&str>, shards: Option<u64>) -> Result<Option<Shard>> {
+    let env = |name: &str| std::env::var(name).ok();
+    let parse = |what: &str, v: &str| -> Result<u64> {
+        v.trim()
+            .parse::<u64>()
+            .map_err(|_| BadInput(format!("{what} = {v:?} is not a whole number")).into())
+    };
+    let shard = if let Some(flag) = flag {
+        let (k, n) = flag
+            .split_once('/')
+            .ok_or_else(|| BadInput(format!("--shard {flag:?}: expected K/N, e.g. 2/8")))?;
+        Shard {
+            k: parse("--shard's K", k)?,
+            n: parse("--shard's N", n)?,
+        }
+    } else if let (Some(id), Some(count)) =
+        (env("SLURM_ARRAY_TASK_ID"), env("SLURM_ARRAY_TASK_COUNT"))
+    {
+        let min =
+            env("SLURM_ARRAY_TASK_MIN").map_or(Ok(0), |m| parse("SLURM_ARRAY_TASK_MIN", &m))?;
+        let id = parse("SLURM_ARRAY_TASK_ID", &id)?;
+        Shard {
+            k: id.checked_sub(min).map(|k| k + 1).ok_or_else(|| {
+                BadInput(format!(
+                    "SLURM_ARRAY_TASK_ID = {id} is below SLURM_ARRAY_TASK_MIN = {min}"
+                ))
+            })?,
+            n: parse("SLURM_ARRAY_TASK_COUNT", &count)?,
+        }
+    } else if let Some(n) = shards {
+        let index = env("JOB_COMPLETION_INDEX").ok_or_else(|| {
+            BadInput("--shards N needs JOB_COMPLETION_INDEX in the environment (a Kubernetes Indexed Job); or give --shard K/N".into())
+        })?;
+        Shard {
+            k: parse("JOB_COMPLETION_INDEX", &index)? + 1,
+            n,
+        }
+    } else {
+        return Ok(None);
+    };
+    if shard.n == 0 || shard.k == 0 || shard.k > shard.n {
+        return Err(BadInput(format!(
+            "shard {}/{}: K must be in 1..=N and N at least 1",
+            shard.k, shard.n
+        ))
+        .into());
+    }
+    Ok(Some(shard))
+}
+
+/// The default output folder of a study: `studies/out/<file stem>`, and for a shard
+/// `…/part-K-of-N`.
+pub fn default_out(study: &Path, shard: Option<Shard>) -> std::path::PathBuf {
     let stem = study
         .file_stem()
         .map_or_else(|| "study".into(), |s| s.to_string_lossy().into_owned());
-    Path::new("studies").join("out").join(stem)
+    let dir = Path::new("studies").join("out").join(stem);
+    match shard {
+        Some(s) => dir.join(format!("part-{}-of-{}", s.k, s.n)),
+        None => dir,
+    }
 }
 
 /// Options of `ppctl study`.
@@ -64,6 +152,8 @@ pub struct Options<'a> {
     pub resume: bool,
     /// Write no figures.
     pub plots: bool,
+    /// Only this share of the runs, into a part folder.
+    pub shard: Option<Shard>,
     /// `key=value` overrides.
     pub sets: &'a [String],
 }
@@ -72,17 +162,27 @@ pub struct Options<'a> {
 pub fn study(o: &Options) -> Result<()> {
     let study = Study::load(o.path, o.sets)?;
     let total = study.design.total();
+    let started = std::time::Instant::now();
     let manifest = Manifest {
         study_hash: study_hash(&study),
         ppctl_version: env!("CARGO_PKG_VERSION").into(),
         runs: total,
+        shard: o.shard,
+        part: o.shard.map(|_| PartOrigin {
+            study_file: study.origin.clone(),
+            scenario_file: study.scenario_origin.clone(),
+            study: study.self_contained(),
+        }),
     };
     create_dir(o.out)?;
     let journal_path = o.out.join("runs.jsonl");
     let done = prepare_folder(o, &manifest, &journal_path)?;
     let grid = envelope_grid(&study)?;
 
-    let todo: Vec<u64> = (0..total).filter(|i| !done.contains(i)).collect();
+    let mine = |i: &u64| o.shard.is_none_or(|s| s.holds(*i));
+    let todo: Vec<u64> = (0..total)
+        .filter(|i| mine(i) && !done.contains(i))
+        .collect();
     eprintln!(
         "{}: {} runs ({} done, {} to run)",
         o.path.display(),
@@ -127,15 +227,33 @@ pub fn study(o: &Options) -> Result<()> {
     written?;
 
     let records = read_journal(&journal_path)?;
-    if records.len() as u64 != total {
+    let expected = (0..total).filter(|i| mine(i)).count();
+    if records.len() != expected {
         bail!(
             "{} holds {} of {} runs",
             journal_path.display(),
             records.len(),
-            total
+            expected
         );
     }
-    write_results(&study, &records, &grid, o.out, o.plots)?;
+    if let Some(s) = o.shard {
+        println!(
+            "wrote {}: part {}/{} of the study, {} runs; join the parts with `ppctl study merge`",
+            o.out.display(),
+            s.k,
+            s.n,
+            records.len()
+        );
+        return Ok(());
+    }
+    write_results(
+        &study,
+        &records,
+        &grid,
+        o.out,
+        o.plots,
+        Some(started.elapsed().as_secs_f64()),
+    )?;
     let kept = records
         .iter()
         .filter(|r| r.status == Status::Complete)
@@ -167,6 +285,20 @@ fn prepare_folder(o: &Options, manifest: &Manifest, journal: &Path) -> Result<BT
                     o.out.display(),
                     old.study_hash,
                     manifest.study_hash
+                ))
+                .into());
+            }
+            if old.shard != manifest.shard {
+                let share = |s: Option<Shard>| {
+                    s.map_or("the whole study".into(), |s| {
+                        format!("share {}/{}", s.k, s.n)
+                    })
+                };
+                return Err(BadInput(format!(
+                    "{} holds {} of this study, not {}; choose another --out",
+                    o.out.display(),
+                    share(old.shard),
+                    share(manifest.shard)
                 ))
                 .into());
             }
@@ -278,6 +410,9 @@ struct Summary {
     /// One per grid cell, when the study has grid axes.
     cells: Vec<CellSummary>,
     worst: Option<Worst>,
+    /// Seconds this invocation took (none for a merge); kept out of the runs files so that
+    /// they compare byte for byte.
+    wall_seconds: Option<f64>,
 }
 
 #[derive(Debug, Serialize)]
@@ -329,6 +464,7 @@ fn write_results(
     grid: &Envelope,
     out: &Path,
     plots: bool,
+    wall_seconds: Option<f64>,
 ) -> Result<()> {
     let keys: Vec<String> = study.design.axes.iter().map(|(k, _)| k.clone()).collect();
     let table = runs_table(&keys, records)?;
@@ -394,6 +530,7 @@ fn write_results(
         all: group(&all),
         cells,
         worst,
+        wall_seconds,
     };
     let json = serde_json::to_string_pretty(&summary)?;
     write_atomic(&out.join("summary.json"), json.as_bytes())?;
@@ -825,4 +962,113 @@ fn short(metric: &str) -> &str {
         "max_abs_error_after_ts" => "error-after-ts",
         other => other,
     }
+}
+
+/// `ppctl study merge`: checks that `parts` are every share of one study, each complete, and
+/// writes into `out` the files the unsharded study writes.
+pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<()> {
+    let mut manifests = Vec::new();
+    for dir in parts {
+        let path = dir.join("study.json");
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| BadInput(format!("{}: cannot read: {e}", path.display())))?;
+        let m: Manifest = serde_json::from_str(&text)
+            .map_err(|e| BadInput(format!("{}: not a study manifest: {e}", path.display())))?;
+        let Some(shard) = m.shard else {
+            return Err(BadInput(format!(
+                "{} is not a part of a sharded study",
+                dir.display()
+            ))
+            .into());
+        };
+        manifests.push((dir, m, shard));
+    }
+    let (first_dir, first, first_shard) = &manifests[0];
+    for (dir, m, shard) in &manifests[1..] {
+        if m.study_hash != first.study_hash || shard.n != first_shard.n {
+            return Err(BadInput(format!(
+                "{} holds another study than {} (hash {} of {} shards against {} of {})",
+                dir.display(),
+                first_dir.display(),
+                m.study_hash,
+                shard.n,
+                first.study_hash,
+                first_shard.n
+            ))
+            .into());
+        }
+    }
+    let n = first_shard.n;
+    let mut seen = BTreeMap::new();
+    for (dir, _, shard) in &manifests {
+        if let Some(other) = seen.insert(shard.k, dir) {
+            return Err(BadInput(format!(
+                "share {}/{n} is given twice: {} and {}",
+                shard.k,
+                other.display(),
+                dir.display()
+            ))
+            .into());
+        }
+    }
+    let missing: Vec<String> = (1..=n)
+        .filter(|k| !seen.contains_key(k))
+        .map(|k| format!("{k}/{n}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(BadInput(format!("the shares {} are missing", missing.join(", "))).into());
+    }
+    let origin = first.part.as_ref().ok_or_else(|| {
+        BadInput(format!(
+            "{}: the manifest carries no study",
+            first_dir.display()
+        ))
+    })?;
+    let mut study = Study::parse(&origin.study, &origin.study_file, Path::new("."), &[])?;
+    study.origin = origin.study_file.clone();
+    study.scenario_origin = origin.scenario_file.clone();
+    let mut records = Vec::new();
+    for (dir, _, shard) in &manifests {
+        let part = read_journal(&dir.join("runs.jsonl"))?;
+        let expected = (0..first.runs).filter(|&i| shard.holds(i)).count();
+        if part.len() != expected || part.iter().any(|r| !shard.holds(r.run)) {
+            return Err(BadInput(format!(
+                "{} holds {} of the {} runs of share {}/{n}: finish it first (ppctl study … --shard {}/{n} --resume)",
+                dir.display(),
+                part.len(),
+                expected,
+                shard.k,
+                shard.k
+            ))
+            .into());
+        }
+        records.extend(part);
+    }
+    records.sort_by_key(|r| r.run);
+    create_dir(out)?;
+    let manifest = Manifest {
+        study_hash: first.study_hash.clone(),
+        ppctl_version: first.ppctl_version.clone(),
+        runs: first.runs,
+        shard: None,
+        part: None,
+    };
+    write_atomic(
+        &out.join("study.json"),
+        serde_json::to_string_pretty(&manifest)?.as_bytes(),
+    )?;
+    let mut journal = String::new();
+    for r in &records {
+        journal += &serde_json::to_string(r)?;
+        journal.push('\n');
+    }
+    write_atomic(&out.join("runs.jsonl"), journal.as_bytes())?;
+    let grid = envelope_grid(&study)?;
+    write_results(&study, &records, &grid, out, plots, None)?;
+    println!(
+        "wrote {}: {} runs from {n} parts",
+        out.display(),
+        records.len()
+    );
+    Ok(())
 }

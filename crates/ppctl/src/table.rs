@@ -17,7 +17,7 @@
 //!   Arrow bridge: a flat table of three types needs none of Arrow, and the bridge (the
 //!   `arrow-*` crates and parquet's `arrow` module) would triple the release build of ppctl.
 //!   Readers take the types from Parquet's own annotations; no Arrow schema is embedded.
-//!   [`read_parquet`] reads back what [`write_parquet`] wrote, for `study merge` and `--resume`.
+//!   `read_parquet` reads back what [`write_parquet`] wrote (the tests check the round trip).
 //! - **CSV**, for a spreadsheet or `grep`: a header row of the column names, then one line per
 //!   row, ends of line `\n`. Numbers are written in Rust's shortest round-trip form (`{}` of
 //!   `f64`: parsing the text gives the same bits back), a missing value as an empty field, and a
@@ -36,19 +36,21 @@
 //! Every file goes through [`crate::output::write_atomic_with`]: a crash never leaves a file
 //! with the final name that is incomplete.
 
-// Reading back, concatenating and sorting serve merging a study's shards, which `ppctl study`
-// does not do yet; until it does, only the tests use them.
-#![allow(dead_code)]
-
 use crate::output::write_atomic_with;
-use anyhow::{bail, ensure, Context, Result};
+#[cfg(test)]
+use anyhow::bail;
+use anyhow::{ensure, Context, Result};
 use parquet::basic::{Compression, LogicalType, Repetition, Type as PhysicalType};
+#[cfg(test)]
 use parquet::column::reader::ColumnReader;
 use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::properties::{WriterProperties, WriterVersion};
+#[cfg(test)]
 use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
-use parquet::schema::types::{ColumnDescriptor, Type};
+#[cfg(test)]
+use parquet::schema::types::ColumnDescriptor;
+use parquet::schema::types::Type;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
@@ -72,48 +74,6 @@ impl Column {
             Column::F64(v) => v.len(),
             Column::U64(v) => v.len(),
             Column::Str(v) => v.len(),
-        }
-    }
-
-    /// Whether the column holds no values.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The kind's name, for messages: `f64`, `u64` or `str`.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Column::F64(_) => "f64",
-            Column::U64(_) => "u64",
-            Column::Str(_) => "str",
-        }
-    }
-
-    /// An empty column of the same kind.
-    fn empty_like(&self) -> Column {
-        match self {
-            Column::F64(_) => Column::F64(Vec::new()),
-            Column::U64(_) => Column::U64(Vec::new()),
-            Column::Str(_) => Column::Str(Vec::new()),
-        }
-    }
-
-    /// Appends `other`'s values; the caller has checked that the kinds agree.
-    fn extend_from(&mut self, other: &Column) {
-        match (self, other) {
-            (Column::F64(a), Column::F64(b)) => a.extend_from_slice(b),
-            (Column::U64(a), Column::U64(b)) => a.extend_from_slice(b),
-            (Column::Str(a), Column::Str(b)) => a.extend_from_slice(b),
-            (a, b) => unreachable!("appending a {} column to a {} one", b.kind(), a.kind()),
-        }
-    }
-
-    /// The values in the order `order` gives (a permutation of the indices).
-    fn permuted(&self, order: &[usize]) -> Column {
-        match self {
-            Column::F64(v) => Column::F64(order.iter().map(|&i| v[i]).collect()),
-            Column::U64(v) => Column::U64(order.iter().map(|&i| v[i]).collect()),
-            Column::Str(v) => Column::Str(order.iter().map(|&i| v[i].clone()).collect()),
         }
     }
 
@@ -202,79 +162,17 @@ impl Table {
         self.len() == 0
     }
 
+    #[cfg(test)]
     /// The column names, in order.
     pub fn names(&self) -> &[String] {
         &self.names
     }
 
-    /// The columns, in the order of [`Table::names`].
-    pub fn columns(&self) -> &[Column] {
-        &self.columns
-    }
-
+    #[cfg(test)]
     /// The column named `name`, if there is one.
     pub fn column(&self, name: &str) -> Option<&Column> {
         let i = self.names.iter().position(|n| n == name)?;
         Some(&self.columns[i])
-    }
-
-    /// The rows of every part, one part after the other (the shards of a study, merged). All
-    /// parts must have the same columns, in the same order and of the same kinds; the error
-    /// names the first column that differs. No parts give an empty table.
-    pub fn concat(parts: &[Table]) -> Result<Table> {
-        let Some(first) = parts.first() else {
-            return Ok(Table::new());
-        };
-        for (p, part) in parts.iter().enumerate().skip(1) {
-            let width = first.names.len().max(part.names.len());
-            for i in 0..width {
-                match (first.names.get(i), part.names.get(i)) {
-                    (Some(a), Some(b)) if a != b => {
-                        bail!("part {p} has column `{b}` where part 0 has `{a}` (column {i})")
-                    }
-                    (Some(a), None) => bail!("part {p} lacks column `{a}` of part 0"),
-                    (None, Some(b)) => bail!("part {p} has column `{b}`, which part 0 lacks"),
-                    _ => {}
-                }
-                let (a, b) = (&first.columns[i], &part.columns[i]);
-                ensure!(
-                    a.kind() == b.kind(),
-                    "column `{}` is {} in part 0 but {} in part {p}",
-                    first.names[i],
-                    a.kind(),
-                    b.kind()
-                );
-            }
-        }
-        let mut columns: Vec<Column> = first.columns.iter().map(Column::empty_like).collect();
-        for part in parts {
-            for (c, pc) in columns.iter_mut().zip(&part.columns) {
-                c.extend_from(pc);
-            }
-        }
-        Ok(Table {
-            names: first.names.clone(),
-            columns,
-        })
-    }
-
-    /// Reorders every column by the values of the `u64` column `name`, ascending; rows with
-    /// equal keys keep their order.
-    pub fn sort_by_u64(&mut self, name: &str) -> Result<()> {
-        let key = match self.column(name) {
-            Some(Column::U64(v)) => v,
-            Some(c) => bail!(
-                "cannot sort by column `{name}`: it is {}, not u64",
-                c.kind()
-            ),
-            None => bail!("cannot sort by column `{name}`: the table has no such column"),
-        };
-        let mut order: Vec<usize> = (0..key.len()).collect();
-        order.sort_by_key(|&i| key[i]);
-        for c in &mut self.columns {
-            *c = c.permuted(&order);
-        }
-        Ok(())
     }
 }
 
@@ -396,6 +294,7 @@ pub fn write_parquet(path: &Path, t: &Table) -> Result<()> {
     })
 }
 
+#[cfg(test)]
 /// Reads a Parquet file that [`write_parquet`] wrote: its flat columns of optional `DOUBLE`
 /// as `F64`, required unsigned `INT64` as `U64` and required UTF-8 `BYTE_ARRAY` as `Str`.
 /// Any other column is an error naming the file and the column.
@@ -403,6 +302,7 @@ pub fn read_parquet(path: &Path) -> Result<Table> {
     read_parquet_inner(path).with_context(|| format!("cannot read {}", path.display()))
 }
 
+#[cfg(test)]
 /// The empty column a Parquet leaf column is read into, if it is one [`write_parquet`] writes.
 fn column_for(d: &ColumnDescriptor) -> Result<Column> {
     let optional = d.self_type().get_basic_info().repetition() == Repetition::OPTIONAL;
@@ -424,6 +324,7 @@ fn column_for(d: &ColumnDescriptor) -> Result<Column> {
     })
 }
 
+#[cfg(test)]
 fn read_parquet_inner(path: &Path) -> Result<Table> {
     let reader = SerializedFileReader::new(std::fs::File::open(path)?)?;
     let schema = reader.metadata().file_metadata().schema_descr();
@@ -539,13 +440,6 @@ mod tests {
         )
         .unwrap();
         t
-    }
-
-    fn runs(t: &Table) -> Vec<u64> {
-        match t.column("run") {
-            Some(Column::U64(v)) => v.clone(),
-            other => panic!("no u64 column run: {other:?}"),
-        }
     }
 
     #[test]
@@ -668,89 +562,6 @@ mod tests {
             .map(|l| l.parse::<f64>().unwrap().to_bits())
             .collect();
         assert_eq!(back, xs.map(f64::to_bits));
-    }
-
-    #[test]
-    fn concat_appends_the_rows_of_every_part() {
-        let t = sample();
-        let all = Table::concat(&[t.clone(), t.clone(), t.clone()]).unwrap();
-        assert_eq!(all.len(), 12);
-        assert_eq!(all.names(), t.names());
-        assert_eq!(runs(&all), [0, 1, 2, 3, 0, 1, 2, 3, 0, 1, 2, 3]);
-        assert_eq!(Table::concat(&[]).unwrap(), Table::new());
-        assert_eq!(Table::concat(std::slice::from_ref(&t)).unwrap(), t);
-    }
-
-    #[test]
-    fn concat_names_the_column_that_differs() {
-        let t = sample();
-        let mut renamed = t.clone();
-        renamed.names[3] = "left_at".into();
-        let e = Table::concat(&[t.clone(), renamed]).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "part 1 has column `left_at` where part 0 has `funnel_left_at` (column 3)"
-        );
-
-        let mut retyped = t.clone();
-        retyped.columns[1] = Column::F64(vec![None; 4]);
-        let e = Table::concat(&[t.clone(), t.clone(), retyped]).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "column `seed` is u64 in part 0 but f64 in part 2"
-        );
-
-        let mut shorter = t.clone();
-        shorter.names.pop();
-        shorter.columns.pop();
-        let e = Table::concat(&[t.clone(), shorter.clone()]).unwrap_err();
-        assert_eq!(e.to_string(), "part 1 lacks column `reason` of part 0");
-        let e = Table::concat(&[shorter, t]).unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "part 1 has column `reason`, which part 0 lacks"
-        );
-    }
-
-    #[test]
-    fn sort_by_u64_reorders_every_column_together() {
-        // Shards hold runs interleaved: 0, 3 / 1, 4 / 2 (and a repeat of run 1 to show
-        // stability).
-        let part = |run: &[u64], x: &[Option<f64>], s: &[&str]| {
-            let mut t = Table::new();
-            t.push_column("run", Column::U64(run.to_vec())).unwrap();
-            t.push_column("x", Column::F64(x.to_vec())).unwrap();
-            t.push_column("s", Column::Str(s.iter().map(|s| s.to_string()).collect()))
-                .unwrap();
-            t
-        };
-        let mut all = Table::concat(&[
-            part(&[0, 3], &[Some(0.0), Some(3.0)], &["a", "d"]),
-            part(&[1, 4, 1], &[None, Some(4.0), Some(1.5)], &["b", "e", "b2"]),
-            part(&[2], &[Some(f64::NAN)], &["c"]),
-        ])
-        .unwrap();
-        all.sort_by_u64("run").unwrap();
-        let expected = part(
-            &[0, 1, 1, 2, 3, 4],
-            &[
-                Some(0.0),
-                None,
-                Some(1.5),
-                Some(f64::NAN),
-                Some(3.0),
-                Some(4.0),
-            ],
-            &["a", "b", "b2", "c", "d", "e"],
-        );
-        assert_eq!(all, expected);
-
-        let e = all.sort_by_u64("x").unwrap_err();
-        assert_eq!(
-            e.to_string(),
-            "cannot sort by column `x`: it is f64, not u64"
-        );
-        assert!(all.sort_by_u64("nope").is_err());
     }
 
     #[test]

@@ -276,3 +276,140 @@ fn runs_that_fail_are_rows_not_a_failed_study() {
     let csv = std::fs::read_to_string(out.join("runs.csv")).unwrap();
     assert!(csv.contains(",error,"), "{csv}");
 }
+
+/// Three shards run as separate processes, then merged, give the files of one process.
+#[test]
+fn three_shards_merged_equal_one_process() {
+    let dir = temp_dir("shards");
+    let study = write_study(&dir, 2.0, 5, VARY);
+    let whole = dir.join("whole");
+    let o = run(&[
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        whole.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let parts: Vec<PathBuf> = (1..=3).map(|k| dir.join(format!("part{k}"))).collect();
+    let children: Vec<_> = parts
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            ppctl()
+                .args([
+                    "study",
+                    study.to_str().unwrap(),
+                    "--out",
+                    p.to_str().unwrap(),
+                    "--shard",
+                    &format!("{}/3", k + 1),
+                ])
+                .output()
+        })
+        .collect();
+    for c in children {
+        let c = c.unwrap();
+        assert!(c.status.success(), "{}", text(&c));
+    }
+    // Slurm's variables choose the share as --shard does.
+    let slurm = dir.join("slurm");
+    let o = ppctl()
+        .args([
+            "study",
+            study.to_str().unwrap(),
+            "--out",
+            slurm.to_str().unwrap(),
+        ])
+        .env("SLURM_ARRAY_TASK_ID", "2")
+        .env("SLURM_ARRAY_TASK_COUNT", "3")
+        .env("SLURM_ARRAY_TASK_MIN", "1")
+        .output()
+        .unwrap();
+    assert!(text(&o).contains("part 2/3"), "{}", text(&o));
+    assert_eq!(
+        std::fs::read_to_string(slurm.join("runs.jsonl"))
+            .unwrap()
+            .lines()
+            .count(),
+        std::fs::read_to_string(parts[1].join("runs.jsonl"))
+            .unwrap()
+            .lines()
+            .count()
+    );
+
+    let merged = dir.join("merged");
+    let mut args = vec!["study", "merge"];
+    let names: Vec<String> = parts
+        .iter()
+        .map(|p| p.to_str().unwrap().to_string())
+        .collect();
+    args.extend(names.iter().map(String::as_str));
+    args.extend(["--out", merged.to_str().unwrap()]);
+    let o = run(&args);
+    assert!(o.status.success(), "{}", text(&o));
+    for f in ["runs.csv", "runs.parquet", "summary.md", "study.json"] {
+        assert_eq!(
+            std::fs::read(whole.join(f)).unwrap(),
+            std::fs::read(merged.join(f)).unwrap(),
+            "{f}: merged differs from one process"
+        );
+    }
+    // A missing share, a share given twice, another study's part: refused.
+    let o = run(&[
+        "study",
+        "merge",
+        &names[0],
+        &names[1],
+        "--out",
+        dir.join("m2").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        text(&o).contains("3/3 are missing") || text(&o).contains("missing"),
+        "{}",
+        text(&o)
+    );
+    let o = run(&[
+        "study",
+        "merge",
+        &names[0],
+        &names[0],
+        &names[2],
+        "--out",
+        dir.join("m3").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let other = write_study(&dir.join("whole"), 2.0, 4, VARY);
+    let other_part = dir.join("other-part");
+    let o = run(&[
+        "study",
+        other.to_str().unwrap(),
+        "--out",
+        other_part.to_str().unwrap(),
+        "--shard",
+        "3/3",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = run(&[
+        "study",
+        "merge",
+        &names[0],
+        &names[1],
+        other_part.to_str().unwrap(),
+        "--out",
+        dir.join("m4").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(text(&o).contains("another study"), "{}", text(&o));
+    for bad in ["0/3", "4/3", "2", "a/3"] {
+        let o = run(&[
+            "study",
+            study.to_str().unwrap(),
+            "--shard",
+            bad,
+            "--out",
+            dir.join("bad").to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(2), "--shard {bad}: {}", text(&o));
+    }
+}
