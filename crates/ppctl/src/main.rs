@@ -77,6 +77,9 @@ enum Command {
         /// Write no figures.
         #[arg(long)]
         no_plots: bool,
+        /// Keep the trajectories of the K worst runs (in `worst/run-<i>/trajectory.csv`).
+        #[arg(long, value_name = "K", default_value_t = 0)]
+        keep_trajectories: usize,
         /// Run only share K of N (1 <= K <= N) into a part folder, for `ppctl study merge`.
         /// Also taken from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT.
         #[arg(long, value_name = "K/N")]
@@ -170,6 +173,7 @@ fn main() -> ExitCode {
             threads,
             resume,
             no_plots,
+            keep_trajectories,
             shard,
             shards,
             sets,
@@ -186,6 +190,7 @@ fn main() -> ExitCode {
                     resume: *resume,
                     plots: !no_plots,
                     shard,
+                    keep_trajectories: *keep_trajectories,
                     sets,
                 })
             })

@@ -154,6 +154,8 @@ pub struct Options<'a> {
     pub plots: bool,
     /// Only this share of the runs, into a part folder.
     pub shard: Option<Shard>,
+    /// Keep the trajectories of this many worst runs.
+    pub keep_trajectories: usize,
     /// `key=value` overrides.
     pub sets: &'a [String],
 }
@@ -254,6 +256,7 @@ pub fn study(o: &Options) -> Result<()> {
         o.plots,
         Some(started.elapsed().as_secs_f64()),
     )?;
+    keep_worst(&study, &records, o.keep_trajectories, o.out)?;
     let kept = records
         .iter()
         .filter(|r| r.status == Status::Complete)
@@ -494,34 +497,22 @@ fn write_results(
     } else {
         Vec::new()
     };
-    let worst = records
-        .iter()
-        .min_by(|a, b| {
-            let key = |r: &RunRecord| {
-                (
-                    r.funnel_left_at.unwrap_or(f64::INFINITY),
-                    metric(r, "min_funnel_margin").unwrap_or(f64::NEG_INFINITY),
-                )
-            };
-            let (ka, kb) = (key(a), key(b));
-            ka.0.total_cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
-        })
-        .map(|r| {
-            let point = study.design.point(r.run);
-            let sets: Vec<String> = study
-                .replay_sets(&point)
-                .iter()
-                .map(|s| format!("--set '{s}'"))
-                .collect();
-            Worst {
-                run: r.run,
-                status: r.status.as_str(),
-                reason: r.reason.clone(),
-                values: values_of(r),
-                min_funnel_margin: metric(r, "min_funnel_margin"),
-                replay: format!("ppctl run {} {}", study.scenario_origin, sets.join(" ")),
-            }
-        });
+    let worst = worst_first(records).into_iter().next().map(|r| {
+        let point = study.design.point(r.run);
+        let sets: Vec<String> = study
+            .replay_sets(&point)
+            .iter()
+            .map(|s| format!("--set '{s}'"))
+            .collect();
+        Worst {
+            run: r.run,
+            status: r.status.as_str(),
+            reason: r.reason.clone(),
+            values: values_of(r),
+            min_funnel_margin: metric(r, "min_funnel_margin"),
+            replay: format!("ppctl run {} {}", study.scenario_origin, sets.join(" ")),
+        }
+    });
     let summary = Summary {
         study: study.origin.clone(),
         scenario: study.scenario_origin.clone(),
@@ -1070,5 +1061,47 @@ pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<()
         out.display(),
         records.len()
     );
+    Ok(())
+}
+
+/// The runs from worst to best: an error first, then the earliest to leave the funnel, then
+/// the smallest funnel margin; ties by run index.
+fn worst_first(records: &[RunRecord]) -> Vec<&RunRecord> {
+    let key = |r: &RunRecord| {
+        (
+            r.status != Status::Error,
+            r.funnel_left_at.unwrap_or(f64::INFINITY),
+            metric(r, "min_funnel_margin").unwrap_or(f64::NEG_INFINITY),
+        )
+    };
+    let mut order: Vec<&RunRecord> = records.iter().collect();
+    order.sort_by(|a, b| {
+        let (ka, kb) = (key(a), key(b));
+        ka.0.cmp(&kb.0)
+            .then(ka.1.total_cmp(&kb.1))
+            .then(ka.2.total_cmp(&kb.2))
+            .then(a.run.cmp(&b.run))
+    });
+    order
+}
+
+/// `--keep-trajectories K`: the K worst runs run again (each is deterministic) and their
+/// `trajectory.csv` written to `worst/run-<i>/`, so no trajectory is held during the study.
+fn keep_worst(study: &Study, records: &[RunRecord], k: usize, out: &Path) -> Result<()> {
+    for r in worst_first(records).into_iter().take(k) {
+        let point = study.design.point(r.run);
+        let Ok((_, mut built)) = study.scenario(&point) else {
+            continue; // an error row has no trajectory
+        };
+        let run = built
+            .run()
+            .with_context(|| format!("run {} could not start again", r.run))?;
+        let dir = out.join("worst").join(format!("run-{}", r.run));
+        create_dir(&dir)?;
+        write_atomic(
+            &dir.join("trajectory.csv"),
+            crate::output::trajectory_csv(&run.trajectory).as_bytes(),
+        )?;
+    }
     Ok(())
 }

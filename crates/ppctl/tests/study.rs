@@ -65,8 +65,16 @@ fn a_study_writes_its_results_the_same_for_any_thread_count() {
             out.to_str().unwrap(),
             "--threads",
             threads,
+            "--keep-trajectories",
+            "2",
         ]);
         assert!(o.status.success(), "{}", text(&o));
+    }
+    let kept: Vec<_> = std::fs::read_dir(one.join("worst")).unwrap().collect();
+    assert_eq!(kept.len(), 2, "two worst runs kept");
+    for d in kept {
+        let csv = std::fs::read_to_string(d.unwrap().path().join("trajectory.csv")).unwrap();
+        assert!(csv.starts_with("t,") && csv.lines().count() > 100);
     }
     for f in ["runs.csv", "runs.parquet", "summary.md"] {
         assert_eq!(
