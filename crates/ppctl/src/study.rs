@@ -201,6 +201,12 @@ pub fn study(o: &Options) -> Result<()> {
         .append(true)
         .open(&journal_path)
         .with_context(|| format!("cannot open {}", journal_path.display()))?;
+    // A kill in the middle of a line leaves it without its end: end it, so that the next
+    // record starts a line of its own (the cut one is ignored when read).
+    if std::fs::read(&journal_path).is_ok_and(|b| b.last().is_some_and(|&c| c != b'\n')) {
+        writeln!(journal)
+            .with_context(|| format!("cannot append to {}", journal_path.display()))?;
+    }
     let progress = progress_bar(todo.len() as u64);
     let (tx, rx) = std::sync::mpsc::channel::<RunRecord>();
     let written = std::thread::scope(|scope| -> Result<()> {
@@ -228,7 +234,8 @@ pub fn study(o: &Options) -> Result<()> {
     progress.finish_and_clear();
     written?;
 
-    let records = read_journal(&journal_path)?;
+    let mut envelope = grid.clone();
+    let records = read_journal(&journal_path, Some(&mut envelope))?;
     let expected = (0..total).filter(|i| mine(i)).count();
     if records.len() != expected {
         bail!(
@@ -251,7 +258,7 @@ pub fn study(o: &Options) -> Result<()> {
     write_results(
         &study,
         &records,
-        &grid,
+        &envelope,
         o.out,
         o.plots,
         Some(started.elapsed().as_secs_f64()),
@@ -312,7 +319,7 @@ fn prepare_folder(o: &Options, manifest: &Manifest, journal: &Path) -> Result<BT
                 ))
                 .into());
             }
-            Ok(read_journal(journal)?.iter().map(|r| r.run).collect())
+            Ok(read_journal(journal, None)?.iter().map(|r| r.run).collect())
         }
         None => {
             if journal.exists() {
@@ -329,9 +336,10 @@ fn prepare_folder(o: &Options, manifest: &Manifest, journal: &Path) -> Result<BT
     }
 }
 
-/// The finished runs in the journal, by run index. A last line cut short by a kill is
-/// ignored; it is run again.
-fn read_journal(path: &Path) -> Result<Vec<RunRecord>> {
+/// The finished runs in the journal, by run index, each added to `envelope` (if given) as it
+/// is read and kept without its error on the grid: what stays in memory is a row per run.
+/// A last line cut short by a kill is ignored; it is run again.
+fn read_journal(path: &Path, mut envelope: Option<&mut Envelope>) -> Result<Vec<RunRecord>> {
     let file = match std::fs::File::open(path) {
         Ok(f) => f,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
@@ -340,9 +348,17 @@ fn read_journal(path: &Path) -> Result<Vec<RunRecord>> {
     let mut runs = BTreeMap::new();
     for line in std::io::BufReader::new(file).lines() {
         let line = line.with_context(|| format!("cannot read {}", path.display()))?;
-        if let Ok(r) = serde_json::from_str::<RunRecord>(&line) {
-            runs.insert(r.run, r);
+        let Ok(mut r) = serde_json::from_str::<RunRecord>(&line) else {
+            continue;
+        };
+        if runs.contains_key(&r.run) {
+            continue;
         }
+        if let Some(env) = envelope.as_deref_mut() {
+            env.add(&r.e_on_grid);
+        }
+        r.e_on_grid = Vec::new();
+        runs.insert(r.run, r);
     }
     Ok(runs.into_values().collect())
 }
@@ -464,7 +480,7 @@ fn group(records: &[&RunRecord]) -> GroupSummary {
 fn write_results(
     study: &Study,
     records: &[RunRecord],
-    grid: &Envelope,
+    envelope: &Envelope,
     out: &Path,
     plots: bool,
     wall_seconds: Option<f64>,
@@ -528,11 +544,7 @@ fn write_results(
     write_atomic(&out.join("summary.md"), summary_md(&summary).as_bytes())?;
 
     if plots {
-        let mut env = grid.clone();
-        for r in records {
-            env.add(&r.e_on_grid);
-        }
-        write_figures(study, records, &env, out)?;
+        write_figures(study, records, envelope, out)?;
     }
     Ok(())
 }
@@ -1019,8 +1031,9 @@ pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<()
     study.origin = origin.study_file.clone();
     study.scenario_origin = origin.scenario_file.clone();
     let mut records = Vec::new();
+    let mut envelope = envelope_grid(&study)?;
     for (dir, _, shard) in &manifests {
-        let part = read_journal(&dir.join("runs.jsonl"))?;
+        let part = read_journal(&dir.join("runs.jsonl"), Some(&mut envelope))?;
         let expected = (0..first.runs).filter(|&i| shard.holds(i)).count();
         if part.len() != expected || part.iter().any(|r| !shard.holds(r.run)) {
             return Err(BadInput(format!(
@@ -1048,14 +1061,17 @@ pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<()
         &out.join("study.json"),
         serde_json::to_string_pretty(&manifest)?.as_bytes(),
     )?;
-    let mut journal = String::new();
-    for r in &records {
-        journal += &serde_json::to_string(r)?;
-        journal.push('\n');
-    }
-    write_atomic(&out.join("runs.jsonl"), journal.as_bytes())?;
-    let grid = envelope_grid(&study)?;
-    write_results(&study, &records, &grid, out, plots, None)?;
+    // The parts' journals one after the other, line by line.
+    crate::output::write_atomic_with(&out.join("runs.jsonl"), |tmp| {
+        let mut joined = std::io::BufWriter::new(std::fs::File::create(tmp)?);
+        for (dir, _, _) in &manifests {
+            let mut part = std::fs::File::open(dir.join("runs.jsonl"))?;
+            std::io::copy(&mut part, &mut joined)?;
+        }
+        joined.flush()?;
+        Ok(())
+    })?;
+    write_results(&study, &records, &envelope, out, plots, None)?;
     println!(
         "wrote {}: {} runs from {n} parts",
         out.display(),

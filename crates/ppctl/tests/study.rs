@@ -187,7 +187,7 @@ fn a_killed_study_resumes_to_the_uninterrupted_result() {
     let kept = lines(&journal);
     assert!(kept >= 3, "the journal kept {kept} runs");
     assert!(
-        kept < 30,
+        kept < 40,
         "the study finished before it was killed; make it longer"
     );
     assert!(
@@ -195,6 +195,14 @@ fn a_killed_study_resumes_to_the_uninterrupted_result() {
         "no results before every run is done"
     );
 
+    // As a kill in the middle of writing a line would leave it: cut short, without its end.
+    let mut journal_text = std::fs::read_to_string(&journal).unwrap();
+    let complete = journal_text
+        .lines()
+        .filter(|l| serde_json::from_str::<serde_json::Value>(l).is_ok())
+        .count();
+    journal_text.push_str("{\"run\": 39, \"seed\"");
+    std::fs::write(&journal, journal_text).unwrap();
     let o = run(&[
         "study",
         study.to_str().unwrap(),
@@ -203,7 +211,11 @@ fn a_killed_study_resumes_to_the_uninterrupted_result() {
         "--resume",
     ]);
     assert!(o.status.success(), "{}", text(&o));
-    assert!(text(&o).contains(&format!("{kept} done")), "{}", text(&o));
+    assert!(
+        text(&o).contains(&format!("({complete} done")),
+        "{}",
+        text(&o)
+    );
     for f in ["runs.csv", "runs.parquet", "summary.md"] {
         assert_eq!(
             std::fs::read(whole.join(f)).unwrap(),
