@@ -717,12 +717,7 @@ fn write_figures(study: &Study, records: &[RunRecord], env: &Envelope, out: &Pat
         out,
         "envelope",
         &fig::Envelope {
-            t: q.t,
-            min: q.min,
-            p05: q.p05,
-            p50: q.p50,
-            p95: q.p95,
-            max: q.max,
+            e: q,
             lower: Some(lower),
             upper: Some(upper),
             runs: records.len(),

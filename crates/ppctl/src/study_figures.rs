@@ -15,6 +15,7 @@
 //! Axes whose values are positive and span more than two decades are drawn logarithmic, and
 //! so is a heatmap's colour scale.
 
+use ppctl_sim::study::EnvelopeQuantiles;
 use std::path::Path;
 
 use anyhow::{bail, ensure, Context};
@@ -25,18 +26,8 @@ use crate::plot::{self, palette, Band, Figure, Heatmap, Panel, Series, Style};
 /// entry of `t`, NaN where no run reached that time (drawn as a gap).
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Envelope {
-    /// Times of the grid.
-    pub t: Vec<f64>,
-    /// Smallest error over the runs at each time.
-    pub min: Vec<f64>,
-    /// 5 % quantile.
-    pub p05: Vec<f64>,
-    /// Median.
-    pub p50: Vec<f64>,
-    /// 95 % quantile.
-    pub p95: Vec<f64>,
-    /// Largest error.
-    pub max: Vec<f64>,
+    /// Min, 5%, median, 95% and max of the error at each time of the grid.
+    pub e: EnvelopeQuantiles,
     /// Lower funnel bound of the nominal scenario, if it has one.
     pub lower: Option<Vec<f64>>,
     /// Upper funnel bound of the nominal scenario.
@@ -47,13 +38,13 @@ pub struct Envelope {
 
 /// Writes `stem.svg` and `stem.png` into `dir`: the envelope of $e(t)$ over the runs.
 pub fn envelope(dir: &Path, stem: &str, env: &Envelope) -> anyhow::Result<()> {
-    let n = env.t.len();
+    let n = env.e.t.len();
     for (name, v) in [
-        ("min", &env.min),
-        ("p05", &env.p05),
-        ("p50", &env.p50),
-        ("p95", &env.p95),
-        ("max", &env.max),
+        ("min", &env.e.min),
+        ("p05", &env.e.p05),
+        ("p50", &env.e.p50),
+        ("p95", &env.e.p95),
+        ("max", &env.e.max),
     ]
     .into_iter()
     .chain(env.lower.iter().map(|v| ("lower", v)))
@@ -65,7 +56,7 @@ pub fn envelope(dir: &Path, stem: &str, env: &Envelope) -> anyhow::Result<()> {
             v.len()
         );
     }
-    let t = env.t.as_slice();
+    let t = env.e.t.as_slice();
     // One run has no spread: its bands are the line, not worth a legend entry.
     let (spread, inner) = if env.runs > 1 {
         ("min–max", "5–95 %")
@@ -78,23 +69,23 @@ pub fn envelope(dir: &Path, stem: &str, env: &Envelope) -> anyhow::Result<()> {
             .with_band(Band::new(
                 spread,
                 t,
-                env.min.as_slice(),
-                env.max.as_slice(),
+                env.e.min.as_slice(),
+                env.e.max.as_slice(),
                 palette::BLUE,
                 0.15,
             ))
             .with_band(Band::new(
                 inner,
                 t,
-                env.p05.as_slice(),
-                env.p95.as_slice(),
+                env.e.p05.as_slice(),
+                env.e.p95.as_slice(),
                 palette::BLUE,
                 0.4,
             ))
             .with(Series::new(
                 "median",
                 t,
-                env.p50.as_slice(),
+                env.e.p50.as_slice(),
                 Style::solid(palette::BLUE),
             ))
     };
@@ -523,22 +514,24 @@ mod tests {
         };
         let e = |t: f64, s: f64| 5.0 * (-1.6 * t).exp() * (1.0 + s) + 0.02 * s * (7.0 * t).sin();
         let mut env = Envelope {
-            min: t.iter().map(|&t| e(t, -0.4)).collect(),
-            p05: t.iter().map(|&t| e(t, -0.25)).collect(),
-            p50: t.iter().map(|&t| e(t, 0.0)).collect(),
-            p95: t.iter().map(|&t| e(t, 0.25)).collect(),
-            max: t.iter().map(|&t| e(t, 0.45)).collect(),
+            e: EnvelopeQuantiles {
+                min: t.iter().map(|&t| e(t, -0.4)).collect(),
+                p05: t.iter().map(|&t| e(t, -0.25)).collect(),
+                p50: t.iter().map(|&t| e(t, 0.0)).collect(),
+                p95: t.iter().map(|&t| e(t, 0.25)).collect(),
+                max: t.iter().map(|&t| e(t, 0.45)).collect(),
+                t: t.clone(),
+            },
             lower: Some(t.iter().map(|&t| -h(t)).collect()),
             upper: Some(t.iter().map(|&t| h(t)).collect()),
-            t,
             runs,
         };
         for v in [
-            &mut env.min,
-            &mut env.p05,
-            &mut env.p50,
-            &mut env.p95,
-            &mut env.max,
+            &mut env.e.min,
+            &mut env.e.p05,
+            &mut env.e.p50,
+            &mut env.e.p95,
+            &mut env.e.max,
         ] {
             for x in &mut v[200..215] {
                 *x = f64::NAN;
@@ -553,10 +546,10 @@ mod tests {
     pub(super) fn write_examples(dir: &Path) -> anyhow::Result<()> {
         envelope(dir, "envelope", &synthetic_envelope(1000))?;
         let mut one = synthetic_envelope(1);
-        one.min = one.p50.clone();
-        one.p05 = one.p50.clone();
-        one.p95 = one.p50.clone();
-        one.max = one.p50.clone();
+        one.e.min = one.e.p50.clone();
+        one.e.p05 = one.e.p50.clone();
+        one.e.p95 = one.e.p50.clone();
+        one.e.max = one.e.p50.clone();
         one.lower = None;
         one.upper = None;
         envelope(dir, "envelope_one_run", &one)?;
@@ -715,7 +708,7 @@ mod tests {
     fn length_mismatches_are_errors_naming_the_argument() {
         let dir = scratch_dir("bad");
         let mut env = synthetic_envelope(3);
-        env.p95.pop();
+        env.e.p95.pop();
         let msg = format!("{:#}", envelope(&dir, "e", &env).unwrap_err());
         assert!(msg.contains("`p95` has 500 values, `t` has 501"), "{msg}");
         let mut env = synthetic_envelope(3);

@@ -33,11 +33,7 @@ pub struct Scenario {
 impl Scenario {
     /// Reads `path`, applies `sets` (`key=value`, dotted keys), resolves and validates.
     pub fn load(path: &Path, sets: &[String]) -> Result<Self, ScenarioError> {
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-            file: origin.clone(),
-            message: e.to_string(),
-        })?;
+        let (text, origin) = read_text(path)?;
         Self::parse(&text, &origin, sets)
     }
 
@@ -83,6 +79,19 @@ fn invalid(origin: &str, problems: Vec<Problem>) -> ScenarioError {
     ScenarioError::Invalid {
         file: origin.to_string(),
         problems,
+    }
+}
+
+/// The text of `path` and its name for messages; a file that cannot be read is
+/// [`ScenarioError::Io`].
+pub(crate) fn read_text(path: &Path) -> Result<(String, String), ScenarioError> {
+    let origin = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(text) => Ok((text, origin)),
+        Err(e) => Err(ScenarioError::Io {
+            file: origin,
+            message: e.to_string(),
+        }),
     }
 }
 

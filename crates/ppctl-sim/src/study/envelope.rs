@@ -35,7 +35,7 @@ pub struct Envelope {
 
 /// The quantiles the envelope figure draws, at each time of the grid (NaN where no run
 /// reached it).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct EnvelopeQuantiles {
     /// The grid's times.
     pub t: Vec<f64>,

@@ -112,11 +112,7 @@ impl Study {
     /// Reads `path`. `sets` are `key=value` overrides: `study.…` keys change the study file,
     /// the others every run's scenario.
     pub fn load(path: &Path, sets: &[String]) -> Result<Self, ScenarioError> {
-        let origin = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError::Io {
-            file: origin.clone(),
-            message: e.to_string(),
-        })?;
+        let (text, origin) = crate::scenario::read_text(path)?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         Self::parse(&text, &origin, &dir, sets)
     }
@@ -257,16 +253,19 @@ impl Study {
         toml::to_string(&file).unwrap_or_default()
     }
 
-    /// The scenario of run `point`, and its closed loop built.
-    pub fn scenario(&self, point: &RunPoint) -> Result<(Scenario, Built), ScenarioError> {
-        let pairs: Vec<(&str, &toml::Value)> = self
-            .design
+    /// Each axis's key with its value in run `point`.
+    fn pairs<'a>(&'a self, point: &'a RunPoint) -> Vec<(&'a str, &'a toml::Value)> {
+        self.design
             .axes
             .iter()
             .map(|(k, _)| k.as_str())
             .zip(&point.values)
-            .collect();
-        self.scenario_with(&pairs, Some(point.noise_seed))
+            .collect()
+    }
+
+    /// The scenario of run `point`, and its closed loop built.
+    pub fn scenario(&self, point: &RunPoint) -> Result<(Scenario, Built), ScenarioError> {
+        self.scenario_with(&self.pairs(point), Some(point.noise_seed))
     }
 
     /// The base scenario with `values` applied (the controller axis first, by table), and the
@@ -338,14 +337,7 @@ impl Study {
                 sets.push(format!("{key}={value}"));
             }
         }
-        let values: Vec<(&str, &toml::Value)> = self
-            .design
-            .axes
-            .iter()
-            .map(|(k, _)| k.as_str())
-            .zip(&point.values)
-            .collect();
-        if self.is_sampled(&values) {
+        if self.is_sampled(&self.pairs(point)) {
             sets.push(format!("sampled.seed={}", point.noise_seed >> 1));
         }
         sets
