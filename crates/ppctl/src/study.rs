@@ -731,19 +731,31 @@ fn write_figures(study: &Study, records: &[RunRecord], env: &Envelope, out: &Pat
         "peak_abs_u",
         "disturbance_rms_error",
     ];
-    let columns: Vec<Vec<f64>> = shown
-        .iter()
-        .map(|m| {
-            records
+    // Per controller when the study compares controllers: their distributions differ.
+    let controller_of = |r: &RunRecord| -> Option<String> {
+        let a = study
+            .design
+            .axes
+            .iter()
+            .position(|(k, _)| k == ppctl_sim::study::spec::CONTROLLER_AXIS)?;
+        r.values[a].as_str().map(str::to_string)
+    };
+    let groups: Vec<Option<String>> = distinct(records.iter().map(controller_of));
+    let mut panels: Vec<(String, Vec<f64>)> = Vec::new();
+    for m in shown {
+        for g in &groups {
+            let values = records
                 .iter()
+                .filter(|r| controller_of(r) == *g)
                 .map(|r| metric(r, m).unwrap_or(f64::NAN))
-                .collect()
-        })
-        .collect();
-    let hist: Vec<(&str, &[f64])> = shown
+                .collect();
+            let name = g.as_ref().map_or(m.to_string(), |g| format!("{m}, {g}"));
+            panels.push((name, values));
+        }
+    }
+    let hist: Vec<(&str, &[f64])> = panels
         .iter()
-        .copied()
-        .zip(columns.iter().map(Vec::as_slice))
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
         .collect();
     fig::histograms(out, "histograms", &hist)?;
 
@@ -937,7 +949,8 @@ fn as_number(v: &toml::Value) -> Option<f64> {
     }
 }
 
-fn distinct(values: impl Iterator<Item = String>) -> Vec<String> {
+/// The values in order of first appearance, each once.
+fn distinct<T: PartialEq>(values: impl Iterator<Item = T>) -> Vec<T> {
     let mut seen = Vec::new();
     for v in values {
         if !seen.contains(&v) {
