@@ -1,0 +1,355 @@
+//! `ppctl study`: a study file run in parallel, each finished run appended to a journal, so
+//! that an interrupted study keeps what it finished and `--resume` completes it.
+//!
+//! Files in the output folder: `study.json` (what study this is: its hash and the ppctl
+//! version), `runs.jsonl` (the journal: a finished run a line), and when every run is done
+//! `runs.csv`, `runs.parquet`, `summary.json`, `summary.md` and the figures, each written
+//! atomically. `docs/studies.md` documents them.
+
+use crate::output::{create_dir, write_atomic};
+use crate::table::{Column, Table};
+use crate::BadInput;
+use anyhow::{bail, Context, Result};
+use ppctl_sim::study::summary::{quantiles, wilson, Quantiles, Rate};
+use ppctl_sim::study::{run_point, Envelope, RunRecord, Status, Study};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::{BufRead, Write};
+use std::path::Path;
+
+mod plots;
+mod results;
+mod shard;
+
+use plots::write_figures;
+use results::{keep_worst, metric, write_results};
+pub use shard::{merge, shard_from, Shard};
+
+/// The metrics of `metrics.json`, in its order: the runs table's metric columns.
+const METRICS: &[&str] = &[
+    "max_abs_error_after_ts",
+    "settling_time",
+    "min_funnel_margin",
+    "min_funnel_distance",
+    "iae",
+    "ise",
+    "itae",
+    "control_total_variation",
+    "control_energy",
+    "peak_abs_u",
+    "disturbance_rms_error",
+];
+
+/// What `study.json` says: which study the folder holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(super) struct Manifest {
+    /// A hash of the resolved study: file, scenario, overrides.
+    study_hash: String,
+    /// The ppctl that ran it.
+    ppctl_version: String,
+    /// Runs in the study.
+    runs: u64,
+    /// The share of a sharded study this folder holds, if it is a part.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    shard: Option<Shard>,
+    /// A part's study as one self-contained file, and where its files were: what `merge`
+    /// rebuilds it from.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    part: Option<PartOrigin>,
+}
+
+/// Where a part's study came from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub(super) struct PartOrigin {
+    study_file: String,
+    scenario_file: String,
+    study: String,
+}
+
+/// The default output folder of a study: `studies/out/<file stem>`, and for a shard
+/// `…/part-K-of-N`.
+pub fn default_out(study: &Path, shard: Option<Shard>) -> std::path::PathBuf {
+    let stem = study
+        .file_stem()
+        .map_or_else(|| "study".into(), |s| s.to_string_lossy().into_owned());
+    let dir = Path::new("studies").join("out").join(stem);
+    match shard {
+        Some(s) => dir.join(format!("part-{}-of-{}", s.k, s.n)),
+        None => dir,
+    }
+}
+
+/// Options of `ppctl study`.
+pub struct Options<'a> {
+    /// The study file.
+    pub path: &'a Path,
+    /// Output folder.
+    pub out: &'a Path,
+    /// Worker threads (all cores if `None`).
+    pub threads: Option<usize>,
+    /// Complete the study in `out` instead of refusing a folder with runs in it.
+    pub resume: bool,
+    /// Write no figures.
+    pub plots: bool,
+    /// Only this share of the runs, into a part folder.
+    pub shard: Option<Shard>,
+    /// Keep the trajectories of this many worst runs.
+    pub keep_trajectories: usize,
+    /// `key=value` overrides.
+    pub sets: &'a [String],
+}
+
+/// Runs the study.
+pub fn study(o: &Options) -> Result<()> {
+    let study = Study::load(o.path, o.sets)?;
+    let total = study.design.total();
+    let started = std::time::Instant::now();
+    let manifest = Manifest {
+        study_hash: study_hash(&study),
+        ppctl_version: env!("CARGO_PKG_VERSION").into(),
+        runs: total,
+        shard: o.shard,
+        part: o.shard.map(|_| PartOrigin {
+            study_file: study.origin.clone(),
+            scenario_file: study.scenario_origin.clone(),
+            study: study.self_contained(),
+        }),
+    };
+    create_dir(o.out)?;
+    let journal_path = o.out.join("runs.jsonl");
+    let done = prepare_folder(o, &manifest, &journal_path)?;
+    let grid = envelope_grid(&study)?;
+
+    let mine = |i: &u64| o.shard.is_none_or(|s| s.holds(*i));
+    let todo: Vec<u64> = (0..total)
+        .filter(|i| mine(i) && !done.contains(i))
+        .collect();
+    eprintln!(
+        "{}: {} runs ({} done, {} to run)",
+        o.path.display(),
+        total,
+        done.len(),
+        todo.len()
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(o.threads.unwrap_or(0))
+        .build()
+        .context("cannot start the worker threads")?;
+    let mut journal = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&journal_path)
+        .with_context(|| format!("cannot open {}", journal_path.display()))?;
+    // A kill in the middle of a line leaves it without its end: end it, so that the next
+    // record starts a line of its own (the cut one is ignored when read).
+    if std::fs::read(&journal_path).is_ok_and(|b| b.last().is_some_and(|&c| c != b'\n')) {
+        writeln!(journal)
+            .with_context(|| format!("cannot append to {}", journal_path.display()))?;
+    }
+    let progress = progress_bar(todo.len() as u64);
+    let (tx, rx) = std::sync::mpsc::channel::<RunRecord>();
+    let written = std::thread::scope(|scope| -> Result<()> {
+        let worker = scope.spawn(|| {
+            pool.install(|| {
+                todo.par_iter().for_each_with(tx, |tx, &i| {
+                    let record = run_point(&study, &study.design.point(i), &grid);
+                    // The receiver only goes away on a write error, which is reported there.
+                    let _ = tx.send(record);
+                });
+            });
+        });
+        for record in rx {
+            let line = serde_json::to_string(&record).context("cannot encode a run")?;
+            writeln!(journal, "{line}")
+                .and_then(|()| journal.flush())
+                .with_context(|| format!("cannot append to {}", journal_path.display()))?;
+            progress.inc(1);
+        }
+        worker
+            .join()
+            .map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
+        Ok(())
+    });
+    progress.finish_and_clear();
+    written?;
+
+    let mut envelope = grid.clone();
+    let records = read_journal(&journal_path, Some(&mut envelope))?;
+    let expected = (0..total).filter(|i| mine(i)).count();
+    if records.len() != expected {
+        bail!(
+            "{} holds {} of {} runs",
+            journal_path.display(),
+            records.len(),
+            expected
+        );
+    }
+    if let Some(s) = o.shard {
+        println!(
+            "wrote {}: part {}/{} of the study, {} runs; join the parts with `ppctl study merge`",
+            o.out.display(),
+            s.k,
+            s.n,
+            records.len()
+        );
+        return Ok(());
+    }
+    write_results(
+        &study,
+        &records,
+        &envelope,
+        o.out,
+        o.plots,
+        Some(started.elapsed().as_secs_f64()),
+    )?;
+    keep_worst(&study, &records, o.keep_trajectories, o.out)?;
+    let kept = records
+        .iter()
+        .filter(|r| r.status == Status::Complete)
+        .count();
+    println!(
+        "wrote {}: {} runs, funnel kept in {}",
+        o.out.display(),
+        total,
+        kept
+    );
+    Ok(())
+}
+
+/// Checks what `out` already holds and returns the runs finished there.
+pub(super) fn prepare_folder(
+    o: &Options,
+    manifest: &Manifest,
+    journal: &Path,
+) -> Result<BTreeSet<u64>> {
+    let manifest_path = o.out.join("study.json");
+    let existing = std::fs::read_to_string(&manifest_path).ok();
+    match existing {
+        Some(text) => {
+            let old: Manifest = serde_json::from_str(&text).map_err(|_| {
+                BadInput(format!(
+                    "{} is not a study manifest; choose another --out",
+                    manifest_path.display()
+                ))
+            })?;
+            if old.study_hash != manifest.study_hash {
+                return Err(BadInput(format!(
+                    "{} holds another study (hash {}, this one {}); choose another --out",
+                    o.out.display(),
+                    old.study_hash,
+                    manifest.study_hash
+                ))
+                .into());
+            }
+            if old.shard != manifest.shard {
+                let share = |s: Option<Shard>| {
+                    s.map_or("the whole study".into(), |s| {
+                        format!("share {}/{}", s.k, s.n)
+                    })
+                };
+                return Err(BadInput(format!(
+                    "{} holds {} of this study, not {}; choose another --out",
+                    o.out.display(),
+                    share(old.shard),
+                    share(manifest.shard)
+                ))
+                .into());
+            }
+            if !o.resume {
+                return Err(BadInput(format!(
+                    "{} already holds this study; add --resume to complete it, or choose another --out",
+                    o.out.display()
+                ))
+                .into());
+            }
+            Ok(read_journal(journal, None)?.iter().map(|r| r.run).collect())
+        }
+        None => {
+            if journal.exists() {
+                return Err(BadInput(format!(
+                    "{} has a journal but no study.json; choose another --out",
+                    o.out.display()
+                ))
+                .into());
+            }
+            let text = serde_json::to_string_pretty(manifest)?;
+            write_atomic(&manifest_path, text.as_bytes())?;
+            Ok(BTreeSet::new())
+        }
+    }
+}
+
+/// The finished runs in the journal, by run index, each added to `envelope` (if given) as it
+/// is read and kept without its error on the grid: what stays in memory is a row per run.
+/// A last line cut short by a kill is ignored; it is run again.
+pub(super) fn read_journal(
+    path: &Path,
+    mut envelope: Option<&mut Envelope>,
+) -> Result<Vec<RunRecord>> {
+    let file = match std::fs::File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e).with_context(|| format!("cannot read {}", path.display())),
+    };
+    let mut runs = BTreeMap::new();
+    for line in std::io::BufReader::new(file).lines() {
+        let line = line.with_context(|| format!("cannot read {}", path.display()))?;
+        let Ok(mut r) = serde_json::from_str::<RunRecord>(&line) else {
+            continue;
+        };
+        if runs.contains_key(&r.run) {
+            continue;
+        }
+        if let Some(env) = envelope.as_deref_mut() {
+            env.add(&r.e_on_grid);
+        }
+        r.e_on_grid = Vec::new();
+        runs.insert(r.run, r);
+    }
+    Ok(runs.into_values().collect())
+}
+
+/// A hash of everything that decides the runs: the resolved study file, the scenario it
+/// starts from and the overrides. FNV-1a over their TOML text: stable across platforms and
+/// builds.
+pub(super) fn study_hash(study: &Study) -> String {
+    let text = format!(
+        "{}\n{}\n{:?}",
+        toml::to_string(&study.resolved).unwrap_or_default(),
+        toml::to_string(&study.base).unwrap_or_default(),
+        study.sets
+    );
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The envelope's time grid, from the base scenario's simulated interval.
+pub(super) fn envelope_grid(study: &Study) -> Result<Envelope> {
+    let (_, built) = study.scenario(&study.design.point(0)).or_else(|_| {
+        // Run 0 itself may be an error row; the grid only needs the interval.
+        study.scenario(&ppctl_sim::study::RunPoint {
+            values: Vec::new(),
+            ..study.design.point(0)
+        })
+    })?;
+    let s = built.settings;
+    Ok(Envelope::new(s.t0, s.t_end, study.envelope_points))
+}
+
+fn progress_bar(len: u64) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {per_sec}  eta {eta}")
+            .expect("a valid template"),
+    );
+    bar
+}

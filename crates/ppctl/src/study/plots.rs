@@ -1,0 +1,276 @@
+//! The figures of a finished study, from its rows and its envelope.
+
+use super::*;
+
+/// The study's figures: the envelope, the metrics' histograms, and with one or two numeric grid
+/// axes the funnel margin against them (a series or a figure per controller).
+pub(super) fn write_figures(
+    study: &Study,
+    records: &[RunRecord],
+    env: &Envelope,
+    out: &Path,
+) -> Result<()> {
+    use crate::study_figures as fig;
+    let q = env.quantiles();
+    let (lower, upper) = nominal_funnel(study, &q.t)?;
+    fig::envelope(
+        out,
+        "envelope",
+        &fig::Envelope {
+            e: q,
+            lower: Some(lower),
+            upper: Some(upper),
+            runs: records.len(),
+        },
+    )?;
+    let shown = [
+        "min_funnel_margin",
+        "max_abs_error_after_ts",
+        "control_total_variation",
+        "iae",
+        "peak_abs_u",
+        "disturbance_rms_error",
+    ];
+    // Per controller when the study compares controllers: their distributions differ.
+    let controller_of = |r: &RunRecord| -> Option<String> {
+        let a = study
+            .design
+            .axes
+            .iter()
+            .position(|(k, _)| k == ppctl_sim::study::spec::CONTROLLER_AXIS)?;
+        r.values[a].as_str().map(str::to_string)
+    };
+    let groups: Vec<Option<String>> = distinct(records.iter().map(controller_of));
+    let mut panels: Vec<(String, Vec<f64>)> = Vec::new();
+    for m in shown {
+        for g in &groups {
+            let values = records
+                .iter()
+                .filter(|r| controller_of(r) == *g)
+                .map(|r| metric(r, m).unwrap_or(f64::NAN))
+                .collect();
+            let name = g.as_ref().map_or(m.to_string(), |g| format!("{m}, {g}"));
+            panels.push((name, values));
+        }
+    }
+    let hist: Vec<(&str, &[f64])> = panels
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.as_slice()))
+        .collect();
+    fig::histograms(out, "histograms", &hist)?;
+
+    // The grid: numeric axes, and the controller axis as series.
+    let grid_keys: Vec<&str> = study
+        .design
+        .axes
+        .iter()
+        .filter(|(_, a)| matches!(a, ppctl_sim::study::axis::Axis::Grid(_)))
+        .map(|(k, _)| k.as_str())
+        .collect();
+    let cells: Vec<Vec<toml::Value>> = (0..study.design.cells())
+        .map(|c| study.design.cell_values(c))
+        .collect();
+    let numeric: Vec<usize> = (0..grid_keys.len())
+        .filter(|&g| {
+            grid_keys[g] != ppctl_sim::study::spec::CONTROLLER_AXIS
+                && cells.iter().all(|c| as_number(&c[g]).is_some())
+        })
+        .collect();
+    let series_axis = grid_keys
+        .iter()
+        .position(|&k| k == ppctl_sim::study::spec::CONTROLLER_AXIS);
+    let series: Vec<String> = match series_axis {
+        Some(g) => distinct(
+            cells
+                .iter()
+                .map(|c| c[g].as_str().unwrap_or("?").to_string()),
+        ),
+        None => vec!["all runs".into()],
+    };
+    let runs = study.design.runs as usize;
+    let cell_records = |c: usize| &records[c * runs..(c + 1) * runs];
+    let in_series = |c: usize, s: &str| series_axis.is_none_or(|g| cells[c][g].as_str() == Some(s));
+    let axis_values = |g: usize| -> Vec<f64> {
+        let mut v: Vec<f64> = cells.iter().filter_map(|c| as_number(&c[g])).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let label = |g: usize| -> String {
+        let array = cells.iter().any(|c| matches!(c[g], toml::Value::Array(_)));
+        if array {
+            format!("{} (first entry)", grid_keys[g])
+        } else {
+            grid_keys[g].to_string()
+        }
+    };
+    let quantile3 = |rs: &[&RunRecord], m: &str| -> (f64, f64, f64) {
+        let q = quantiles(rs.iter().map(|r| metric(r, m)));
+        (q.p05, q.p50, q.p95)
+    };
+    match numeric.as_slice() {
+        [g] => {
+            let xs = axis_values(*g);
+            for m in ["min_funnel_margin", "max_abs_error_after_ts"] {
+                let lines: Vec<(&str, Vec<fig::Quantiles>)> = series
+                    .iter()
+                    .map(|s| {
+                        let qs = xs
+                            .iter()
+                            .map(|x| {
+                                let rs: Vec<&RunRecord> = (0..cells.len())
+                                    .filter(|&c| {
+                                        in_series(c, s) && as_number(&cells[c][*g]) == Some(*x)
+                                    })
+                                    .flat_map(|c| cell_records(c).iter())
+                                    .collect();
+                                quantile3(&rs, m)
+                            })
+                            .collect();
+                        (s.as_str(), qs)
+                    })
+                    .collect();
+                let stem = format!("{}-vs-{}", short(m), slug(grid_keys[*g]));
+                fig::metric_vs_axis(out, &stem, &label(*g), &xs, m, &lines)?;
+            }
+        }
+        [gx, gy] => {
+            let (xs, ys) = (axis_values(*gx), axis_values(*gy));
+            for s in &series {
+                let cell_of = |x: f64, y: f64| -> Option<usize> {
+                    (0..cells.len()).find(|&c| {
+                        in_series(c, s)
+                            && as_number(&cells[c][*gx]) == Some(x)
+                            && as_number(&cells[c][*gy]) == Some(y)
+                    })
+                };
+                let grid = |f: &dyn Fn(&[RunRecord]) -> f64| -> Vec<Vec<f64>> {
+                    ys.iter()
+                        .map(|&y| {
+                            xs.iter()
+                                .map(|&x| cell_of(x, y).map_or(f64::NAN, |c| f(cell_records(c))))
+                                .collect()
+                        })
+                        .collect()
+                };
+                let margin =
+                    grid(&|rs| quantiles(rs.iter().map(|r| metric(r, "min_funnel_margin"))).p50);
+                let kept = grid(&|rs| {
+                    rs.iter().filter(|r| r.status == Status::Complete).count() as f64
+                        / rs.len() as f64
+                });
+                let variation = grid(&|rs| {
+                    quantiles(rs.iter().map(|r| metric(r, "control_total_variation"))).p50
+                });
+                let marked: Vec<Vec<bool>> = kept
+                    .iter()
+                    .map(|row| row.iter().map(|&k| k < 1.0).collect())
+                    .collect();
+                let suffix = if series_axis.is_some() {
+                    format!("-{}", slug(s))
+                } else {
+                    String::new()
+                };
+                let title = |what: &str| {
+                    if series_axis.is_some() {
+                        format!("{what}, {s}")
+                    } else {
+                        what.to_string()
+                    }
+                };
+                fig::heatmap(
+                    out,
+                    &format!("margin-heatmap{suffix}"),
+                    &label(*gx),
+                    &xs,
+                    &label(*gy),
+                    &ys,
+                    &title("min funnel margin (median)"),
+                    &margin,
+                    &marked,
+                    "funnel left in a run",
+                )?;
+                fig::heatmap(
+                    out,
+                    &format!("variation-heatmap{suffix}"),
+                    &label(*gx),
+                    &xs,
+                    &label(*gy),
+                    &ys,
+                    &title("total variation of u (median)"),
+                    &variation,
+                    &marked,
+                    "funnel left in a run",
+                )?;
+                fig::heatmap(
+                    out,
+                    &format!("kept-heatmap{suffix}"),
+                    &label(*gx),
+                    &xs,
+                    &label(*gy),
+                    &ys,
+                    &title("funnel kept (share of runs)"),
+                    &kept,
+                    &marked,
+                    "funnel left in a run",
+                )?;
+            }
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+/// The funnel of the scenario without the axes applied, at `t`: what the envelope is drawn in.
+fn nominal_funnel(study: &Study, t: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
+    use ppctl_core::controller::Controller;
+    use ppctl_core::funnel::ErrorTransform;
+    let point = ppctl_sim::study::RunPoint {
+        values: Vec::new(),
+        ..study.design.point(0)
+    };
+    let (_, built) = study.scenario(&point)?;
+    let funnel = built.closed_loop.controller.funnel();
+    Ok(t.iter()
+        .map(|&t| {
+            let (lo, up) = funnel.bounds(t);
+            (lo.value, up.value)
+        })
+        .unzip())
+}
+
+/// A grid value as a number: itself, or an array's first entry.
+pub(super) fn as_number(v: &toml::Value) -> Option<f64> {
+    match v {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        toml::Value::Array(a) => a.first().and_then(as_number),
+        _ => None,
+    }
+}
+
+/// The values in order of first appearance, each once.
+pub(super) fn distinct<T: PartialEq>(values: impl Iterator<Item = T>) -> Vec<T> {
+    let mut seen = Vec::new();
+    for v in values {
+        if !seen.contains(&v) {
+            seen.push(v);
+        }
+    }
+    seen
+}
+
+/// A file-name-safe form of a key: `controller.ts` → `controller-ts`.
+fn slug(s: &str) -> String {
+    s.chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+        .collect()
+}
+
+fn short(metric: &str) -> &str {
+    match metric {
+        "min_funnel_margin" => "margin",
+        "max_abs_error_after_ts" => "error-after-ts",
+        other => other,
+    }
+}
