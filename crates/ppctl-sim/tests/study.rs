@@ -78,6 +78,16 @@ fn a_controller_axis_swaps_whole_tables() {
     assert_eq!(s.design.total(), 6);
     let (qiu, _) = s.scenario(&s.design.point(3)).unwrap();
     assert_eq!(qiu.spec.controller.ts, Some(10.0));
+    // An override of a controller key holds for every controller of the axis.
+    let text = "scenario = \"paper-proposed.toml\"\n[controllers.proposed]\nkind = \"proposed\"\n[controllers.qiu]\nkind = \"qiu\"\n[study]\n[study.vary]\n\"controller\" = { grid = [\"proposed\", \"qiu\"] }\n";
+    let s = Study::parse(text, "s.toml", scenarios(), &["controller.ts=12.0".into()]).unwrap();
+    for i in 0..2 {
+        let (sc, _) = s.scenario(&s.design.point(i)).unwrap();
+        assert_eq!(sc.spec.controller.ts, Some(12.0), "run {i}");
+        let replay = s.replay_sets(&s.design.point(i));
+        assert!(replay[0].starts_with("controller={"), "{replay:?}");
+        assert_eq!(replay[1], "controller.ts=12.0");
+    }
     let r = run_point(&s, &s.design.point(3), &Envelope::new(0.0, 2.0, 5));
     assert_eq!(r.status, Status::Complete, "{:?}", r.reason);
 }

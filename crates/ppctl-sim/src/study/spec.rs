@@ -279,30 +279,30 @@ impl Study {
             file: self.scenario_origin.clone(),
             problems,
         };
-        // The overrides first, then the axes: an axis varies what an override fixed.
+        // A controller table first, then the overrides (so that `--set controller.ts=…` holds
+        // for every controller), then the other axes (an axis varies what an override fixed).
         let mut tree = self.base.clone();
+        for &(key, value) in values.iter().filter(|(k, _)| *k == CONTROLLER_AXIS) {
+            let name = value.as_str().unwrap_or_default();
+            let table = self
+                .controllers
+                .get(name)
+                .ok_or_else(|| ScenarioError::Invalid {
+                    file: self.origin.clone(),
+                    problems: vec![Problem {
+                        key: format!("study.vary.{key}"),
+                        value: value.to_string(),
+                        message: format!(
+                            "names no [controllers.*] table (defined: {})",
+                            self.controller_names()
+                        ),
+                    }],
+                })?;
+            tree.insert(CONTROLLER_AXIS.into(), toml::Value::Table(table.clone()));
+        }
         apply_sets(&mut tree, &self.sets).map_err(invalid)?;
-        for &(key, value) in values {
-            if key == CONTROLLER_AXIS {
-                let name = value.as_str().unwrap_or_default();
-                let table = self
-                    .controllers
-                    .get(name)
-                    .ok_or_else(|| ScenarioError::Invalid {
-                        file: self.origin.clone(),
-                        problems: vec![Problem {
-                            key: format!("study.vary.{CONTROLLER_AXIS}"),
-                            value: value.to_string(),
-                            message: format!(
-                                "names no [controllers.*] table (defined: {})",
-                                self.controller_names()
-                            ),
-                        }],
-                    })?;
-                tree.insert(CONTROLLER_AXIS.into(), toml::Value::Table(table.clone()));
-            } else {
-                set_value(&mut tree, key, Some(value.clone())).map_err(|p| invalid(vec![p]))?;
-            }
+        for &(key, value) in values.iter().filter(|(k, _)| *k != CONTROLLER_AXIS) {
+            set_value(&mut tree, key, Some(value.clone())).map_err(|p| invalid(vec![p]))?;
         }
         if let (Some(seed), true) = (noise_seed, self.is_sampled(values)) {
             let seed = toml::Value::Integer((seed >> 1) as i64);
@@ -327,15 +327,17 @@ impl Study {
 
     /// The `--set` arguments that replay run `point` with `ppctl run` on the scenario file.
     pub fn replay_sets(&self, point: &RunPoint) -> Vec<String> {
-        let mut sets = self.sets.clone();
-        for ((key, _), value) in self.design.axes.iter().zip(&point.values) {
-            if key == CONTROLLER_AXIS {
-                if let Some(table) = value.as_str().and_then(|n| self.controllers.get(n)) {
-                    sets.push(format!("controller={}", inline_table(table)));
-                }
-            } else {
-                sets.push(format!("{key}={value}"));
-            }
+        // In the order the run applied them: the controller table, the overrides, the axes.
+        let pairs = self.pairs(point);
+        let mut sets: Vec<String> = pairs
+            .iter()
+            .filter(|(k, _)| *k == CONTROLLER_AXIS)
+            .filter_map(|(_, v)| v.as_str().and_then(|n| self.controllers.get(n)))
+            .map(|table| format!("{CONTROLLER_AXIS}={}", inline_table(table)))
+            .collect();
+        sets.extend(self.sets.iter().cloned());
+        for (key, value) in pairs.iter().filter(|(k, _)| *k != CONTROLLER_AXIS) {
+            sets.push(format!("{key}={value}"));
         }
         if self.is_sampled(&self.pairs(point)) {
             sets.push(format!("sampled.seed={}", point.noise_seed >> 1));
