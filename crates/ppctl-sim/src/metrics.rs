@@ -43,6 +43,47 @@ pub struct Metrics {
     pub disturbance_rms_error: f64,
 }
 
+impl Metrics {
+    /// The metrics' names, as `metrics.json` and a study's runs table write them, in the order
+    /// of [`values`](Self::values).
+    pub const NAMES: [&'static str; 11] = [
+        "max_abs_error_after_ts",
+        "settling_time",
+        "min_funnel_margin",
+        "min_funnel_distance",
+        "iae",
+        "ise",
+        "itae",
+        "control_total_variation",
+        "control_energy",
+        "peak_abs_u",
+        "disturbance_rms_error",
+    ];
+
+    /// Every metric, in the order of [`NAMES`](Self::NAMES) (`None` where undefined).
+    pub fn values(&self) -> [Option<f64>; 11] {
+        [
+            self.max_abs_error_after_ts,
+            self.settling_time,
+            Some(self.min_funnel_margin),
+            Some(self.min_funnel_distance),
+            Some(self.iae),
+            Some(self.ise),
+            Some(self.itae),
+            Some(self.control_total_variation),
+            Some(self.control_energy),
+            Some(self.peak_abs_u),
+            Some(self.disturbance_rms_error),
+        ]
+    }
+
+    /// The metric called `name` (one of [`NAMES`](Self::NAMES)).
+    pub fn get(&self, name: &str) -> Option<f64> {
+        let i = Self::NAMES.iter().position(|&n| n == name)?;
+        self.values()[i]
+    }
+}
+
 /// Why metrics could not be computed.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum MetricsError {
@@ -110,6 +151,44 @@ pub fn compute(
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn names_and_values_are_the_json_keys_in_order() {
+        let m = Metrics {
+            max_abs_error_after_ts: Some(1.0),
+            settling_time: None,
+            min_funnel_margin: 3.0,
+            min_funnel_distance: 4.0,
+            iae: 5.0,
+            ise: 6.0,
+            itae: 7.0,
+            control_total_variation: 8.0,
+            control_energy: 9.0,
+            peak_abs_u: 10.0,
+            disturbance_rms_error: 11.0,
+        };
+        let json = serde_json::to_value(m).unwrap();
+        let keys: Vec<&str> = json
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(String::as_str)
+            .collect();
+        let mut names = Metrics::NAMES.to_vec();
+        let mut sorted_keys = keys.clone();
+        names.sort_unstable();
+        sorted_keys.sort_unstable();
+        assert_eq!(
+            names, sorted_keys,
+            "every JSON key is named, and only those"
+        );
+        for (name, value) in Metrics::NAMES.iter().zip(m.values()) {
+            assert_eq!(json[name].as_f64(), value, "{name}");
+            assert_eq!(m.get(name), value);
+        }
+        assert_eq!(m.get("nope"), None);
+    }
+
     use super::*;
 
     /// e = e^{-t} in a funnel ±(1.5 + t/10), u = sin(2πt), f̂ - f̄ = 0.1.

@@ -119,7 +119,8 @@ impl Design {
         let (cell, sample) = (index / self.runs, index % self.runs);
         let mut grid = self.cell_values(cell).into_iter();
         let mut rng = stream(self.seed, SAMPLE_STREAM, sample);
-        let noise_seed: u64 = rng.random();
+        // Within TOML's integers (signed 64-bit), as `sampled.seed` is written.
+        let noise_seed: u64 = rng.random::<u64>() >> 1;
         let mut random_axis = 0;
         let values = self
             .axes

@@ -60,7 +60,7 @@ pub struct RunRecord {
 pub fn run_point(study: &Study, point: &RunPoint, grid: &Envelope) -> RunRecord {
     let mut record = RunRecord {
         run: point.index,
-        seed: point.noise_seed >> 1,
+        seed: point.noise_seed,
         values: point.values.clone(),
         status: Status::Error,
         reason: None,

@@ -233,7 +233,7 @@ impl Study {
         }
         if problems.is_empty() {
             // And the scenario itself, with the command line's overrides.
-            self.scenario_with(&[], None)?;
+            self.nominal()?;
             Ok(())
         } else {
             Err(ScenarioError::Invalid {
@@ -261,6 +261,11 @@ impl Study {
             .map(|(k, _)| k.as_str())
             .zip(&point.values)
             .collect()
+    }
+
+    /// The scenario with no axis applied (the overrides only), and its closed loop built.
+    pub fn nominal(&self) -> Result<(Scenario, Built), ScenarioError> {
+        self.scenario_with(&[], None)
     }
 
     /// The scenario of run `point`, and its closed loop built.
@@ -305,7 +310,7 @@ impl Study {
             set_value(&mut tree, key, Some(value.clone())).map_err(|p| invalid(vec![p]))?;
         }
         if let (Some(seed), true) = (noise_seed, self.is_sampled(values)) {
-            let seed = toml::Value::Integer((seed >> 1) as i64);
+            let seed = toml::Value::Integer(seed as i64);
             set_value(&mut tree, "sampled.seed", Some(seed)).map_err(|p| invalid(vec![p]))?;
         }
         let scenario = Scenario::from_tree(tree, &self.scenario_origin)?;
@@ -340,7 +345,7 @@ impl Study {
             sets.push(format!("{key}={value}"));
         }
         if self.is_sampled(&self.pairs(point)) {
-            sets.push(format!("sampled.seed={}", point.noise_seed >> 1));
+            sets.push(format!("sampled.seed={}", point.noise_seed));
         }
         sets
     }

@@ -27,19 +27,7 @@ use results::{keep_worst, metric, write_results};
 pub use shard::{merge, shard_from, Shard};
 
 /// The metrics of `metrics.json`, in its order: the runs table's metric columns.
-const METRICS: &[&str] = &[
-    "max_abs_error_after_ts",
-    "settling_time",
-    "min_funnel_margin",
-    "min_funnel_distance",
-    "iae",
-    "ise",
-    "itae",
-    "control_total_variation",
-    "control_energy",
-    "peak_abs_u",
-    "disturbance_rms_error",
-];
+const METRICS: [&str; 11] = ppctl_sim::metrics::Metrics::NAMES;
 
 /// What `study.json` says: which study the folder holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -330,13 +318,10 @@ pub(super) fn study_hash(study: &Study) -> String {
 
 /// The envelope's time grid, from the base scenario's simulated interval.
 pub(super) fn envelope_grid(study: &Study) -> Result<Envelope> {
-    let (_, built) = study.scenario(&study.design.point(0)).or_else(|_| {
-        // Run 0 itself may be an error row; the grid only needs the interval.
-        study.scenario(&ppctl_sim::study::RunPoint {
-            values: Vec::new(),
-            ..study.design.point(0)
-        })
-    })?;
+    // Run 0 itself may be an error row; the grid only needs the interval.
+    let (_, built) = study
+        .scenario(&study.design.point(0))
+        .or_else(|_| study.nominal())?;
     let s = built.settings;
     Ok(Envelope::new(s.t0, s.t_end, study.envelope_points))
 }

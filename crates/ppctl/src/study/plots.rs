@@ -225,11 +225,7 @@ pub(super) fn write_figures(
 fn nominal_funnel(study: &Study, t: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
     use ppctl_core::controller::Controller;
     use ppctl_core::funnel::ErrorTransform;
-    let point = ppctl_sim::study::RunPoint {
-        values: Vec::new(),
-        ..study.design.point(0)
-    };
-    let (_, built) = study.scenario(&point)?;
+    let (_, built) = study.nominal()?;
     let funnel = built.closed_loop.controller.funnel();
     Ok(t.iter()
         .map(|&t| {

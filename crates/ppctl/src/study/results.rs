@@ -48,9 +48,7 @@ struct Worst {
 }
 
 pub(super) fn metric(r: &RunRecord, name: &str) -> Option<f64> {
-    let m = r.metrics.as_ref()?;
-    let v = serde_json::to_value(m).ok()?;
-    v.get(name)?.as_f64()
+    r.metrics.as_ref()?.get(name)
 }
 
 fn group(records: &[&RunRecord]) -> GroupSummary {
@@ -200,7 +198,7 @@ fn runs_table(keys: &[String], records: &[RunRecord]) -> Result<Table> {
         "funnel_left_at",
         Column::F64(records.iter().map(|r| r.funnel_left_at).collect()),
     )?;
-    for &m in METRICS {
+    for m in METRICS {
         t.push_column(
             m,
             Column::F64(records.iter().map(|r| metric(r, m)).collect()),
