@@ -10,7 +10,7 @@
 use numpy::PyArray1;
 use ppctl_core::CoreError;
 use ppctl_sim::metrics;
-use ppctl_sim::scenario::{apply_set, parse_tree, set_value, Problem, Scenario, ScenarioError};
+use ppctl_lab::scenario::{apply_set, parse_tree, set_value, Problem, Scenario, ScenarioError};
 use ppctl_sim::SimError;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;

@@ -12,14 +12,11 @@
 //! | [`trig`] | the $\sin$ and $\cos$ plants and signals use |
 //! | [`expr`] | user expressions $f(t,\xi)$, $d(t,\xi)$, $\xi_d(t)$ with derivatives |
 //! | [`sampled`] | the controller at a fixed rate, zero-order hold, seeded measurement noise |
-//! | [`scenario`] | scenario files: TOML, `--set` overrides, validation, building the loop |
 //! | [`record`] | the recorded [`Trajectory`](record::Trajectory) |
-//! | [`compare`] | one scenario run with several controllers, judged by the same funnel |
 //! | [`metrics`] | max error after $t_s$, settling time, funnel margin, IAE/ISE/ITAE, chatter, … |
 //! | [`paper`] | the cases of the paper's Section 4 |
 
 pub mod closed_loop;
-pub mod compare;
 mod error;
 pub mod expr;
 pub mod integrate;
@@ -28,9 +25,7 @@ pub mod paper;
 pub mod plant;
 pub mod record;
 pub mod sampled;
-pub mod scenario;
 pub mod signal;
-pub mod study;
 #[doc(hidden)]
 pub mod test_support;
 pub mod trig;

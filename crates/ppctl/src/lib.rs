@@ -3,7 +3,7 @@
 //! `study` by the same code as the binary. `src/main.rs` parses the flags and calls these.
 //!
 //! Errors are `anyhow` chains; one that holds a
-//! [`ScenarioError`](ppctl_sim::scenario::ScenarioError) or a [`BadInput`] is the user's
+//! [`ScenarioError`](ppctl_lab::scenario::ScenarioError) or a [`BadInput`] is the user's
 //! input (exit code 2), any other a failed run (exit code 1).
 
 pub mod compare;

@@ -4,7 +4,7 @@
 
 use clap::{Parser, Subcommand};
 use ppctl::{compare, reproduce, run, study, BadInput};
-use ppctl_sim::scenario::ScenarioError;
+use ppctl_lab::scenario::ScenarioError;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -105,6 +105,22 @@ enum Command {
         #[arg(long)]
         no_plots: bool,
     },
+    /// List every key a scenario reads — type, default or rule, resolved value, allowed range,
+    /// meaning — or, without a scenario, every key of every kind.
+    Keys {
+        /// The scenario (omit it for every key of every kind).
+        scenario: Option<PathBuf>,
+        /// Override a key by its dotted path (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// As JSON: an array of objects with key, table, type, default, value, range, min,
+        /// max, meaning and equation.
+        #[arg(long, conflicts_with = "markdown")]
+        json: bool,
+        /// As Markdown tables, one per table and kind (the tables of docs/scenarios.md).
+        #[arg(long)]
+        markdown: bool,
+    },
     /// Validate a scenario without running it and print it with every default.
     Check {
         /// The scenario.
@@ -157,6 +173,12 @@ fn main() -> ExitCode {
             verify.then_some(*verify_threshold),
         ),
         Command::Check { scenario, sets } => run::check(scenario, sets),
+        Command::Keys {
+            scenario,
+            sets,
+            json,
+            markdown,
+        } => run::keys(scenario.as_deref(), sets, *json, *markdown),
         Command::Compare {
             scenario,
             controllers,

@@ -3,9 +3,9 @@
 use crate::figures;
 use crate::output::{create_dir, trajectory_csv, write_atomic};
 use anyhow::{Context, Result};
+use ppctl_lab::scenario::{Built, Scenario};
 use ppctl_sim::closed_loop::Run;
 use ppctl_sim::metrics::{self, Metrics};
-use ppctl_sim::scenario::{Built, Scenario};
 use serde::Serialize;
 use std::path::Path;
 
@@ -33,7 +33,7 @@ pub struct RunReport {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub verification: Option<crate::run::Verification>,
     /// Every parameter of the scenario, defaults filled in.
-    pub parameters: ppctl_sim::scenario::ScenarioFile,
+    pub parameters: ppctl_lab::scenario::Spec,
 }
 
 /// A scenario run and measured.

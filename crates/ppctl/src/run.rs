@@ -5,9 +5,9 @@ use crate::report;
 use crate::BadInput;
 use anyhow::Context;
 use anyhow::{bail, Result};
+use ppctl_lab::scenario::{Built, Scenario};
 use ppctl_sim::closed_loop::Run;
 use ppctl_sim::integrate::Method;
-use ppctl_sim::scenario::{Built, Scenario};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 
@@ -25,6 +25,41 @@ pub fn check(path: &Path, sets: &[String]) -> Result<()> {
     scenario.build()?;
     println!("# {}: valid; every key with its value:", scenario.origin);
     print!("{}", scenario.to_toml());
+    Ok(())
+}
+
+/// `ppctl keys`: the key table of `path` (with `sets`), or of every kind without a scenario.
+pub fn keys(path: Option<&Path>, sets: &[String], json: bool, markdown: bool) -> Result<()> {
+    let rows = match path {
+        None => ppctl_lab::scenario::keys::every_key(),
+        Some(path) => {
+            let scenario = Scenario::load(path, sets)?;
+            ppctl_lab::scenario::keys::of_scenario(&scenario.resolved_tree())
+        }
+    };
+    if json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else if markdown {
+        print!("{}", ppctl_lab::scenario::keys::markdown(&rows));
+    } else {
+        let width = rows.iter().map(|r| r.key.len()).max().unwrap_or(0);
+        for r in &rows {
+            let value = match &r.value {
+                Some(v) => format!("{v}  (default: {})", r.default.replace('`', "")),
+                None => format!("default: {}", r.default.replace('`', "")),
+            };
+            let range = if r.range.is_empty() {
+                String::new()
+            } else {
+                format!("  [{}]", r.range)
+            };
+            println!(
+                "{:width$}  {}  {value}{range}",
+                r.key,
+                r.ty.replace("\\|", "|")
+            );
+        }
+    }
     Ok(())
 }
 

@@ -15,7 +15,7 @@
 //! Axes whose values are positive and span more than two decades are drawn logarithmic, and
 //! so is a heatmap's colour scale.
 
-use ppctl_sim::study::EnvelopeQuantiles;
+use ppctl_lab::study::EnvelopeQuantiles;
 use std::path::Path;
 
 use anyhow::{bail, ensure, Context};

@@ -30,7 +30,7 @@ impl ExpressionPlant {
 
 /// Evaluates an expression over `[t, x1..xn]` without allocating.
 #[inline]
-pub(crate) fn eval_tx(e: &Expr, t: f64, x: &[f64]) -> f64 {
+pub fn eval_tx(e: &Expr, t: f64, x: &[f64]) -> f64 {
     let mut args = [0.0; MAX_ORDER + 1];
     args[0] = t;
     args[1..=x.len()].copy_from_slice(x);

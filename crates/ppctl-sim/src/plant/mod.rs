@@ -17,7 +17,7 @@ mod one_link;
 mod third_order;
 
 pub use chain::IntegratorChain;
-pub(crate) use expression::eval_tx;
+pub use expression::eval_tx;
 pub use expression::ExpressionPlant;
 pub use one_link::OneLinkManipulator;
 pub use third_order::ThirdOrderExample;

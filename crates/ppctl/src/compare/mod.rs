@@ -1,4 +1,4 @@
-//! `ppctl compare`: one scenario run with several controllers (`ppctl_sim::compare`), each
+//! `ppctl compare`: one scenario run with several controllers (`ppctl_lab::compare`), each
 //! into its own folder as `ppctl run` writes it, and the comparison: `comparison.csv`,
 //! `comparison.md`, `comparison.json` and three figures (`docs/comparison.md`).
 
@@ -8,9 +8,9 @@ use crate::output::{check_writable, create_dir, write_atomic};
 use crate::report::{self, Outcome};
 use crate::BadInput;
 use anyhow::{Context, Result};
-use ppctl_sim::compare::Comparison;
+use ppctl_lab::compare::Comparison;
+use ppctl_lab::scenario::ControllerKind;
 use ppctl_sim::metrics::Metrics;
-use ppctl_sim::scenario::schema::ControllerKind;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -239,16 +239,7 @@ fn value(v: &toml::Value) -> String {
 
 /// What each kind's law reads, beyond the measured state and $\xi_d$.
 fn reads(kind: &str) -> &'static str {
-    match kind {
-        "proposed" => "ξ̇_d, m, the funnel; estimates f̄ (fixed-time observer, fuzzy weights)",
-        "qiu" => "ξ̇_d, m, the funnel (tan-type); estimates f̄ (nonlinear observer, fuzzy weights)",
-        "ppc-lc" => "the funnel; no derivative of ξ_d, no model, no estimate",
-        "funnel" => "ξ_d up to ξ_d^(n−1), the funnel and its derivatives; no model",
-        "adrc" => "ξ_d up to ξ_d^(n), b₀ = m; estimates f̄ (extended state observer on ξ₁)",
-        "smc" | "sta" => "ξ_d up to ξ_d^(n), b₀ = m; no estimate",
-        "pid" => "the error only; limits of μ if given",
-        _ => "",
-    }
+    ControllerKind::from_name(kind).map_or("", |k| k.law().reads)
 }
 
 /// `comparison.md`: the table, how each controller was set, and what each law reads.
@@ -305,7 +296,12 @@ fn markdown(c: &Comparison, rows: &[Row], outcomes: &[Outcome]) -> String {
     s.push_str("\n## The controllers\n\n| controller | reads | parameters |\n|---|---|---|\n");
     for r in rows {
         // The keys the kind reads, without the funnel every entry shares and the tables.
-        let own = ControllerKind::from_name(r.kind).map_or(&[][..], |k| k.keys());
+        let own: Vec<&str> = ControllerKind::from_name(r.kind).map_or_else(Vec::new, |k| {
+            k.keys()
+                .iter()
+                .map(|key| key.split('.').next().unwrap_or(key))
+                .collect()
+        });
         let params: Vec<String> = r
             .parameters
             .iter()

@@ -10,8 +10,8 @@ use crate::output::{create_dir, write_atomic};
 use crate::table::{Column, Table};
 use crate::BadInput;
 use anyhow::{bail, Context, Result};
-use ppctl_sim::study::summary::{quantiles, wilson, Quantiles, Rate};
-use ppctl_sim::study::{run_point, Envelope, RunRecord, Status, Study};
+use ppctl_lab::study::summary::{quantiles, wilson, Quantiles, Rate};
+use ppctl_lab::study::{run_point, Envelope, RunRecord, Status, Study};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -334,7 +334,7 @@ impl Envelopes {
                 .design
                 .axes
                 .iter()
-                .position(|(k, _)| k == ppctl_sim::study::spec::CONTROLLER_AXIS),
+                .position(|(k, _)| k == ppctl_lab::study::spec::CONTROLLER_AXIS),
         })
     }
 

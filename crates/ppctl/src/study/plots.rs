@@ -39,7 +39,7 @@ pub(super) fn write_figures(
             .design
             .axes
             .iter()
-            .position(|(k, _)| k == ppctl_sim::study::spec::CONTROLLER_AXIS)?;
+            .position(|(k, _)| k == ppctl_lab::study::spec::CONTROLLER_AXIS)?;
         r.values[a].as_str().map(str::to_string)
     };
     // A figure a controller (`histograms-<name>`, `envelope-<name>` with the funnel of its
@@ -90,7 +90,7 @@ pub(super) fn write_figures(
         .design
         .axes
         .iter()
-        .filter(|(_, a)| matches!(a, ppctl_sim::study::axis::Axis::Grid(_)))
+        .filter(|(_, a)| matches!(a, ppctl_lab::study::axis::Axis::Grid(_)))
         .map(|(k, _)| k.as_str())
         .collect();
     let cells: Vec<Vec<toml::Value>> = (0..study.design.cells())
@@ -98,13 +98,13 @@ pub(super) fn write_figures(
         .collect();
     let numeric: Vec<usize> = (0..grid_keys.len())
         .filter(|&g| {
-            grid_keys[g] != ppctl_sim::study::spec::CONTROLLER_AXIS
+            grid_keys[g] != ppctl_lab::study::spec::CONTROLLER_AXIS
                 && cells.iter().all(|c| as_number(&c[g]).is_some())
         })
         .collect();
     let series_axis = grid_keys
         .iter()
-        .position(|&k| k == ppctl_sim::study::spec::CONTROLLER_AXIS);
+        .position(|&k| k == ppctl_lab::study::spec::CONTROLLER_AXIS);
     let series: Vec<String> = match series_axis {
         Some(g) => distinct(
             cells
@@ -253,7 +253,7 @@ fn nominal_funnel(study: &Study, t: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
 }
 
 /// The funnel of a built scenario's controller at the times `t`, as (lower, upper).
-fn funnel_on(built: &ppctl_sim::scenario::Built, t: &[f64]) -> (Vec<f64>, Vec<f64>) {
+fn funnel_on(built: &ppctl_lab::scenario::Built, t: &[f64]) -> (Vec<f64>, Vec<f64>) {
     use ppctl_core::controller::Controller;
     use ppctl_core::funnel::ErrorTransform;
     let funnel = built.closed_loop.controller.funnel();

@@ -144,7 +144,7 @@ pub(super) fn is_grid(study: &Study, key: &str) -> bool {
         .design
         .axes
         .iter()
-        .any(|(k, a)| k == key && matches!(a, ppctl_sim::study::axis::Axis::Grid(_)))
+        .any(|(k, a)| k == key && matches!(a, ppctl_lab::study::axis::Axis::Grid(_)))
 }
 
 /// The runs table: `run`, `seed`, one column per axis, `status`, `reason`, `funnel_left_at`,

@@ -1,9 +1,9 @@
 //! Every scenario in `scenarios/` validates and runs; scenario files reproduce the built-in
 //! paper cases; an expression-defined plant equals the built-in one.
 
+use ppctl_lab::scenario::{Scenario, ScenarioError};
 use ppctl_sim::closed_loop::Run;
 use ppctl_sim::paper::{self, PaperCase};
-use ppctl_sim::scenario::{Scenario, ScenarioError};
 use std::path::{Path, PathBuf};
 
 fn scenario_dir() -> PathBuf {

@@ -15,18 +15,19 @@
 //! kp = 2.0
 //! ```
 //!
-//! Entry `NAME`'s `[controller]` table is made in three steps:
-//! 1. the scenario's `[controller]` table if it is of the same kind, else its `ts`, `slope`
-//!    and `[controller.funnel]` alone (so that every entry is judged by the scenario's funnel
-//!    and preset time), with `kind` set;
+//! Entry `NAME`'s `[controller]` table is made by
+//! [`table_for`](crate::scenario::controllers::table_for), as a study's are:
+//! 1. the scenario's `ts`, `slope` and `[controller.funnel]` as resolved with the common
+//!    overrides (so that every entry is judged by the scenario's funnel and preset time and
+//!    knows its nominal slope), with `kind` set, and the rest of the scenario's `[controller]`
+//!    table if it is of the same kind;
 //! 2. the keys of `[compare.NAME]`, each replacing the one before;
 //! 3. the overrides: every `--set key=value`, then every `--set NAME:key=value`.
 //!
 //! Without a list, every kind that fits the plant's order is compared (Qiu's is for n = 2).
 
-use crate::scenario::resolve::plant_order;
-use crate::scenario::schema::ControllerKind;
-use crate::scenario::{apply_sets, parse_tree, Problem, Scenario, ScenarioError};
+use crate::scenario::controllers::{nominal, table_for};
+use crate::scenario::{apply_sets, parse_tree, ControllerKind, Problem, Scenario, ScenarioError};
 use std::path::Path;
 
 /// One controller of a comparison.
@@ -95,19 +96,21 @@ impl Comparison {
             None => listed(&section)
                 .map_err(|p| invalid(vec![p]))?
                 .unwrap_or_else(|| {
-                    let n = plant_order(&base.spec.plant);
-                    ControllerKind::ALL
-                        .into_iter()
-                        .filter(|k| *k != ControllerKind::Qiu || n == Some(2))
+                    let n = base.spec.plant.order();
+                    ControllerKind::all()
+                        .filter(|k| k.fits(n))
                         .map(|k| k.name().to_string())
                         .collect()
                 }),
         };
         let (common, own) = split_sets(sets, &names).map_err(invalid)?;
-        let scenario_controller = match tree.get("controller") {
+        let written = match tree.get("controller") {
             Some(toml::Value::Table(t)) => t.clone(),
             _ => toml::Table::new(),
         };
+        let mut with_sets = tree.clone();
+        apply_sets(&mut with_sets, &common).map_err(invalid)?;
+        let resolved = nominal(&with_sets).map_err(invalid)?;
         let mut entries = Vec::new();
         let mut problems = Vec::new();
         for name in &names {
@@ -129,7 +132,7 @@ impl Comparison {
                 });
                 continue;
             }
-            match entry(name, &section, &scenario_controller) {
+            match entry(name, &section, &written, &resolved) {
                 Ok((kind, controller)) => {
                     let mut entry_sets = common.clone();
                     entry_sets.extend(
@@ -276,7 +279,8 @@ fn split_sets(sets: &[String], names: &[String]) -> Result<SplitSets, Vec<Proble
 fn entry(
     name: &str,
     section: &toml::Table,
-    scenario_controller: &toml::Table,
+    written: &toml::Table,
+    resolved: &toml::Table,
 ) -> Result<(ControllerKind, toml::Table), Problem> {
     let own = match section.get(name) {
         None => toml::Table::new(),
@@ -300,36 +304,25 @@ fn entry(
             ))
         }
     };
-    let kinds: Vec<&str> = ControllerKind::ALL.iter().map(|k| k.name()).collect();
-    let kind = ControllerKind::from_name(&kind_name).ok_or_else(|| Problem {
-        key: if own.contains_key("kind") {
-            format!("compare.{name}.kind")
-        } else {
-            "compare.controllers".into()
-        },
-        value: format!("{kind_name:?}"),
-        message: format!(
-            "is not a controller kind ({}); a name of your own needs a [compare.{name}] table with kind = …",
-            kinds.join(", ")
-        ),
-    })?;
-    let same_kind = scenario_controller.get("kind").and_then(|k| k.as_str()) == Some(kind.name());
-    let mut controller = if same_kind {
-        scenario_controller.clone()
-    } else {
-        scenario_controller
-            .iter()
-            .filter(|(k, _)| ["ts", "slope", "funnel"].contains(&k.as_str()))
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect()
-    };
-    controller.insert("kind".into(), kind.name().into());
-    for (k, v) in own {
-        if k != "kind" {
-            controller.insert(k, v);
+    let kinds: Vec<&str> = ControllerKind::all().map(|k| k.name()).collect();
+    let kind = ControllerKind::from_name(&kind_name).ok_or_else(|| {
+        let hint = crate::scenario::nearest(&kind_name, kinds.iter().copied())
+            .map(|n| format!("did you mean `{n}`? "))
+            .unwrap_or_default();
+        Problem {
+            key: if own.contains_key("kind") {
+                format!("compare.{name}.kind")
+            } else {
+                "compare.controllers".into()
+            },
+            value: format!("{kind_name:?}"),
+            message: format!(
+                "is not a controller kind; {hint}(kinds: {}); a name of your own needs a [compare.{name}] table with kind = …",
+                kinds.join(", ")
+            ),
         }
-    }
-    Ok((kind, controller))
+    })?;
+    Ok((kind, table_for(written, resolved, kind.law(), &own)))
 }
 
 #[cfg(test)]
@@ -383,10 +376,11 @@ mod tests {
         ];
         let c = Comparison::parse(&text, "t", None, &sets).unwrap();
         let (a, b) = (c.scenario(0).unwrap().spec, c.scenario(1).unwrap().spec);
-        assert_eq!((a.controller.kp, b.controller.kp), (Some(8.0), Some(2.0)));
-        assert_eq!((a.controller.ts, b.controller.ts), (Some(12.0), Some(12.0)));
-        assert_eq!(b.controller.ki, Some(0.5));
-        assert_ne!(a.controller.ki, Some(0.5));
+        let get = |s: &crate::scenario::Spec, k: &str| s.controller.params[k].as_float();
+        assert_eq!((get(&a, "kp"), get(&b, "kp")), (Some(8.0), Some(2.0)));
+        assert_eq!((a.controller.ts, b.controller.ts), (12.0, 12.0));
+        assert_eq!(get(&b, "ki"), Some(0.5));
+        assert_ne!(get(&a, "ki"), Some(0.5));
     }
 
     #[test]

@@ -1,8 +1,8 @@
 //! Study files end to end at the library level: reading and checking them, the scenario of
 //! each run, and a run reduced to its record.
 
-use ppctl_sim::scenario::ScenarioError;
-use ppctl_sim::study::{run_point, Envelope, Status, Study};
+use ppctl_lab::scenario::ScenarioError;
+use ppctl_lab::study::{run_point, Envelope, Status, Study};
 use std::path::Path;
 
 fn scenarios() -> &'static Path {
@@ -49,7 +49,7 @@ fn every_run_gets_its_values_and_runs_to_a_record() {
         let (scenario, _) = s.scenario(&point).unwrap();
         let ts = point.values[0].as_float().unwrap();
         let mass = point.values[1].as_float().unwrap();
-        assert_eq!(scenario.spec.controller.ts, Some(ts));
+        assert_eq!(scenario.spec.controller.ts, ts);
         assert!((0.9..1.1).contains(&mass));
         let r = run_point(&s, &point, &grid);
         assert_eq!(r.status, Status::Complete, "{:?}", r.reason);
@@ -77,13 +77,13 @@ fn a_controller_axis_swaps_whole_tables() {
     .unwrap();
     assert_eq!(s.design.total(), 6);
     let (qiu, _) = s.scenario(&s.design.point(3)).unwrap();
-    assert_eq!(qiu.spec.controller.ts, Some(10.0));
+    assert_eq!(qiu.spec.controller.ts, 10.0);
     // An override of a controller key holds for every controller of the axis.
     let text = "scenario = \"paper-proposed.toml\"\n[controllers.proposed]\nkind = \"proposed\"\n[controllers.qiu]\nkind = \"qiu\"\n[study]\n[study.vary]\n\"controller\" = { grid = [\"proposed\", \"qiu\"] }\n";
     let s = Study::parse(text, "s.toml", scenarios(), &["controller.ts=12.0".into()]).unwrap();
     for i in 0..2 {
         let (sc, _) = s.scenario(&s.design.point(i)).unwrap();
-        assert_eq!(sc.spec.controller.ts, Some(12.0), "run {i}");
+        assert_eq!(sc.spec.controller.ts, 12.0, "run {i}");
         let replay = s.replay_sets(&s.design.point(i));
         assert!(replay[0].starts_with("controller={"), "{replay:?}");
         assert_eq!(replay[1], "controller.ts=12.0");

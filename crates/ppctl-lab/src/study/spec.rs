@@ -23,6 +23,7 @@
 
 use super::axis::{Axis, AxisSpec};
 use super::design::{Design, RunPoint, Sampling};
+use crate::scenario::controllers::{find, nominal, table_for};
 use crate::scenario::{apply_set, apply_sets, set_value, Built, Problem, Scenario, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -98,6 +99,9 @@ pub struct Study {
     pub base: toml::Table,
     /// The `[controllers.*]` tables.
     pub controllers: BTreeMap<String, toml::Table>,
+    /// The scenario's `ts`, `slope` and funnel resolved with the overrides, which every run's
+    /// controller takes ([`table_for`]): the controller knows the nominal plant, not the drawn.
+    pub nominal: toml::Table,
     /// The axes and samples.
     pub design: Design,
     /// Overrides of the scenario given on the command line, applied to every run first.
@@ -196,13 +200,22 @@ impl Study {
                 message: "at most 10 000 000 runs (grid cells × runs)".into(),
             }]));
         }
+        let sets: Vec<String> = s.set.iter().cloned().chain(scenario_sets).collect();
+        let mut with_sets = base.clone();
+        let scenario_invalid = |problems: Vec<Problem>| ScenarioError::Invalid {
+            file: scenario_origin.clone(),
+            problems,
+        };
+        apply_sets(&mut with_sets, &sets).map_err(scenario_invalid)?;
+        let nominal = nominal(&with_sets).map_err(scenario_invalid)?;
         let study = Self {
             origin: origin.to_string(),
             scenario_origin,
             base,
             controllers: file.controllers.clone(),
+            nominal,
             design,
-            sets: s.set.iter().cloned().chain(scenario_sets).collect(),
+            sets,
             envelope_points: s.envelope_points,
             resolved: file,
         };
@@ -287,24 +300,10 @@ impl Study {
         // A controller table first, then the overrides (so that `--set controller.ts=…` holds
         // for every controller), then the other axes (an axis varies what an override fixed).
         let mut tree = self.base.clone();
-        for &(key, value) in values.iter().filter(|(k, _)| *k == CONTROLLER_AXIS) {
-            let name = value.as_str().unwrap_or_default();
-            let table = self
-                .controllers
-                .get(name)
-                .ok_or_else(|| ScenarioError::Invalid {
-                    file: self.origin.clone(),
-                    problems: vec![Problem {
-                        key: format!("study.vary.{key}"),
-                        value: value.to_string(),
-                        message: format!(
-                            "names no [controllers.*] table (defined: {})",
-                            self.controller_names()
-                        ),
-                    }],
-                })?;
-            tree.insert(CONTROLLER_AXIS.into(), toml::Value::Table(table.clone()));
-        }
+        tree.insert(
+            CONTROLLER_AXIS.into(),
+            toml::Value::Table(self.controller_table(values)?),
+        );
         apply_sets(&mut tree, &self.sets).map_err(invalid)?;
         for &(key, value) in values.iter().filter(|(k, _)| *k != CONTROLLER_AXIS) {
             set_value(&mut tree, key, Some(value.clone())).map_err(|p| invalid(vec![p]))?;
@@ -316,6 +315,53 @@ impl Study {
         let scenario = Scenario::from_tree(tree, &self.scenario_origin)?;
         let built = scenario.build()?;
         Ok((scenario, built))
+    }
+
+    /// Run `values`' `[controller]` table, by [`table_for`]: the controller axis's table, or
+    /// the scenario's own, over the nominal `ts`, `slope` and funnel.
+    fn controller_table(
+        &self,
+        values: &[(&str, &toml::Value)],
+    ) -> Result<toml::Table, ScenarioError> {
+        let written = match self.base.get(CONTROLLER_AXIS) {
+            Some(toml::Value::Table(t)) => t.clone(),
+            _ => toml::Table::new(),
+        };
+        let own = match values.iter().find(|(k, _)| *k == CONTROLLER_AXIS) {
+            None => written.clone(),
+            Some(&(key, value)) => {
+                let name = value.as_str().unwrap_or_default();
+                self.controllers
+                    .get(name)
+                    .cloned()
+                    .ok_or_else(|| ScenarioError::Invalid {
+                        file: self.origin.clone(),
+                        problems: vec![Problem {
+                            key: format!("study.vary.{key}"),
+                            value: value.to_string(),
+                            message: format!(
+                                "names no [controllers.*] table (defined: {})",
+                                self.controller_names()
+                            ),
+                        }],
+                    })?
+            }
+        };
+        let kind = own
+            .get("kind")
+            .and_then(toml::Value::as_str)
+            .and_then(find)
+            .ok_or_else(|| ScenarioError::Invalid {
+                file: self.origin.clone(),
+                problems: vec![Problem {
+                    key: "controller.kind".into(),
+                    value: own
+                        .get("kind")
+                        .map_or_else(|| "(missing)".into(), |v| v.to_string()),
+                    message: "must name a controller kind".into(),
+                }],
+            })?;
+        Ok(table_for(&written, &self.nominal, kind, &own))
     }
 
     fn controller_names(&self) -> String {
@@ -334,12 +380,17 @@ impl Study {
     pub fn replay_sets(&self, point: &RunPoint) -> Vec<String> {
         // In the order the run applied them: the controller table, the overrides, the axes.
         let pairs = self.pairs(point);
-        let mut sets: Vec<String> = pairs
-            .iter()
-            .filter(|(k, _)| *k == CONTROLLER_AXIS)
-            .filter_map(|(_, v)| v.as_str().and_then(|n| self.controllers.get(n)))
-            .map(|table| format!("{CONTROLLER_AXIS}={}", inline_table(table)))
-            .collect();
+        let mut sets: Vec<String> = Vec::new();
+        if pairs.iter().any(|(k, _)| *k == CONTROLLER_AXIS) {
+            if let Ok(table) = self.controller_table(&pairs) {
+                sets.push(format!("{CONTROLLER_AXIS}={}", inline_table(&table)));
+            }
+        } else if self.varies_the_actuator(&pairs) {
+            // The slope's default follows the actuator; the run's controller kept the nominal.
+            if let Some(slope) = self.nominal.get("slope") {
+                sets.push(format!("controller.slope={slope}"));
+            }
+        }
         sets.extend(self.sets.iter().cloned());
         for (key, value) in pairs.iter().filter(|(k, _)| *k != CONTROLLER_AXIS) {
             sets.push(format!("{key}={value}"));
@@ -348,6 +399,15 @@ impl Study {
             sets.push(format!("sampled.seed={}", point.noise_seed));
         }
         sets
+    }
+
+    /// Whether an override or an axis sets a key of `[actuator]`.
+    fn varies_the_actuator(&self, values: &[(&str, &toml::Value)]) -> bool {
+        let actuator_key = |k: &str| k == "actuator" || k.starts_with("actuator.");
+        self.sets
+            .iter()
+            .any(|s| actuator_key(s.split('=').next().unwrap_or("")))
+            || values.iter().any(|(k, _)| actuator_key(k))
     }
 
     /// Whether the runs are sampled-data runs: the scenario has `[sampled]`, or an override or

@@ -15,12 +15,13 @@
 //! Each property runs a few hundred cases by default; `PROPTEST_CASES` raises it for a long
 //! fuzzing run, e.g. `PROPTEST_CASES=200000 cargo test -p ppctl-sim --test fuzz --release`.
 
+#[path = "../../ppctl-sim/tests/fuzz_support/mod.rs"]
 mod fuzz_support;
 
 use fuzz_support::{config, expression, expression_text};
+use ppctl_lab::scenario::spec::{IntegratorKind, PlantModel};
+use ppctl_lab::scenario::{Scenario, ScenarioError};
 use ppctl_sim::integrate::Method;
-use ppctl_sim::scenario::schema::{IntegratorKind, PlantKind, RulesKind};
-use ppctl_sim::scenario::{Scenario, ScenarioError};
 use proptest::prelude::*;
 
 const ORIGIN: &str = "fuzz.toml";
@@ -593,10 +594,11 @@ fn check_error(e: &ScenarioError, what: &str) {
 fn short_enough(s: &Scenario) -> bool {
     let sim = &s.spec.simulation;
     let n = s.spec.plant.initial_state.len() as i32;
-    let fz = &s.spec.controller.fuzzy;
-    let rules = match fz.rules {
-        RulesKind::Paired => fz.centres.len() as f64,
-        RulesKind::Grid => (fz.centres.len() as f64).powi(n),
+    let c = &s.spec.controller;
+    let centres = c.numbers("fuzzy.centres").map_or(0, |v| v.len()) as f64;
+    let rules = match c.get("fuzzy.rules").and_then(|v| v.as_str()) {
+        Some("grid") => centres.powi(n),
+        _ => centres,
     };
     let steps = match sim.integrator {
         IntegratorKind::Rk4 | IntegratorKind::Euler => sim.duration / sim.dt,
@@ -675,17 +677,22 @@ fn every_base_scenario_builds_and_runs_complete() {
         assert!(run.trajectory.len() >= 2, "base {i}");
     }
     // And each kind is covered.
-    let kinds: Vec<PlantKind> = (0..BASES.len())
+    let kinds: Vec<&str> = (0..BASES.len())
         .map(|i| {
-            Scenario::parse(BASES[i], ORIGIN, &[])
+            match Scenario::parse(BASES[i], ORIGIN, &[])
                 .unwrap()
                 .spec
                 .plant
-                .kind
+                .model
+            {
+                PlantModel::OneLink { .. } => "one-link",
+                PlantModel::ThirdOrder { .. } => "third-order",
+                PlantModel::Chain { .. } => "chain",
+            }
         })
         .collect();
-    for k in [PlantKind::OneLink, PlantKind::ThirdOrder, PlantKind::Chain] {
-        assert!(kinds.contains(&k), "{k:?}");
+    for k in ["one-link", "third-order", "chain"] {
+        assert!(kinds.contains(&k), "{k}");
     }
 }
 

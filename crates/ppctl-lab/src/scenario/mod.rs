@@ -2,22 +2,27 @@
 //! integrator, sampled-data settings — in one TOML file, validated key by key.
 //!
 //! Reading goes: TOML text ([`parse_tree`]) → `--set key=value` overrides on the tree
-//! ([`apply_set`], [`set_value`]) → serde with the path
-//! of every key ([`schema`]) → defaults that depend on other keys and range checks
-//! ([`resolve`]) → the closed loop itself ([`build`]). Every failure is a
-//! [`ScenarioError`] naming the file, the key and the value; `docs/scenarios.md` documents
-//! every key.
+//! ([`apply_set`], [`set_value`]) → resolution by the key declarations ([`resolve`]: every
+//! default filled, every type, range and rule across keys checked, into a typed [`Spec`]) →
+//! the closed loop itself ([`build`]). Every key is declared once, in [`sections`] or in its
+//! controller kind's module of [`controllers`]; [`keys`] lists them for a scenario, and the key
+//! tables of `docs/scenarios.md` are made from that list. Every failure is a
+//! [`ScenarioError`] naming the file, the key and the value.
 
 pub mod build;
+pub mod controllers;
 mod error;
+pub mod key;
+pub mod keys;
 mod overrides;
 pub mod resolve;
-pub mod schema;
+pub mod sections;
+pub mod spec;
 
 pub use build::Built;
 pub use error::{Problem, ScenarioError};
 pub use overrides::{apply_set, apply_sets, set_value};
-pub use schema::ScenarioFile;
+pub use spec::{ControllerKind, Spec};
 
 use std::path::Path;
 
@@ -27,7 +32,7 @@ pub struct Scenario {
     /// Where it came from, for messages.
     pub origin: String,
     /// Every key, defaults filled in.
-    pub spec: ScenarioFile,
+    pub spec: Spec,
 }
 
 impl Scenario {
@@ -48,14 +53,19 @@ impl Scenario {
     /// [`apply_set`] or [`set_value`]); `origin` names it in messages. A study parses its
     /// scenario once and calls this for each run's tree.
     pub fn from_tree(tree: toml::Table, origin: &str) -> Result<Self, ScenarioError> {
-        let tree = toml::Value::Table(tree);
-        let spec: ScenarioFile = serde_path_to_error::deserialize(tree.clone())
-            .map_err(|e| invalid(origin, vec![serde_problem(&tree, &e)]))?;
-        let spec = resolve::resolve(spec).map_err(|p| invalid(origin, p))?;
+        let spec = resolve::resolve(&tree).map_err(|p| invalid(origin, p))?;
         Ok(Self {
             origin: origin.to_string(),
             spec,
         })
+    }
+
+    /// The resolved scenario as a TOML tree, every default written out.
+    pub fn resolved_tree(&self) -> toml::Table {
+        match toml::Value::try_from(&self.spec) {
+            Ok(toml::Value::Table(t)) => t,
+            _ => toml::Table::new(),
+        }
     }
 
     /// The resolved scenario as TOML, every default written out.
@@ -110,33 +120,6 @@ pub(crate) fn syntax(origin: &str, text: &str, e: &toml::de::Error) -> ScenarioE
     }
 }
 
-pub(super) fn entry_repr(v: &toml::Value) -> String {
-    match v {
-        toml::Value::String(s) => format!("{s:?}"),
-        other => other.to_string(),
-    }
-}
-
-/// The value at a dotted path of the tree, as written, or `(missing)`.
-fn value_at(tree: &toml::Value, path: &str) -> String {
-    let mut node = tree;
-    for part in path.split('.') {
-        let (name, index) = match part.split_once('[') {
-            Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
-            None => (part, None),
-        };
-        let next = node.get(name).and_then(|v| match index {
-            Some(i) => v.get(i),
-            None => Some(v),
-        });
-        match next {
-            Some(v) => node = v,
-            None => return "(missing)".into(),
-        }
-    }
-    entry_repr(node)
-}
-
 /// The nearest of `candidates` to `word`, if near enough to be a likely typo.
 pub(crate) fn nearest<'a>(
     word: &str,
@@ -148,54 +131,4 @@ pub(crate) fn nearest<'a>(
         .filter(|&(d, c)| d <= 2.max(c.len() / 3))
         .min_by_key(|&(d, _)| d)
         .map(|(_, c)| c)
-}
-
-/// Turns serde's message into a problem with the key's full path and a suggestion.
-fn serde_problem(tree: &toml::Value, e: &serde_path_to_error::Error<toml::de::Error>) -> Problem {
-    let path = e.path().to_string();
-    let message = e.inner().message().trim().to_string();
-    // "unknown field `x`, expected one of `a`, `b`" / "unknown variant `x`, expected …"
-    let quoted: Vec<&str> = message.split('`').skip(1).step_by(2).collect();
-    let suggestion = |what: &str| {
-        let (word, allowed) = quoted.split_first()?;
-        let hint = nearest(word, allowed.iter().copied())
-            .map(|n| format!("; did you mean `{n}`?"))
-            .unwrap_or_default();
-        Some(format!(
-            "unknown {what} `{word}`{hint} (allowed: {})",
-            allowed.join(", ")
-        ))
-    };
-    if message.starts_with("unknown field") {
-        let word = quoted.first().copied().unwrap_or("");
-        let key = if path == "." || path.is_empty() {
-            word.to_string()
-        } else if path.ends_with(word) {
-            path.clone()
-        } else {
-            format!("{path}.{word}")
-        };
-        return Problem {
-            value: value_at(tree, &key),
-            key,
-            message: suggestion("key").unwrap_or(message),
-        };
-    }
-    if message.starts_with("unknown variant") {
-        return Problem {
-            value: value_at(tree, &path),
-            key: path,
-            message: suggestion("value").unwrap_or(message),
-        };
-    }
-    let key = if path == "." {
-        "(top level)".into()
-    } else {
-        path
-    };
-    Problem {
-        value: value_at(tree, &key),
-        key,
-        message,
-    }
 }

@@ -5,7 +5,8 @@
 //! array, an element by its index from 0: `plant.initial_state.0`, `controller.k.1`.
 
 use super::error::Problem;
-use super::{entry_repr, resolve, schema::ScenarioFile};
+use super::key::repr as entry_repr;
+use super::{nearest, resolve};
 
 /// Applies every `key=value` of `sets` in order; returns every problem found.
 pub fn apply_sets<S: AsRef<str>>(tree: &mut toml::Table, sets: &[S]) -> Result<(), Vec<Problem>> {
@@ -52,9 +53,11 @@ pub fn apply_set(tree: &mut toml::Table, set: &str) -> Result<(), Problem> {
 ///
 /// # Errors
 ///
-/// A [`Problem`] naming the key: a path with an empty part; a path through a value that is
-/// neither a table nor an array; an index that is not a number or beyond the array (the
-/// message gives its length); the removal of an array element.
+/// A [`Problem`] naming the key: a path with an empty part; a `parameters.NAME` the tree does
+/// not define (a typo would otherwise add a parameter that nothing reads); a path through a
+/// value that is neither a table nor an array; an index that is not a number or beyond the
+/// array (the message gives its length); the removal of an array element. Every other key is
+/// checked when the tree is resolved, where an unknown one is refused with the nearest known.
 pub fn set_value(
     tree: &mut toml::Table,
     key: &str,
@@ -67,6 +70,9 @@ pub fn set_value(
             value: key.to_string(),
             message: "the key is empty or has an empty part".into(),
         });
+    }
+    if parts[0] == "parameters" {
+        undefined_parameter(tree, &parts, key)?;
     }
     if let Some(i) = missing_array(tree, &parts) {
         let array = parts[..i].join(".");
@@ -147,6 +153,37 @@ pub fn set_value(
     unreachable!("the last part returns")
 }
 
+/// A `parameters.NAME` path must name a parameter the scenario defines: `[parameters]` says
+/// which names the expressions use, and a new one would change nothing.
+fn undefined_parameter(tree: &toml::Table, parts: &[&str], key: &str) -> Result<(), Problem> {
+    let defined: Vec<&str> = match tree.get("parameters") {
+        Some(toml::Value::Table(t)) => t.keys().map(String::as_str).collect(),
+        _ => Vec::new(),
+    };
+    let Some(name) = parts.get(1) else {
+        return Ok(());
+    };
+    if defined.contains(name) {
+        return Ok(());
+    }
+    let hint = nearest(name, defined.iter().copied())
+        .map(|n| format!("did you mean `parameters.{n}`? "))
+        .unwrap_or_default();
+    Err(Problem {
+        key: key.to_string(),
+        value: "(not defined)".into(),
+        message: if defined.is_empty() {
+            "the scenario has no [parameters]: a parameter must be defined in the file, where the expressions that use it are"
+                .into()
+        } else {
+            format!(
+                "the scenario defines no parameter `{name}`; {hint}(defined: {})",
+                defined.join(", ")
+            )
+        },
+    })
+}
+
 /// A table or an array the path walks through.
 enum Node<'a> {
     Table(&'a mut toml::Table),
@@ -200,9 +237,7 @@ fn missing_array(tree: &toml::Table, parts: &[&str]) -> Option<usize> {
 /// The value the resolved scenario gives the key at `parts` (a default filled in by
 /// [`resolve`]), if the tree as it stands reads and resolves.
 fn default_at(tree: &toml::Table, parts: &[&str]) -> Option<toml::Value> {
-    let spec: ScenarioFile = toml::Value::Table(tree.clone()).try_into().ok()?;
-    let resolved = resolve::resolve(spec).ok()?;
-    let mut node = toml::Value::try_from(resolved).ok()?;
+    let mut node = toml::Value::Table(resolve::resolve_tree(tree).ok()?);
     for part in parts {
         node = node.as_table_mut()?.remove(*part)?;
     }
@@ -244,12 +279,15 @@ mod tests {
     #[test]
     fn an_index_into_a_default_array_fills_the_default_first() {
         let s = scenario(&["controller.k.1=3"]);
-        assert_eq!(s.spec.controller.k.as_deref(), Some(&[5.0, 3.0][..]));
+        assert_eq!(s.spec.controller.numbers("k").unwrap(), [5.0, 3.0]);
         let s = scenario(&["controller.fuzzy.centres.0=-6"]);
-        assert_eq!(s.spec.controller.fuzzy.centres[..2], [-6.0, -4.0]);
+        assert_eq!(
+            s.spec.controller.numbers("fuzzy.centres").unwrap()[..2],
+            [-6.0, -4.0]
+        );
         // An array set whole by an earlier --set is indexed like one from the file.
         let s = scenario(&["controller.k=[1, 2]", "controller.k.0=7"]);
-        assert_eq!(s.spec.controller.k.as_deref(), Some(&[7.0, 2.0][..]));
+        assert_eq!(s.spec.controller.numbers("k").unwrap(), [7.0, 2.0]);
     }
 
     #[test]
@@ -261,6 +299,15 @@ mod tests {
             Some(toml::Value::Float(0.5)),
         )
         .unwrap();
+        let p = set_value(&mut t, "parameters.a", Some(toml::Value::Float(1e300))).unwrap_err();
+        assert!(p.message.contains("has no [parameters]"), "{}", p.message);
+        t.insert(
+            "parameters".into(),
+            toml::Value::Table(toml::Table::from_iter([(
+                "a".to_string(),
+                toml::Value::Float(1.0),
+            )])),
+        );
         set_value(&mut t, "parameters.a", Some(toml::Value::Float(1e300))).unwrap();
         let s = Scenario::from_tree(t, "test.toml").unwrap();
         assert_eq!(s.spec.plant.initial_state, [5.0, 0.5]);

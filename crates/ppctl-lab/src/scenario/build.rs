@@ -1,29 +1,24 @@
 //! From a resolved scenario to a closed loop ready to run.
 
+use super::controllers::{core_problem, LawInput};
 use super::error::Problem;
-use super::resolve::{plant_order, Checker};
-use super::schema::*;
-use crate::closed_loop::{simulate, ClosedLoop, Run, RunSettings};
-use crate::expr::Expr;
-use crate::integrate::{Dopri5Settings, Method};
-use crate::plant::{AnyPlant, ExpressionPlant, OneLinkManipulator, ThirdOrderExample};
-use crate::sampled::{simulate_sampled, SampledSettings};
-use crate::signal::ReferenceSignal;
-use crate::signal::{ExpressionDisturbance, ExpressionReference};
-use crate::SimError;
+use super::key::Checker;
+use super::spec::*;
 use ppctl_core::actuator::{AnyActuator, DeadZone, Saturation};
-use ppctl_core::controller::{
-    AdrcController, AnyController, Controller, FunnelController, LowComplexityController,
-    PidController, ProposedController, QiuController, SlidingModeController,
-    SuperTwistingController,
-};
+use ppctl_core::controller::{AnyController, Controller};
 use ppctl_core::funnel::{
     ErrorTransform, ExponentialFunnel, FractionalFunnel, Funnel, LogTransform, Performance,
     PolynomialFunnel, TanTransform,
 };
-use ppctl_core::fuzzy::{GaussianBasis, RuleBase};
-use ppctl_core::observer::{FixedTimeObserver, NonlinearObserver};
 use ppctl_core::CoreError;
+use ppctl_sim::closed_loop::{simulate, ClosedLoop, Run, RunSettings};
+use ppctl_sim::expr::Expr;
+use ppctl_sim::integrate::{Dopri5Settings, Method};
+use ppctl_sim::plant::{AnyPlant, ExpressionPlant, OneLinkManipulator, ThirdOrderExample};
+use ppctl_sim::sampled::{simulate_sampled, SampledSettings};
+use ppctl_sim::signal::ReferenceSignal;
+use ppctl_sim::signal::{ExpressionDisturbance, ExpressionReference};
+use ppctl_sim::SimError;
 
 /// The closed loop of a scenario.
 pub type ScenarioLoop =
@@ -82,25 +77,6 @@ pub fn run_settings(s: &Simulation) -> RunSettings {
     }
 }
 
-/// A core constructor's complaint, under the scenario key it came from.
-fn core_problem(c: &mut Checker, section: &str, e: CoreError) {
-    match e {
-        CoreError::InvalidParameter {
-            name,
-            index,
-            value,
-            requirement,
-        } => {
-            let key = match index {
-                Some(i) => format!("{section} ({name}[{i}])"),
-                None => format!("{section} ({name})"),
-            };
-            c.fail(key, value, requirement.to_string());
-        }
-        other => c.fail(section, "", other.to_string()),
-    }
-}
-
 /// Parses the expression at `key`; the scenario's parameters stand for their numbers.
 fn parse(
     c: &mut Checker,
@@ -120,236 +96,91 @@ fn parse(
 }
 
 fn performance(
-    fk: FunnelKind,
+    shape: FunnelShape,
     a0: f64,
     a_inf: f64,
     ts: f64,
-    f: &FunnelSection,
 ) -> Result<Performance<f64>, CoreError> {
-    Ok(match fk {
-        FunnelKind::Polynomial => {
-            PolynomialFunnel::new(a0, a_inf, ts, f.order.unwrap_or(2))?.into()
-        }
-        FunnelKind::Exponential => ExponentialFunnel::new(a0, a_inf, f.rate.unwrap_or(0.5))?.into(),
-        FunnelKind::Fractional => {
-            FractionalFunnel::new(a0, a_inf, f.l.unwrap_or(10.0 / 13.0), ts)?.into()
-        }
+    Ok(match shape {
+        FunnelShape::Polynomial { order } => PolynomialFunnel::new(a0, a_inf, ts, order)?.into(),
+        FunnelShape::Exponential { rate } => ExponentialFunnel::new(a0, a_inf, rate)?.into(),
+        FunnelShape::Fractional { l } => FractionalFunnel::new(a0, a_inf, l, ts)?.into(),
     })
 }
 
-fn funnel(f: &FunnelSection, ts: f64) -> Result<Funnel<f64>, CoreError> {
-    let fk = f.kind.unwrap_or(FunnelKind::Polynomial);
-    Ok(match f.transform.unwrap_or(TransformKind::Log) {
-        TransformKind::Log => {
-            let lower = performance(
-                fk,
-                f.lower0.unwrap_or(3.6),
-                f.lower_inf.unwrap_or(-0.05),
-                ts,
-                f,
-            )?;
-            let upper = performance(
-                fk,
-                f.upper0.unwrap_or(6.4),
-                f.upper_inf.unwrap_or(0.05),
-                ts,
-                f,
-            )?;
-            if f.paper_ordering.unwrap_or(true) {
+/// The funnel of `[controller.funnel]` with preset time `ts`.
+pub fn funnel(f: &FunnelSpec, ts: f64) -> Result<Funnel<f64>, CoreError> {
+    Ok(match f.bounds {
+        FunnelBounds::Log {
+            lower0,
+            lower_inf,
+            upper0,
+            upper_inf,
+            paper_ordering,
+        } => {
+            let lower = performance(f.shape, lower0, lower_inf, ts)?;
+            let upper = performance(f.shape, upper0, upper_inf, ts)?;
+            if paper_ordering {
                 LogTransform::new(lower, upper)?.into()
             } else {
                 LogTransform::general(lower, upper)?.into()
             }
         }
-        TransformKind::Tan => {
-            let (q0, q_inf) = (f.q0.unwrap_or(5.9), f.q_inf.unwrap_or(0.05));
-            // Qiu's fractional q starts at q0 + q_inf; the others start at q0.
-            TanTransform::new(performance(fk, q0, q_inf, ts, f)?)?.into()
+        // Qiu's fractional q starts at q0 + q_inf; the others start at q0.
+        FunnelBounds::Tan { q0, q_inf } => {
+            TanTransform::new(performance(f.shape, q0, q_inf, ts)?)?.into()
         }
     })
 }
 
-fn controller(
-    k: &ControllerSection,
-    n: usize,
-) -> Result<AnyController<f64>, (&'static str, CoreError)> {
-    let ts = k.ts.unwrap_or(15.0);
-    let fz = &k.fuzzy;
-    let rules = match fz.rules {
-        RulesKind::Paired => RuleBase::Paired,
-        RulesKind::Grid => RuleBase::Grid,
-    };
-    let basis = GaussianBasis::uniform(n, &fz.centres, &fz.widths, rules)
-        .map_err(|e| ("controller.fuzzy", e))?;
-    let funnel = funnel(&k.funnel, ts).map_err(|e| ("controller.funnel", e))?;
-    let o = &k.observer;
-    let slope = k.slope.unwrap_or(1.0);
-    Ok(match k.kind {
-        ControllerKind::Proposed => {
-            let obs = FixedTimeObserver::new(
-                o.c1.unwrap_or(5.0),
-                o.c2.unwrap_or(5.0),
-                o.p1.unwrap_or(47.0 / 51.0),
-                o.q1.unwrap_or(55.0 / 51.0),
-                o.gamma.unwrap_or(0.5),
-                basis,
-            )
-            .map_err(|e| ("controller.observer", e))?;
-            let gains = k.k.clone().unwrap_or_else(|| vec![5.0; n]);
-            let taus = k.tau.clone().unwrap_or_else(|| vec![20.0; n - 1]);
-            ProposedController::new(&gains, &taus, funnel, obs, slope, k.w0.unwrap_or(0.0))
-                .map_err(|e| ("controller", e))?
-                .into()
-        }
-        ControllerKind::Qiu => {
-            let obs = NonlinearObserver::new(o.delta.unwrap_or(5.0), o.gamma.unwrap_or(0.5), basis)
-                .map_err(|e| ("controller.observer", e))?;
-            QiuController::new(
-                k.c1.unwrap_or(5.0),
-                k.c2.unwrap_or(5.0),
-                k.eta.unwrap_or(0.5),
-                k.tau1.unwrap_or(20.0),
-                funnel,
-                obs,
-                slope,
-                k.kappa0.unwrap_or(0.0),
-            )
-            .map_err(|e| ("controller", e))?
-            .into()
-        }
-        ControllerKind::PpcLc => {
-            let v = |x: &Option<Vec<f64>>| x.clone().unwrap_or_default();
-            // Without rho0, a placeholder the build replaces by twice each stage's initial
-            // error (`fit_initial_widths`).
-            let rho0 = k.rho0.clone().unwrap_or_else(|| vec![1.0; n - 1]);
-            LowComplexityController::new(
-                &v(&k.k),
-                &rho0,
-                &v(&k.rho_inf),
-                &v(&k.rho_rate),
-                funnel,
-                slope,
-            )
-            .map_err(|e| ("controller", e))?
-            .into()
-        }
-        ControllerKind::Funnel => {
-            let v = |x: &Option<Vec<f64>>| x.clone().unwrap_or_default();
-            let psi0 = k.psi0.clone().unwrap_or_else(|| vec![1.0; n - 1]);
-            FunnelController::new(
-                k.gain.unwrap_or(1.0),
-                &psi0,
-                &v(&k.psi_inf),
-                &v(&k.psi_rate),
-                funnel,
-                slope,
-            )
-            .map_err(|e| ("controller", e))?
-            .into()
-        }
-        ControllerKind::Adrc => AdrcController::new(
-            n,
-            k.omega_c.unwrap_or(1.0),
-            k.omega_o.unwrap_or(1.0),
-            funnel,
-            slope,
-        )
-        .map_err(|e| ("controller", e))?
-        .into(),
-        ControllerKind::Smc => SlidingModeController::new(
-            n,
-            k.lambda.unwrap_or(1.0),
-            k.gain.unwrap_or(1.0),
-            k.boundary.unwrap_or(1.0),
-            funnel,
-            slope,
-        )
-        .map_err(|e| ("controller", e))?
-        .into(),
-        ControllerKind::Sta => SuperTwistingController::new(
-            n,
-            k.lambda.unwrap_or(1.0),
-            k.k1.unwrap_or(1.0),
-            k.k2.unwrap_or(1.0),
-            funnel,
-            slope,
-        )
-        .map_err(|e| ("controller", e))?
-        .into(),
-        ControllerKind::Pid => PidController::new(
-            n,
-            k.kp.unwrap_or(0.0),
-            k.ki.unwrap_or(0.0),
-            k.kd.unwrap_or(0.0),
-            k.filter.unwrap_or(10.0),
-            k.tt.unwrap_or(1.0),
-            k.mu_min.zip(k.mu_max),
-            funnel,
-            slope,
-        )
-        .map_err(|e| ("controller", e))?
-        .into(),
+fn controller(k: &ControllerSpec, n: usize) -> Result<AnyController<f64>, Problem> {
+    let funnel = funnel(&k.funnel, k.ts).map_err(|e| core_problem("controller.funnel", e))?;
+    (k.kind.law().build)(&LawInput {
+        n,
+        table: &k.params,
+        funnel,
+        slope: k.slope,
     })
 }
 
-/// ppc-lc's and funnel control's inner widths, where the scenario leaves them out: twice each
-/// stage's error at $t_0$ (so that it starts halfway to its bound).
-fn fit_initial_widths(
-    ctrl: AnyController<f64>,
-    k: &ControllerSection,
-    t0: f64,
-    x0: &[f64],
-    reference: &ExpressionReference,
-) -> Result<AnyController<f64>, CoreError> {
-    let r0 = reference.reference(t0, ctrl.reference_order());
-    Ok(match ctrl {
-        AnyController::PpcLc(c) if k.rho0.is_none() => c.with_initial_widths(t0, x0, r0)?.into(),
-        AnyController::Funnel(c) if k.psi0.is_none() => c.with_initial_widths(t0, x0, r0)?.into(),
-        other => other,
-    })
-}
-
-fn actuator(a: &ActuatorSection) -> Result<AnyActuator<f64>, CoreError> {
-    Ok(match a.kind {
-        ActuatorKind::None => AnyActuator::Ideal,
-        ActuatorKind::DeadZone => AnyActuator::DeadZone(DeadZone::new(
-            a.slope.unwrap_or(5.0),
-            a.right.unwrap_or(6.0),
-            a.left.unwrap_or(6.0),
-        )?),
-        ActuatorKind::Saturation => AnyActuator::Saturation(Saturation::new(
-            a.min.unwrap_or(-1.0),
-            a.max.unwrap_or(1.0),
-        )?),
+fn actuator(a: &Actuator) -> Result<AnyActuator<f64>, CoreError> {
+    Ok(match *a {
+        Actuator::None => AnyActuator::Ideal,
+        Actuator::DeadZone { slope, right, left } => {
+            AnyActuator::DeadZone(DeadZone::new(slope, right, left)?)
+        }
+        Actuator::Saturation { min, max } => AnyActuator::Saturation(Saturation::new(min, max)?),
     })
 }
 
 /// Builds the loop of a resolved scenario; checks the expressions and the initial point.
-pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
+pub fn build(s: &Spec) -> Result<Built, Vec<Problem>> {
     let mut c = Checker::default();
-    let n = plant_order(&s.plant).expect("resolved scenarios have an order");
+    let n = s.plant.order();
     let x0 = s.plant.initial_state.clone();
     let state_vars = ExpressionPlant::variables(n);
     let t_var = vec!["t".to_string()];
     let parameters: Vec<(&str, f64)> = s.parameters.iter().map(|(k, &v)| (k.as_str(), v)).collect();
 
-    let plant = match s.plant.kind {
-        PlantKind::OneLink => Some(AnyPlant::OneLink(OneLinkManipulator {
-            inertia: s.plant.inertia.unwrap_or(1.0),
-            damping: s.plant.damping.unwrap_or(2.0),
-            mass: s.plant.mass.unwrap_or(1.0),
-            gravity: s.plant.gravity.unwrap_or(10.0),
-            length: s.plant.length.unwrap_or(1.0),
+    let plant = match &s.plant.model {
+        &PlantModel::OneLink {
+            inertia,
+            damping,
+            mass,
+            gravity,
+            length,
+        } => Some(AnyPlant::OneLink(OneLinkManipulator {
+            inertia,
+            damping,
+            mass,
+            gravity,
+            length,
         })),
-        PlantKind::ThirdOrder => Some(AnyPlant::ThirdOrder(ThirdOrderExample {
-            a1: s.plant.a1.unwrap_or(2.0),
-            a2: s.plant.a2.unwrap_or(3.0),
-            a3: s.plant.a3.unwrap_or(1.0),
-            b: s.plant.b.unwrap_or(0.5),
-        })),
-        PlantKind::Chain => {
-            let text = s.plant.f.as_deref().unwrap_or("0");
-            parse(&mut c, "plant.f", text, &state_vars, &parameters)
+        &PlantModel::ThirdOrder { a1, a2, a3, b } => {
+            Some(AnyPlant::ThirdOrder(ThirdOrderExample { a1, a2, a3, b }))
+        }
+        PlantModel::Chain { f, .. } => {
+            parse(&mut c, "plant.f", f.as_str(), &state_vars, &parameters)
                 .map(|f| AnyPlant::Expression(ExpressionPlant::new(n, f)))
         }
     };
@@ -363,8 +194,8 @@ pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
     let yd = parse(&mut c, "reference.yd", &s.reference.yd, &t_var, &parameters);
     let ctrl = match controller(&s.controller, n) {
         Ok(k) => Some(k),
-        Err((section, e)) => {
-            core_problem(&mut c, section, e);
+        Err(p) => {
+            c.problems.push(p);
             None
         }
     };
@@ -384,7 +215,7 @@ pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
     let act = match actuator(&s.actuator) {
         Ok(a) => Some(a),
         Err(e) => {
-            core_problem(&mut c, "actuator", e);
+            c.problems.push(core_problem("actuator", e));
             None
         }
     };
@@ -399,15 +230,18 @@ pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
     let mut at_start = vec![
         (
             "plant.f",
-            s.plant.f.clone().unwrap_or_default(),
+            match &s.plant.model {
+                PlantModel::Chain { f, .. } => f.clone(),
+                _ => String::new(),
+            },
             String::new(),
-            crate::plant::Plant::drift(&plant, 0.0, &x0),
+            ppctl_sim::plant::Plant::drift(&plant, 0.0, &x0),
         ),
         (
             "disturbance.d",
             s.disturbance.d.clone(),
             String::new(),
-            crate::plant::eval_tx(&d, 0.0, &x0),
+            ppctl_sim::plant::eval_tx(&d, 0.0, &x0),
         ),
     ];
     for k in 0..=order {
@@ -443,7 +277,9 @@ pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
         other => other.to_string(),
     }
     };
-    let ctrl = match fit_initial_widths(ctrl, &s.controller, 0.0, &x0, &reference) {
+    let r0 = reference.reference(0.0, ctrl.reference_order());
+    let fit = s.controller.kind.law().fit;
+    let ctrl = match fit(ctrl, &s.controller.params, 0.0, &x0, r0) {
         Ok(ctrl) => ctrl,
         Err(e) => {
             c.fail("plant.initial_state", format!("{x0:?}"), initial_error(e));
@@ -500,9 +336,9 @@ pub fn build(s: &ScenarioFile) -> Result<Built, Vec<Problem>> {
 
 #[cfg(test)]
 mod tests {
-    use crate::plant::Plant;
     use crate::scenario::Scenario;
-    use crate::signal::Disturbance;
+    use ppctl_sim::plant::Plant;
+    use ppctl_sim::signal::Disturbance;
 
     /// A chain of order 2 whose expressions are `f`, `yd` and `d`, after `extra` lines.
     fn chain(f: &str, yd: &str, d: &str, extra: &str) -> String {
@@ -575,11 +411,19 @@ mod tests {
         let l = &b.closed_loop;
         assert_eq!(
             l.plant.drift(0.0, &[1.0, 0.0]),
-            -12.0 * crate::trig::sin(1.0)
+            -12.0 * ppctl_sim::trig::sin(1.0)
         );
         assert_eq!(l.disturbance.value(2.0, &[0.0, 0.0]), -1.0);
-        // A parameter used nowhere is allowed (a study may vary it), and so is one added by --set.
-        built(&text, &["parameters.unused=3"]);
+        // A parameter the file does not define is refused, with the nearest one named: a typo
+        // would otherwise add a parameter nothing reads and leave the run unchanged.
+        let err = Scenario::parse(&text, "test.toml", &["parameters.ampp=3".to_string()])
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            err.contains("parameters.ampp = (not defined): the scenario defines no parameter `ampp`; did you mean `parameters.amp`? (defined: a, amp)"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -4,7 +4,7 @@
 use super::design::RunPoint;
 use super::envelope::Envelope;
 use super::spec::Study;
-use crate::metrics::{self, Metrics};
+use ppctl_sim::metrics::{self, Metrics};
 use serde::{Deserialize, Serialize};
 
 /// How a run ended.

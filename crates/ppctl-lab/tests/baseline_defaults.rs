@@ -2,7 +2,7 @@
 //! paper's case, each baseline's peak $|u_\mu|$ is within 10% of the proposed method's, and
 //! the two funnel-based laws (ppc-lc, funnel) keep the funnel.
 
-use ppctl_sim::compare::Comparison;
+use ppctl_lab::compare::Comparison;
 use ppctl_sim::metrics;
 
 const PAPER: &str = include_str!("../../../scenarios/paper-proposed.toml");

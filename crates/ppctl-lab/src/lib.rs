@@ -1,0 +1,17 @@
+//! # ppctl-lab: the workbench over the simulation engine
+//!
+//! What a user writes and reads around a run: scenario files and the table of their keys,
+//! comparisons, studies. The engine (plants, integrators, the closed loop, sampled-data runs,
+//! expressions, metrics) is `ppctl-sim`; the controllers are `ppctl-core`. The functions here
+//! return data and never print; the front ends (the `ppctl` command line, the Python package)
+//! print and write.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`scenario`] | scenario files: TOML, `--set` overrides, the key table, validation, building the loop |
+//! | [`compare`] | one scenario run with several controllers, judged by the same funnel |
+//! | [`study`] | a scenario over grids and random draws of its keys: design, runs, summaries |
+
+pub mod compare;
+pub mod scenario;
+pub mod study;

@@ -1,0 +1,73 @@
+//! `funnel`: funnel control (Ilchmann, Ryan & Sangwin 2002 for $n = 1$; Berger, Lê & Reis 2018,
+//! derivative feedback, for $n \ge 2$): $\mu = -g\,k_{n-1}e_{n-1}$.
+//!
+//! The defaults were chosen on the paper's case (`docs/comparison.md`).
+
+use super::{core, no_checks, params, LawInput, LawKind};
+use crate::scenario::key::{Key, Len, Lit, Range, Type};
+use ppctl_core::controller::{AnyController, FunnelController, Reference, MAX_ORDER};
+use ppctl_core::CoreError;
+
+/// The kind.
+pub static KIND: LawKind = LawKind {
+    name: "funnel",
+    reads: "ξ_d up to ξ_d^(n−1), the funnel and its derivatives; no model",
+    summary: "Berger, Lê & Reis 2018: funnel control with derivative feedback",
+    orders: (2, MAX_ORDER),
+    ts: 15.0,
+    funnel: ("polynomial", "log"),
+    keys: &[KEYS],
+    check: no_checks,
+    build,
+    fit,
+};
+
+const KEYS: &[Key] = &[
+    Key::number("gain", 2.0, Range::Positive, "gain $g$ of $\\mu = -g\\,k_{n-1}e_{n-1}$"),
+    Key::new("psi0", Type::NumbersOrInitial(Len::Inner), "$\\psi_{j,0}$ of the funnels $j = 1..n-1$ of $e_j = \\dot e_{j-1} + k_{j-1}e_{j-1}$; `\"initial\"`: twice each stage's initial $|e_j|$ (at least `psi_inf`)")
+        .default(Lit::Str("initial"))
+        .range(Range::Positive),
+    Key::numbers("psi_inf", Len::Inner, 0.5, Range::Positive, "$\\psi_{j,\\infty}$"),
+    Key::numbers("psi_rate", Len::Inner, 0.5, Range::Positive, "decay rates $\\lambda_j$ (1/s)"),
+];
+
+#[derive(serde::Deserialize)]
+struct Params {
+    gain: f64,
+    psi0: toml::Value,
+    psi_inf: Vec<f64>,
+    psi_rate: Vec<f64>,
+}
+
+fn build(i: &LawInput) -> Result<AnyController<f64>, super::LawError> {
+    let p: Params = params(i.table)?;
+    let psi0 = match p.psi0.as_array() {
+        Some(a) => a
+            .iter()
+            .filter_map(crate::scenario::key::as_number)
+            .collect(),
+        None => vec![1.0; i.n - 1],
+    };
+    Ok(
+        FunnelController::new(p.gain, &psi0, &p.psi_inf, &p.psi_rate, i.funnel, i.slope)
+            .map_err(core("controller"))?
+            .into(),
+    )
+}
+
+fn fit(
+    c: AnyController<f64>,
+    table: &toml::Table,
+    t0: f64,
+    x0: &[f64],
+    r0: Reference<f64>,
+) -> Result<AnyController<f64>, CoreError> {
+    match c {
+        AnyController::Funnel(c)
+            if table.get("psi0").and_then(toml::Value::as_str) == Some("initial") =>
+        {
+            Ok(c.with_initial_widths(t0, x0, r0)?.into())
+        }
+        other => Ok(other),
+    }
+}

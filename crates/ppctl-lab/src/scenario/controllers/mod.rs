@@ -1,0 +1,327 @@
+//! The controller kinds a scenario can name: one module a kind, each declaring its keys (with
+//! defaults, ranges and meanings), the plant orders it supports, the checks across its keys,
+//! and how its law is built from them. [`KINDS`] registers them: adding a kind is its law in
+//! `ppctl-core`, a module here, one line in [`KINDS`], and its section in `docs/`.
+
+mod adrc;
+mod funnel;
+mod pid;
+mod ppc_lc;
+mod proposed;
+mod qiu;
+mod sliding;
+
+use super::error::Problem;
+use super::key::{Checker, Context, Key, Range};
+use ppctl_core::controller::{AnyController, Reference};
+use ppctl_core::funnel::Funnel;
+use ppctl_core::fuzzy::{GaussianBasis, RuleBase};
+use ppctl_core::CoreError;
+use serde::de::DeserializeOwned;
+
+/// Every controller kind, in the order a comparison lists them.
+pub static KINDS: &[&LawKind] = &[
+    &proposed::KIND,
+    &qiu::KIND,
+    &ppc_lc::KIND,
+    &funnel::KIND,
+    &adrc::KIND,
+    &sliding::SMC,
+    &sliding::STA,
+    &pid::KIND,
+];
+
+/// What building a law gets: the plant's order, the kind's resolved keys, the scenario's
+/// funnel and the slope the law divides by.
+pub struct LawInput<'a> {
+    /// The plant's order $n$.
+    pub n: usize,
+    /// The resolved `[controller]` table (every key of the kind present).
+    pub table: &'a toml::Table,
+    /// The funnel of `[controller.funnel]` with `ts`.
+    pub funnel: Funnel<f64>,
+    /// `controller.slope`.
+    pub slope: f64,
+}
+
+/// Why a law could not be built: a core constructor's complaint, under the table of the
+/// scenario it concerns (see [`core_problem`]).
+pub type LawError = Problem;
+
+/// A core constructor's complaint, under the scenario table `section` it came from.
+pub fn core_problem(section: &str, e: CoreError) -> Problem {
+    match e {
+        CoreError::InvalidParameter {
+            name,
+            index,
+            value,
+            requirement,
+        } => Problem {
+            key: match index {
+                Some(i) => format!("{section} ({name}[{i}])"),
+                None => format!("{section} ({name})"),
+            },
+            value: value.to_string(),
+            message: requirement.to_string(),
+        },
+        other => Problem {
+            key: section.to_string(),
+            value: String::new(),
+            message: other.to_string(),
+        },
+    }
+}
+
+/// [`core_problem`] under `section`, for `map_err`.
+fn core(section: &'static str) -> impl Fn(CoreError) -> Problem {
+    move |e| core_problem(section, e)
+}
+
+/// A law's fit to the initial state: the law, its resolved table, $t_0$, $\xi(t_0)$ and the
+/// reference at $t_0$.
+pub type Fit = fn(
+    AnyController<f64>,
+    &toml::Table,
+    f64,
+    &[f64],
+    Reference<f64>,
+) -> Result<AnyController<f64>, CoreError>;
+
+/// A kind of controller, as a scenario names it.
+pub struct LawKind {
+    /// The name a scenario writes: `proposed`, `ppc-lc`, ….
+    pub name: &'static str,
+    /// The law and its source, in a line.
+    pub summary: &'static str,
+    /// What the law reads of the plant and the reference, and what it estimates.
+    pub reads: &'static str,
+    /// The plant orders it supports, inclusive.
+    pub orders: (usize, usize),
+    /// The default preset time $t_s$ of its funnel.
+    pub ts: f64,
+    /// The default `[controller.funnel]` kind and transform.
+    pub funnel: (&'static str, &'static str),
+    /// Its own keys of `[controller]` (besides `kind`, `ts`, `slope` and the funnel), in the
+    /// order they are read: a rule may read the keys before it.
+    pub keys: &'static [&'static [Key]],
+    /// Checks across its resolved keys.
+    pub check: fn(&mut Checker, &Context),
+    /// Builds the law.
+    pub build: fn(&LawInput) -> Result<AnyController<f64>, LawError>,
+    /// Fits what depends on the initial state (inner funnels of `"initial"` width).
+    pub fit: Fit,
+}
+
+impl LawKind {
+    /// Every key of its own, in order.
+    pub fn own_keys(&self) -> impl Iterator<Item = &'static Key> + '_ {
+        self.keys.iter().flat_map(|group| group.iter())
+    }
+
+    /// Whether it controls a plant of order `n`.
+    pub fn fits(&self, n: usize) -> bool {
+        (self.orders.0..=self.orders.1).contains(&n)
+    }
+
+    /// The orders it supports, in words.
+    pub fn orders_text(&self) -> String {
+        match self.orders {
+            (a, b) if a == b => format!("n = {a}"),
+            (a, b) => format!("n = {a}..={b}"),
+        }
+    }
+}
+
+/// `[controller] kind`.
+pub const KIND_KEY: Key = Key::new(
+    "kind",
+    super::key::Type::Law,
+    "the law: `proposed` ((3.1)–(3.7)), `qiu` ((4.3)), or a baseline (`docs/comparison.md`)",
+);
+
+/// The keys every kind reads, before its own.
+pub const COMMON: &[Key] = &[
+    Key::new(
+        "ts",
+        super::key::Type::Number,
+        "preset time $t^s$ of the funnel (s)",
+    )
+    .rule("`10` qiu, `15` every other kind", |c| {
+        toml::Value::Float(kind_of(c).ts)
+    })
+    .range(Range::Positive)
+    .eq("(2.8), (4.3)"),
+    Key::new(
+        "slope",
+        super::key::Type::Number,
+        "the slope $m$ the law divides by, known to the controller (the nominal input gain $b_0$)",
+    )
+    .rule(
+        "the dead-zone's `slope`, else `1`",
+        super::sections::nominal_slope,
+    )
+    .range(Range::Positive)
+    .eq("(3.7)"),
+];
+
+/// The `[controller]` table of kind `kind` on a scenario whose `[controller]` table is
+/// `written` (as the file and its overrides give it) and `resolved` (every default filled in),
+/// with the keys `own` over it: what `ppctl compare` runs for an entry and a study for a run.
+///
+/// Every kind takes the scenario's `ts`, `slope` and `[controller.funnel]` as resolved, so
+/// that every law is judged by the same funnel and knows the nominal plant's slope (a study
+/// that draws `actuator.slope` does not hand it to the controller); the scenario's own kind
+/// also takes the rest of its written table. Then each key of `own` replaces the one before
+/// (`funnel` as a whole).
+pub fn table_for(
+    written: &toml::Table,
+    resolved: &toml::Table,
+    kind: &LawKind,
+    own: &toml::Table,
+) -> toml::Table {
+    let mut table = toml::Table::new();
+    table.insert("kind".into(), kind.name.into());
+    for key in ["ts", "slope", "funnel"] {
+        if let Some(v) = resolved.get(key) {
+            table.insert(key.into(), v.clone());
+        }
+    }
+    if written.get("kind").and_then(toml::Value::as_str) == Some(kind.name) {
+        for (k, v) in written {
+            if !table.contains_key(k) {
+                table.insert(k.clone(), v.clone());
+            }
+        }
+    }
+    for (k, v) in own {
+        if k != "kind" {
+            table.insert(k.clone(), v.clone());
+        }
+    }
+    table
+}
+
+/// The resolved `ts`, `slope` and `[controller.funnel]` of the scenario `tree`: what
+/// [`table_for`] carries over to every kind. The tree's controller keys of its own kind are
+/// left out, so that an override meant for the kinds compared (`controller.kp=3` for PID)
+/// does not stop the scenario's own kind from resolving.
+pub fn nominal(tree: &toml::Table) -> Result<toml::Table, Vec<Problem>> {
+    let mut skeleton = tree.clone();
+    if let Some(toml::Value::Table(c)) = skeleton.get_mut("controller") {
+        c.retain(|k, _| ["kind", "ts", "slope", "funnel"].contains(&k));
+    }
+    let resolved = super::resolve::resolve_tree(&skeleton)?;
+    Ok(match resolved.get("controller") {
+        Some(toml::Value::Table(c)) => c.clone(),
+        _ => toml::Table::new(),
+    })
+}
+
+/// The kind named `name`.
+pub fn find(name: &str) -> Option<&'static LawKind> {
+    KINDS.iter().copied().find(|k| k.name == name)
+}
+
+/// The kind `controller.kind` names in `c` (the first kind if it names none, for rules read
+/// after a bad kind was reported).
+pub fn kind_of(c: &Context) -> &'static LawKind {
+    find(c.text("controller.kind")).unwrap_or(KINDS[0])
+}
+
+/// The kind's keys of the resolved `[controller]` table, typed.
+fn params<P: DeserializeOwned>(table: &toml::Table) -> Result<P, LawError> {
+    P::deserialize(toml::Value::Table(table.clone())).map_err(|e| Problem {
+        key: "controller".into(),
+        value: String::new(),
+        message: format!("the resolved table does not read as the kind's keys: {e}"),
+    })
+}
+
+/// The laws' fit when nothing depends on the initial state.
+fn unchanged(
+    c: AnyController<f64>,
+    _: &toml::Table,
+    _: f64,
+    _: &[f64],
+    _: Reference<f64>,
+) -> Result<AnyController<f64>, CoreError> {
+    Ok(c)
+}
+
+/// No checks across keys.
+fn no_checks(_: &mut Checker, _: &Context) {}
+
+/// The resolved `[controller.fuzzy]` table.
+#[derive(serde::Deserialize)]
+struct Fuzzy {
+    centres: Vec<f64>,
+    widths: Vec<f64>,
+    rules: String,
+}
+
+impl Fuzzy {
+    fn basis(&self, n: usize) -> Result<GaussianBasis<f64>, LawError> {
+        let rules = if self.rules == "grid" {
+            RuleBase::Grid
+        } else {
+            RuleBase::Paired
+        };
+        GaussianBasis::uniform(n, &self.centres, &self.widths, rules)
+            .map_err(core("controller.fuzzy"))
+    }
+}
+
+/// `[controller.fuzzy]` across its keys: one width or one per centre; a grid of bounded size.
+fn check_fuzzy(c: &mut Checker, ctx: &Context) {
+    let len = |k: &str| {
+        ctx.get(k)
+            .and_then(toml::Value::as_array)
+            .map_or(0, Vec::len)
+    };
+    let (centres, widths) = (
+        len("controller.fuzzy.centres"),
+        len("controller.fuzzy.widths"),
+    );
+    if widths != 1 && widths != centres {
+        c.fail(
+            "controller.fuzzy.widths",
+            ctx.get("controller.fuzzy.widths")
+                .map_or_else(String::new, super::key::repr),
+            format!("needs 1 width (for all sets) or {centres} (one per centre)"),
+        );
+    }
+    if ctx.text("controller.fuzzy.rules") == "grid" {
+        let rules = (centres as f64).powi(ctx.n as i32);
+        if rules > 100_000.0 {
+            c.fail(
+                "controller.fuzzy.rules",
+                "\"grid\"",
+                format!(
+                    "{centres} sets on {} inputs make {rules} rules; use \"paired\" or fewer centres",
+                    ctx.n
+                ),
+            );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_every_kind_fits_some_order() {
+        for (i, a) in KINDS.iter().enumerate() {
+            assert!(
+                KINDS[i + 1..].iter().all(|b| b.name != a.name),
+                "{}",
+                a.name
+            );
+            assert!(a.fits(a.orders.0));
+            let mut names: Vec<&str> = a.own_keys().map(|k| k.name).collect();
+            names.sort_unstable();
+            names.dedup();
+            assert_eq!(names.len(), a.own_keys().count(), "{}: a key twice", a.name);
+        }
+    }
+}

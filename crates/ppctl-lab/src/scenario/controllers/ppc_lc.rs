@@ -1,0 +1,78 @@
+//! `ppc-lc`: Bechlioulis & Rovithakis's low-complexity prescribed performance control
+//! (Automatica 2014): $\alpha_i = -k_i T(\hat e_i)$ stage by stage, $\mu = \alpha_n$.
+//!
+//! The defaults were chosen on the paper's case (`docs/comparison.md`).
+
+use super::{core, no_checks, params, LawInput, LawKind};
+use crate::scenario::key::{Key, Len, Lit, Range, Type};
+use ppctl_core::controller::{AnyController, LowComplexityController, Reference, MAX_ORDER};
+use ppctl_core::CoreError;
+
+/// The kind.
+pub static KIND: LawKind = LawKind {
+    name: "ppc-lc",
+    reads: "the funnel; no derivative of ξ_d, no model, no estimate",
+    summary: "Bechlioulis & Rovithakis 2014: approximation-free, low-complexity PPC",
+    orders: (2, MAX_ORDER),
+    ts: 15.0,
+    funnel: ("polynomial", "log"),
+    keys: &[KEYS],
+    check: no_checks,
+    build,
+    fit,
+};
+
+const KEYS: &[Key] = &[
+    Key::numbers("k", Len::Order, 5.0, Range::Positive, "gains $k_1..k_n$ of $\\alpha_i = -k_i T(\\hat e_i)$, $T(s) = \\ln\\frac{1+s}{1-s}$"),
+    Key::new("rho0", Type::NumbersOrInitial(Len::Inner), "$\\rho_{i,0}$ of stages $2..n$, $\\hat e_i = (\\xi_i - \\alpha_{i-1})/\\rho_i$; `\"initial\"`: twice each stage's initial error (at least `rho_inf`)")
+        .default(Lit::Str("initial"))
+        .range(Range::Positive),
+    Key::numbers("rho_inf", Len::Inner, 2.0, Range::Positive, "$\\rho_{i,\\infty}$ of $\\rho_i = (\\rho_{i,0} - \\rho_{i,\\infty})e^{-l_i t} + \\rho_{i,\\infty}$"),
+    Key::numbers("rho_rate", Len::Inner, 0.5, Range::Positive, "decay rates $l_i$ (1/s)"),
+];
+
+#[derive(serde::Deserialize)]
+struct Params {
+    k: Vec<f64>,
+    rho0: toml::Value,
+    rho_inf: Vec<f64>,
+    rho_rate: Vec<f64>,
+}
+
+/// The given widths, or a placeholder of 1 that [`fit`] replaces.
+fn widths(v: &toml::Value, n: usize) -> Vec<f64> {
+    match v.as_array() {
+        Some(a) => a
+            .iter()
+            .filter_map(crate::scenario::key::as_number)
+            .collect(),
+        None => vec![1.0; n - 1],
+    }
+}
+
+fn build(i: &LawInput) -> Result<AnyController<f64>, super::LawError> {
+    let p: Params = params(i.table)?;
+    let rho0 = widths(&p.rho0, i.n);
+    Ok(
+        LowComplexityController::new(&p.k, &rho0, &p.rho_inf, &p.rho_rate, i.funnel, i.slope)
+            .map_err(core("controller"))?
+            .into(),
+    )
+}
+
+fn fit(
+    c: AnyController<f64>,
+    table: &toml::Table,
+    t0: f64,
+    x0: &[f64],
+    r0: Reference<f64>,
+) -> Result<AnyController<f64>, CoreError> {
+    match c {
+        AnyController::PpcLc(c)
+            if table.get("rho0").and_then(toml::Value::as_str) == Some("initial") =>
+        {
+            Ok(c.with_initial_widths(t0, x0, r0)?.into())
+        }
+        other => Ok(other),
+    }
+}
