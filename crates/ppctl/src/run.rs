@@ -53,11 +53,7 @@ pub fn keys(path: Option<&Path>, sets: &[String], json: bool, markdown: bool) ->
             } else {
                 format!("  [{}]", r.range)
             };
-            println!(
-                "{:width$}  {}  {value}{range}",
-                r.key,
-                r.ty.replace("\\|", "|")
-            );
+            println!("{:width$}  {}  {value}{range}", r.key, r.ty);
         }
     }
     Ok(())

@@ -159,6 +159,50 @@ const RUNS: &[RunCase] = &[
         ..RunCase::NONE
     },
     RunCase {
+        name: "keys_lists_what_a_scenario_reads_with_its_values",
+        args: &[&[
+            "keys",
+            "{scenarios}/third-order-chain.toml",
+            "--set",
+            "controller.kind=pid",
+            "--set",
+            "controller.k=",
+            "--set",
+            "controller.tau=",
+        ]],
+        stdout: &[
+            "controller.kp",
+            "controller.mu_max",
+            "plant.f",
+            "controller.funnel.lower0",
+        ],
+        ..RunCase::NONE
+    },
+    RunCase {
+        name: "keys_as_json_give_ranges_for_programs",
+        args: &[&["keys", "--json"]],
+        stdout: &[
+            "\"key\": \"controller.observer.p1\"",
+            "\"min\": 0.0",
+            "\"max\": 1.0",
+        ],
+        ..RunCase::NONE
+    },
+    RunCase {
+        name: "a_typo_in_a_parameter_is_refused",
+        args: &[&[
+            "run",
+            "{scenarios}/one-link-expression.toml",
+            "--set",
+            "parameters.ampp=3",
+            "--out",
+            "{out}",
+        ]],
+        exit: 2,
+        stderr: &["parameters.ampp", "did you mean `parameters.amp`?"],
+        ..RunCase::NONE
+    },
+    RunCase {
         name: "verify_reports_the_change_of_e",
         args: &[&["run", "{scenarios}/paper-proposed.toml"], VERIFY],
         metrics: &[

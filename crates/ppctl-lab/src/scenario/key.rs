@@ -286,12 +286,12 @@ impl Key {
                 .iter()
                 .map(|n| format!("\"{n}\""))
                 .collect::<Vec<_>>()
-                .join(" \\| "),
+                .join(" | "),
             Type::Law => super::controllers::KINDS
                 .iter()
                 .map(|k| format!("\"{}\"", k.name))
                 .collect::<Vec<_>>()
-                .join(" \\| "),
+                .join(" | "),
             Type::Numbers(len) => format!("{} numbers", len.describe()),
             Type::NumbersOrInitial(len) => format!("{} numbers or \"initial\"", len.describe()),
         }
@@ -304,14 +304,24 @@ impl Key {
             Default::Absent => "none".into(),
             Default::Rule { text, .. } => text.into(),
             Default::Value(lit) => match lit {
-                Lit::Num(v) => format!("`{}`", Value::Float(v)),
+                Lit::Num(v) => format!("`{}`", number_text(v)),
                 Lit::Int(v) => format!("`{v}`"),
                 Lit::Bool(v) => format!("`{v}`"),
                 Lit::Str(s) => format!("`\"{s}\"`"),
                 Lit::Nums(vs) => format!("`{}`", Value::Array(floats(vs))),
-                Lit::Each(v) => format!("`{}` each", Value::Float(v)),
+                Lit::Each(v) => format!("`{}` each", number_text(v)),
             },
         }
+    }
+}
+
+/// A number as the key table writes it: TOML's form, in exponent form when very small or
+/// large (`1e-8`, not `0.00000001`).
+pub fn number_text(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-3..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        Value::Float(v).to_string()
     }
 }
 

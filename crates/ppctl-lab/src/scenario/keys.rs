@@ -284,10 +284,11 @@ pub fn markdown(rows: &[KeyRow]) -> String {
             let title = r.table.replacen('[', "`[", 1).replacen(']', "]`", 1);
             out.push_str(&format!("#### {title}\n\n"));
             if with_values {
-                out.push_str("| key | value | type | default | allowed | meaning |\n|---|---|---|---|---|---|\n");
+                out.push_str("| key | value | type | default | allowed | meaning | equations |\n|---|---|---|---|---|---|---|\n");
             } else {
                 out.push_str(
-                    "| key | type | default | allowed | meaning |\n|---|---|---|---|---|\n",
+                    "| key | type | default | allowed | meaning | equations |\n\
+                     |---|---|---|---|---|---|\n",
                 );
             }
         }
@@ -295,11 +296,7 @@ pub fn markdown(rows: &[KeyRow]) -> String {
             .key
             .rsplit_once(&format!("{}.", table_path(&r.key, &r.table)))
             .map_or(r.key.as_str(), |(_, n)| n);
-        let meaning = if r.equation.is_empty() {
-            cell(&r.meaning)
-        } else {
-            format!("{} — {}", cell(&r.meaning), cell(&r.equation))
-        };
+        let meaning = format!("{} | {}", cell(&r.meaning), cell(&r.equation));
         let value = r
             .value
             .as_ref()
