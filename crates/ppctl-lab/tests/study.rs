@@ -202,3 +202,49 @@ fn the_self_contained_form_gives_the_same_runs() {
         assert_eq!(a, b);
     }
 }
+
+/// A study's controller axis with bare tables runs, run for run, what `ppctl compare` runs:
+/// one function makes both tables, so every kind takes the scenario's `ts`, slope and funnel.
+#[test]
+fn bare_controller_tables_give_what_compare_gives() {
+    let kinds = [
+        "proposed", "qiu", "ppc-lc", "funnel", "adrc", "smc", "sta", "pid",
+    ];
+    let tables: String = kinds
+        .iter()
+        .map(|k| format!("[controllers.{k}]\nkind = \"{k}\"\n"))
+        .collect();
+    let grid = kinds.map(|k| format!("\"{k}\"")).join(", ");
+    let text = format!(
+        "scenario = \"paper-proposed.toml\"\n{tables}[study]\nruns = 1\n[study.vary]\n\"controller\" = {{ grid = [{grid}] }}\n"
+    );
+    let s = Study::parse(&text, "s.toml", scenarios(), &[]).unwrap();
+    let paper = std::fs::read_to_string(scenarios().join("paper-proposed.toml")).unwrap();
+    let list: Vec<String> = kinds.iter().map(|k| k.to_string()).collect();
+    let c = ppctl_lab::compare::Comparison::parse(&paper, "paper", Some(&list), &[]).unwrap();
+    for i in 0..kinds.len() {
+        let (study_run, _) = s.scenario(&s.design.point(i as u64)).unwrap();
+        let compared = c.scenario(i).unwrap();
+        assert_eq!(study_run.spec, compared.spec, "{}", kinds[i]);
+    }
+}
+
+/// A study that draws the dead-zone's slope leaves the controller's at the nominal one.
+#[test]
+fn the_controller_keeps_the_nominal_slope_when_the_plant_is_drawn() {
+    let s = study("\"actuator.slope\" = { uniform = [4.0, 6.0] }", "").unwrap();
+    for i in 0..3 {
+        let (sc, _) = s.scenario(&s.design.point(i)).unwrap();
+        let drawn = match sc.spec.actuator {
+            ppctl_lab::scenario::spec::Actuator::DeadZone { slope, .. } => slope,
+            _ => unreachable!("the paper's dead-zone"),
+        };
+        assert_ne!(drawn, 5.0);
+        assert_eq!(sc.spec.controller.slope, 5.0, "run {i}");
+        let replay = s.replay_sets(&s.design.point(i));
+        assert!(
+            replay.contains(&"controller.slope=5.0".to_string()),
+            "{replay:?}"
+        );
+    }
+}
