@@ -2,7 +2,7 @@
 //! (`allocation_counter`), on the paper's closed loop.
 
 use allocation_counter::measure;
-use ppctl_core::controller::{Controller, ProposedController, QiuController, Reference};
+use ppctl_core::controller::{Controller, ProposedController, QiuController, Reference, KINDS};
 use ppctl_core::funnel::ErrorTransform;
 use ppctl_sim::integrate::{Dopri5, Dopri5Settings, FixedStep, OdeSystem, Rk4, StepOutcome};
 use ppctl_sim::paper::{PaperCase, INITIAL_STATE};
@@ -46,11 +46,13 @@ fn a_control_step_does_not_allocate() {
 fn a_control_step_of_every_kind_does_not_allocate() {
     let paper = include_str!("../../../scenarios/paper-proposed.toml");
     let c = ppctl_sim::compare::Comparison::parse(paper, "paper", None, &[]).unwrap();
-    assert_eq!(c.entries.len(), 8);
+    let names: Vec<&str> = c.entries.iter().map(|e| e.name.as_str()).collect();
+    assert_eq!(names, KINDS);
     for i in 0..c.entries.len() {
         let built = c.scenario(i).unwrap().build().unwrap();
         let cl = &built.closed_loop;
         let ctrl = &cl.controller;
+        assert_eq!(ctrl.kind(), c.entries[i].name);
         let n = ctrl.state_len();
         let mut z = vec![0.0; n];
         ctrl.initial_state(0.0, &INITIAL_STATE, cl.reference_at(0.0), &mut z)

@@ -369,25 +369,40 @@ macro_rules! each {
     };
 }
 
-macro_rules! from_each {
-    ($($variant:ident($ty:ident)),*) => {
+/// The `From` impls, [`KINDS`] and [`AnyController::kind`], from one list of
+/// `Variant(Type) = "kind"`: a variant missing from it leaves `kind`'s match incomplete.
+macro_rules! kinds {
+    ($($variant:ident($ty:ident) = $kind:literal),* $(,)?) => {
         $(impl<F> From<$ty<F>> for AnyController<F> {
             fn from(c: $ty<F>) -> Self {
                 AnyController::$variant(c)
             }
         })*
+
+        /// Every kind [`AnyController`] holds, by the name a scenario gives it (`kind = "…"`),
+        /// in the order of its variants.
+        pub const KINDS: &[&str] = &[$($kind),*];
+
+        impl<F> AnyController<F> {
+            /// The name of the kind held, one of [`KINDS`].
+            pub fn kind(&self) -> &'static str {
+                match self {
+                    $(AnyController::$variant(_) => $kind,)*
+                }
+            }
+        }
     };
 }
 
-from_each!(
-    Proposed(ProposedController),
-    Qiu(QiuController),
-    PpcLc(LowComplexityController),
-    Funnel(FunnelController),
-    Adrc(AdrcController),
-    Smc(SlidingModeController),
-    Sta(SuperTwistingController),
-    Pid(PidController)
+kinds!(
+    Proposed(ProposedController) = "proposed",
+    Qiu(QiuController) = "qiu",
+    PpcLc(LowComplexityController) = "ppc-lc",
+    Funnel(FunnelController) = "funnel",
+    Adrc(AdrcController) = "adrc",
+    Smc(SlidingModeController) = "smc",
+    Sta(SuperTwistingController) = "sta",
+    Pid(PidController) = "pid",
 );
 
 impl<F: Real> Controller<F> for AnyController<F> {
@@ -453,30 +468,43 @@ mod tests {
     use crate::funnel::ErrorTransform;
     use proptest::prelude::*;
 
-    /// Every kind, for n = 2, with parameters near the paper case's defaults.
-    fn every_kind() -> Vec<AnyController<f64>> {
+    /// A controller of `kind` for n = 2, with parameters near the paper case's defaults.
+    fn example(kind: &str) -> AnyController<f64> {
         let proposed = ProposedController::paper(15.0).unwrap();
         let f = *proposed.funnel();
-        vec![
-            proposed.into(),
-            QiuController::paper(10.0).unwrap().into(),
-            LowComplexityController::new(&[5.0, 5.0], &[40.0], &[2.0], &[0.5], f, 5.0)
+        match kind {
+            "proposed" => proposed.into(),
+            "qiu" => QiuController::paper(10.0).unwrap().into(),
+            "ppc-lc" => LowComplexityController::new(&[5.0, 5.0], &[40.0], &[2.0], &[0.5], f, 5.0)
                 .unwrap()
                 .into(),
-            FunnelController::new(2.0, &[40.0], &[0.5], &[0.5], f, 5.0)
+            "funnel" => FunnelController::new(2.0, &[40.0], &[0.5], &[0.5], f, 5.0)
                 .unwrap()
                 .into(),
-            AdrcController::new(2, 1.9, 9.5, f, 5.0).unwrap().into(),
-            SlidingModeController::new(2, 1.0, 50.0, 0.05, f, 5.0)
+            "adrc" => AdrcController::new(2, 1.9, 9.5, f, 5.0).unwrap().into(),
+            "smc" => SlidingModeController::new(2, 1.0, 50.0, 0.05, f, 5.0)
                 .unwrap()
                 .into(),
-            SuperTwistingController::new(2, 1.0, 10.0, 50.0, f, 5.0)
+            "sta" => SuperTwistingController::new(2, 1.0, 10.0, 50.0, f, 5.0)
                 .unwrap()
                 .into(),
-            PidController::new(2, 2.0, 1.2, 1.1, 10.0, 1.0, Some((-20.0, 20.0)), f, 5.0)
+            "pid" => PidController::new(2, 2.0, 1.2, 1.1, 10.0, 1.0, Some((-20.0, 20.0)), f, 5.0)
                 .unwrap()
                 .into(),
-        ]
+            other => panic!("no example of the kind {other}"),
+        }
+    }
+
+    /// One controller of every kind, in the order of [`KINDS`].
+    fn every_kind() -> Vec<AnyController<f64>> {
+        KINDS.iter().map(|kind| example(kind)).collect()
+    }
+
+    #[test]
+    fn every_kind_is_its_own() {
+        for (c, &kind) in every_kind().iter().zip(KINDS) {
+            assert_eq!(c.kind(), kind);
+        }
     }
 
     /// A point for `c` at `t` with the error inside the funnel, as `[x1, x2, ξ_d, ξ̇_d, ξ̈_d, z]`
@@ -514,7 +542,7 @@ mod tests {
         /// for every kind: the paper's laws check only after the fact ([`diagnose`]).
         #[test]
         fn non_finite_inputs_are_named_as_if_checked_first(
-            kind in 0usize..8,
+            kind in 0..KINDS.len(),
             t in 0.0f64..30.0,
             nu in 0.05f64..0.95,
             x2 in -3.0f64..3.0,
@@ -546,7 +574,7 @@ mod tests {
         /// error, where a law that needs the funnel finds an inner stage outside it).
         #[test]
         fn control_is_evaluate_without_the_terms(
-            kind in 0usize..8,
+            kind in 0..KINDS.len(),
             t in 0.0f64..30.0,
             nu in 0.05f64..0.95,
             x2 in -3.0f64..3.0,
