@@ -73,7 +73,8 @@ fn run<const N: usize>(c: &FunnelController<f64>, x0: [f64; N], dt: f64) -> ([f6
                 0 => 0.5 * (up.value - lo.value),
                 j => c.stage_funnel(j).unwrap().bound(t).value,
             };
-            let w = (out.s[j] / psi).abs();
+            // e_j is term j.
+            let w = (out.terms[j] / psi).abs();
             assert!(w < 1.0, "t = {t}: |φ_{j} e_{j}| = {w}");
             worst[j] = f64::max(worst[j], w);
         }

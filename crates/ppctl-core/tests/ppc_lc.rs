@@ -70,7 +70,8 @@ fn run(c: &LowComplexityController<f64>, x0: &[f64], f: impl Fn(&[f64]) -> f64) 
         seen.nu_max = seen.nu_max.max(nu);
         for i in 1..n {
             let rho = c.widths()[i - 1].bound(t).value;
-            let e_hat = ((x[i] - out.virtual_control[i - 1]) / rho).abs();
+            // α_i (1-based, what stage i + 1 follows) is term n + i - 1.
+            let e_hat = ((x[i] - out.terms[n + i - 1]) / rho).abs();
             seen.e_hat_max[i - 1] = seen.e_hat_max[i - 1].max(e_hat);
         }
         seen.e_final = e;

@@ -63,7 +63,8 @@ fn run<C: Controller<f64>>(c: &C, h: f64, end: f64) -> Vec<(f64, f64, f64)> {
         let out = c
             .evaluate(t, &x, r, &z, &mut rate)
             .unwrap_or_else(|e| panic!("t = {t}: {e}"));
-        trace.push((t, out.s[0], out.error.e));
+        // The surface s is term 0.
+        trace.push((t, out.terms[0], out.error.e));
         let top = M * out.mu + disturbance(t);
         for i in 0..n - 1 {
             x[i] += h * x[i + 1];

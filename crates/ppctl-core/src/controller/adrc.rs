@@ -39,13 +39,14 @@
 //! - The error feedback acts on $z_i - \xi_d^{(i-1)}$ with the feedforward $\xi_d^{(n)}$ (the
 //!   tracking form of the law), so [`reference_order`](Controller::reference_order) is $n$.
 //!
-//! The terms recorded: `s[i]` $= z_{i+1} - \xi_d^{(i)}$ for $i = 0..n-1$, the tracking errors
-//! as the observer sees them; `virtual_control[0]` $= u_0$ (if $n \ge 2$), the desired
-//! $\xi_n$-rate before the disturbance is cancelled; `fhat` $= z_{n+1}$.
+//! The terms recorded ([`ControlOutput::terms`]): $\hat e^{(i)} = z_{i+1} - \xi_d^{(i)}$ for
+//! $i = 0..n-1$ as `ehat0` …, the tracking error and its derivatives as the observer sees them;
+//! $u_0$ as `u0`, the desired $\xi_n$-rate before the disturbance is cancelled. `fhat` is
+//! $z_{n+1}$.
 
 use super::{
     check_finite, check_initial_inputs, check_lengths, finite_output, ControlOutput, Controller,
-    Reference, MAX_ORDER,
+    Reference, Spec, MAX_ORDER,
 };
 use crate::error::positive;
 use crate::funnel::{ErrorTransform, Funnel};
@@ -55,22 +56,25 @@ use crate::{CoreError, Quantity, Real, Requirement};
 ///
 /// | symbol | field | scenario key (error name) |
 /// |---|---|---|
-/// | $n$ | `order` | the plant's order |
+/// | $n$, the funnel (judges only), $b_0 = m$ | `spec` ([`Spec`]) | the plant's order, `funnel`, `slope` (`m`) |
 /// | $\omega_c$ and $\kappa_1, \dots, \kappa_n$ | `omega_c`, `kappa` | `omega_c` |
 /// | $\omega_o$ and $\beta_1, \dots, \beta_{n+1}$ | `omega_o`, `beta` | `omega_o` |
-/// | $b_0 = m$ | `slope` | `slope` (`m`) |
-/// | the funnel (judges only) | `funnel` | `funnel` |
+///
+/// Its terms ([`ControlOutput::terms`], $n + 1$ of them), recorded under these names:
+///
+/// | entries | symbol | names |
+/// |---|---|---|
+/// | $0 .. n-1$ | $\hat e^{(i)} = z_{i+1} - \xi_d^{(i)}$, $i = 0..n-1$ | `ehat0` … `ehat{n-1}` |
+/// | $n$ | $u_0$ | `u0` |
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdrcController<F> {
-    order: usize,
+    spec: Spec<F>,
     omega_c: F,
     omega_o: F,
     /// $\kappa_i$ at index $i - 1$.
     kappa: [F; MAX_ORDER],
     /// $\beta_i$ at index $i - 1$.
     beta: [F; MAX_ORDER + 1],
-    funnel: Funnel<F>,
-    slope: F,
 }
 
 /// The coefficients of $(p + a)^k$ by falling powers of $p$: entry $j$ is
@@ -113,7 +117,7 @@ impl<F: Real> AdrcController<F> {
         let order = checked_order(n)?;
         let omega_c = positive("omega_c", None, omega_c)?;
         let omega_o = positive("omega_o", None, omega_o)?;
-        let slope = positive("m", None, slope)?;
+        let spec = Spec::new(order, funnel, slope)?;
         let (c, o) = (repeated_root(n, omega_c), repeated_root(n + 1, omega_o));
         let mut kappa = [F::zero(); MAX_ORDER];
         let mut beta = [F::zero(); MAX_ORDER + 1];
@@ -124,13 +128,11 @@ impl<F: Real> AdrcController<F> {
         // β_i is the coefficient of p^{n+1-i} in (p + ω_o)^{n+1}.
         beta[..=n].copy_from_slice(&o[1..=n + 1]);
         Ok(Self {
-            order,
+            spec,
             omega_c,
             omega_o,
             kappa,
             beta,
-            funnel,
-            slope,
         })
     }
 
@@ -156,55 +158,59 @@ impl<F: Real> AdrcController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) {
-        let n = self.order;
+        let n = self.spec.order;
+        let b0 = self.spec.slope;
         let total = z[n];
         let mut u0 = r.derivative(n);
         for i in 0..n {
             let error = z[i] - r.derivative(i);
-            out.s[i] = error;
+            out.terms[i] = error;
             u0 = u0 - self.kappa[i] * error;
         }
-        let mu = (u0 - total) / self.slope;
+        let mu = (u0 - total) / b0;
         let innovation = z[0] - x[0];
         for i in 0..n {
             rate[i] = z[i + 1] - self.beta[i] * innovation;
         }
-        rate[n - 1] = rate[n - 1] + self.slope * mu;
+        rate[n - 1] = rate[n - 1] + b0 * mu;
         rate[n] = -self.beta[n] * innovation;
 
         out.mu = mu;
-        out.error = self.funnel.position(t, x[0] - r.yd);
+        out.error = self.spec.funnel.position(t, x[0] - r.yd);
         out.fhat = Some(total);
-        if n >= 2 {
-            out.virtual_control[0] = u0;
-        }
+        out.terms[n] = u0;
     }
 }
 
 impl<F: Real> Controller<F> for AdrcController<F> {
-    fn order(&self) -> usize {
-        self.order
+    fn spec(&self) -> &Spec<F> {
+        &self.spec
     }
 
     fn state_len(&self) -> usize {
-        self.order + 1
-    }
-
-    fn funnel(&self) -> &Funnel<F> {
-        &self.funnel
-    }
-
-    fn slope(&self) -> F {
-        self.slope
+        self.spec.order + 1
     }
 
     /// $\xi_d^{(n)}$, the feedforward of $u_0$.
     fn reference_order(&self) -> usize {
-        self.order
+        self.spec.order
     }
 
     fn state_label(&self, index: usize) -> (&'static str, Option<usize>) {
         ("z", Some(index + 1))
+    }
+
+    /// $n + 1$: $\hat e^{(0)}, \dots, \hat e^{(n-1)}$, $u_0$.
+    fn term_count(&self) -> usize {
+        self.spec.order + 1
+    }
+
+    fn term_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        if index < self.spec.order {
+            ("ehat", Some(index))
+        } else {
+            ("u0", None)
+        }
     }
 
     /// $z(0) = (\xi_1(0), \dots, \xi_n(0), 0)$: the observer starts on the measured state
@@ -217,7 +223,7 @@ impl<F: Real> Controller<F> for AdrcController<F> {
         state: &mut [F],
     ) -> Result<(), CoreError> {
         check_initial_inputs(self, t, x, r, state)?;
-        let n = self.order;
+        let n = self.spec.order;
         state[..n].copy_from_slice(x);
         state[n] = F::zero();
         Ok(())
@@ -234,7 +240,7 @@ impl<F: Real> Controller<F> for AdrcController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        check_lengths(self.order, self.state_len(), x, state, Some(rate))?;
+        check_lengths(self.spec.order, self.state_len(), x, state, Some(rate))?;
         // μ reads the observer, not the measurement (y enters only the observer's rates), so a
         // non-finite y would not show in μ: it is checked first, as `diagnose` would name it.
         check_finite(t, x, Quantity::PlantState)?;
@@ -288,9 +294,12 @@ mod tests {
         assert!(close(rate[0], -0.1 - b1 * eps));
         assert!(close(rate[1], 0.6 - b2 * eps + m * mu));
         assert!(close(rate[2], -b3 * eps));
-        assert!(close(out.s[0], 0.35 - 0.2));
-        assert!(close(out.s[1], -0.1 - -0.5));
-        assert!(close(out.virtual_control[0], u0));
+        // [ê, ê', u0].
+        assert!(close(out.terms[0], 0.35 - 0.2));
+        assert!(close(out.terms[1], -0.1 - -0.5));
+        assert!(close(out.terms[2], u0));
+        let labels: Vec<_> = (0..c.term_count()).map(|i| c.term_label(i)).collect();
+        assert_eq!(labels, [("ehat", Some(0)), ("ehat", Some(1)), ("u0", None)]);
         assert_eq!(out.fhat, Some(0.6));
         assert!(close(out.error.e, 0.4 - 0.2));
         assert_eq!(out.error.s, 0.0, "the funnel is not used, only judges");
@@ -317,10 +326,10 @@ mod tests {
         assert!(close(rate[2], -1.1 - b3 * eps + m * mu));
         assert!(close(rate[3], -b4 * eps));
         for (i, want) in [0.5 - 0.2, 0.25 - -0.5, -0.6 - 0.9].into_iter().enumerate() {
-            assert!(close(out.s[i], want), "s[{i}]");
+            assert!(close(out.terms[i], want), "ê^({i})");
         }
-        assert!(close(out.virtual_control[0], u0));
-        assert_eq!(out.virtual_control[1], 0.0);
+        assert!(close(out.terms[3], u0));
+        assert_eq!(out.terms[4], 0.0);
         assert_eq!(out.fhat, Some(-1.1));
     }
 
@@ -359,7 +368,8 @@ mod tests {
         assert!(close(out.mu, (-0.5 - 2.0 * (0.3 - 0.2) - 0.5) / 4.0));
         assert!(close(rate[0], 0.5 - 16.0 * 0.2 + 4.0 * out.mu));
         assert!(close(rate[1], -64.0 * 0.2));
-        assert_eq!(out.virtual_control, [0.0; MAX_ORDER]);
+        assert!(close(out.terms[1], -0.5 - 2.0 * (0.3 - 0.2)), "u0");
+        assert_eq!(c.term_count(), 2);
     }
 
     #[test]

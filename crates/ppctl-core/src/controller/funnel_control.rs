@@ -54,9 +54,9 @@
 //! - **Violations**: leaving $|\varphi_j e_j| < 1$ (NaN included) is
 //!   [`CoreError::FunnelViolated`]; for $j = 0$ it reports $e$ and the scenario funnel's
 //!   bounds, for $j \ge 1$ it reports $e_j$ and $\pm\psi_j$.
-//! - **Recorded terms**: `s[j]` $= e_j$ for $j = 0..n-1$ (`s[0]` is the centred $e_0$, the
-//!   raw $e$ is in `error.e`); `virtual_control[j]` $= k_j$ for $j = 0..n-2$ ($k_{n-1}$ is in
-//!   $\mu$ only). No internal state, no estimate ($\hat f$ is `None`).
+//! - **Recorded terms** ([`ControlOutput::terms`]): $e_0, \dots, e_{n-1}$ as `e0` … (`e0` is
+//!   the centred $e_0$, the raw $e$ is in `error.e`), then $k_0, \dots, k_{n-2}$ as `k0` …
+//!   ($k_{n-1}$ is in $\mu$ only). No internal state, no estimate ($\hat f$ is `None`).
 //! - **Smoothness**: the law reads $c^{(n-1)}$, so $\mu$ is continuous only where the funnel
 //!   is $n - 1$ times continuously differentiable. The paper's quadratic funnel is $C^1$ at
 //!   $t_s$: for $n \ge 3$, $\ddot c$ jumps there and so does $\mu$ (by a bounded amount). Qiu's
@@ -70,7 +70,7 @@
 //!   solution never reaches (`tests/funnel_control.rs` shows a case).
 
 use super::{
-    check_initial_inputs, check_lengths, finite_output, ControlOutput, Controller, Reference,
+    check_initial_inputs, check_lengths, finite_output, ControlOutput, Controller, Reference, Spec,
     MAX_ORDER,
 };
 use crate::error::positive;
@@ -85,22 +85,25 @@ use crate::{CoreError, Real, Requirement};
 ///
 /// | symbol | field | source |
 /// |---|---|---|
-/// | $n$ | `order` | the chain's relative degree |
+/// | $n$; $h_{low}, h_{up}$, so $c$, $\psi_0 = 1/\varphi_0$; $m$ | `spec` ([`Spec`]) | the chain's relative degree; the scenario's funnel; (2.3), reported, not read |
 /// | $g$ | `gain` | Berger et al.'s $u = -k_{r-1}e_{r-1}$: $g = 1$ |
 /// | $\psi_{j,0}, \psi_{j,\infty}, \lambda_j$ ($j = 1..n-1$) | `psi0`, `psi_inf`, `psi_rate` at $j - 1$ | design funnels $\varphi_j = 1/\psi_j$ |
 /// | $\psi_j(t)$ | `stages` at $j - 1$ | [`ExponentialFunnel`] |
-/// | $h_{low}, h_{up}$, so $c$, $\psi_0 = 1/\varphi_0$ | `funnel` | the scenario's funnel |
-/// | $m$ | `slope` | (2.3), reported, not read |
+///
+/// Its terms ([`ControlOutput::terms`], $2n - 1$ of them), recorded under these names:
+///
+/// | entries | symbol | names |
+/// |---|---|---|
+/// | $0 .. n-1$ | $e_0, \dots, e_{n-1}$ | `e0` … `e{n-1}` |
+/// | $n .. 2n-2$ | $k_0, \dots, k_{n-2}$ | `k0` … `k{n-2}` |
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FunnelController<F> {
-    order: usize,
+    spec: Spec<F>,
     gain: F,
     psi0: [F; MAX_ORDER],
     psi_inf: [F; MAX_ORDER],
     psi_rate: [F; MAX_ORDER],
     stages: [ExponentialFunnel<F>; MAX_ORDER],
-    funnel: Funnel<F>,
-    slope: F,
 }
 
 impl<F: Real> FunnelController<F> {
@@ -138,7 +141,7 @@ impl<F: Real> FunnelController<F> {
             }
         }
         let gain = positive("gain", None, gain)?;
-        let slope = positive("m", None, slope)?;
+        let spec = Spec::new(order, funnel, slope)?;
         let (mut p0, mut pi, mut pr) = (
             [F::one(); MAX_ORDER],
             [F::one(); MAX_ORDER],
@@ -154,14 +157,12 @@ impl<F: Real> FunnelController<F> {
             stages[i] = ExponentialFunnel::new(p0[i], pi[i], pr[i])?;
         }
         Ok(Self {
-            order,
+            spec,
             gain,
             psi0: p0,
             psi_inf: pi,
             psi_rate: pr,
             stages,
-            funnel,
-            slope,
         })
     }
 
@@ -176,10 +177,10 @@ impl<F: Real> FunnelController<F> {
     pub fn with_initial_widths(self, t0: F, x0: &[F], r0: Reference<F>) -> Result<Self, CoreError> {
         check_initial_inputs(&self, t0, x0, r0, &[])?;
         let mut c = self;
-        let err = c.funnel.transform(t0, x0[0] - r0.yd)?;
+        let err = c.spec.funnel.transform(t0, x0[0] - r0.yd)?;
         let (mut e, phi) = c.outer_stage(t0, x0, r0);
         let mut k = c.stage_gain(t0, 0, e, phi, &err)?;
-        for j in 1..c.order {
+        for j in 1..c.spec.order {
             e = e.derivative() + k * e;
             let i = j - 1;
             let (inf, rate) = (c.psi_inf[i], c.psi_rate[i]);
@@ -201,17 +202,19 @@ impl<F: Real> FunnelController<F> {
 
     /// The design funnel $\psi_j$ of stage $j = 1..n-1$.
     pub fn stage_funnel(&self, j: usize) -> Option<&ExponentialFunnel<F>> {
-        (1..self.order).contains(&j).then(|| &self.stages[j - 1])
+        (1..self.spec.order)
+            .contains(&j)
+            .then(|| &self.stages[j - 1])
     }
 
     /// The jets of $e_0$ (length $n$) and $\varphi_0$ (length $\max(n-1, 1)$).
     #[inline(always)]
     fn outer_stage(&self, t: F, x: &[F], r: Reference<F>) -> (Jet<F>, Jet<F>) {
-        let n = self.order;
+        let n = self.spec.order;
         let half = F::lit(0.5);
         let (mut centre, mut width) = ([F::zero(); MAX_ORDER], [F::zero(); MAX_ORDER]);
         for i in 0..n {
-            let (lo, up) = self.funnel.bounds_derivative(t, i as u32);
+            let (lo, up) = self.spec.funnel.bounds_derivative(t, i as u32);
             centre[i] = half * (up + lo);
             width[i] = half * (up - lo);
         }
@@ -225,7 +228,10 @@ impl<F: Real> FunnelController<F> {
     #[inline(always)]
     fn stage_phi(&self, j: usize, t: F) -> Jet<F> {
         let psi = &self.stages[j - 1];
-        Jet::from_fn((self.order - 1 - j).max(1), |i| psi.derivative(t, i as u32)).recip()
+        Jet::from_fn((self.spec.order - 1 - j).max(1), |i| {
+            psi.derivative(t, i as u32)
+        })
+        .recip()
     }
 
     /// The jet of $k_j = 1/(1 - \varphi_j^2 e_j^2)$, or the violation if $|\varphi_j e_j| \ge 1$.
@@ -279,54 +285,57 @@ impl<F: Real> FunnelController<F> {
         r: Reference<F>,
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        let n = self.order;
-        let err = self.funnel.transform(t, x[0] - r.yd)?;
+        let n = self.spec.order;
+        let err = self.spec.funnel.transform(t, x[0] - r.yd)?;
         let (mut e, mut phi) = self.outer_stage(t, x, r);
         for j in 0..n - 1 {
             let k = self.stage_gain(t, j, e, phi, &err)?;
-            out.s[j] = e.value();
-            out.virtual_control[j] = k.value();
+            // e_j at terms[j], k_j at terms[n + j].
+            out.terms[j] = e.value();
+            out.terms[n + j] = k.value();
             e = e.derivative() + k * e;
             phi = self.stage_phi(j + 1, t);
         }
         let k = self.stage_gain(t, n - 1, e, phi, &err)?;
-        out.s[n - 1] = e.value();
+        out.terms[n - 1] = e.value();
         out.mu = -self.gain * k.value() * e.value();
         out.error = err;
         out.fhat = None;
-        out.theta_phi = F::zero();
-        out.zeta_rate = [F::zero(); MAX_ORDER];
-        out.sigma = None;
-        out.dhat = None;
         Ok(())
     }
 }
 
 impl<F: Real> Controller<F> for FunnelController<F> {
-    fn order(&self) -> usize {
-        self.order
+    fn spec(&self) -> &Spec<F> {
+        &self.spec
     }
 
     fn state_len(&self) -> usize {
         0
     }
 
-    fn funnel(&self) -> &Funnel<F> {
-        &self.funnel
-    }
-
-    fn slope(&self) -> F {
-        self.slope
-    }
-
     /// $n - 1$: $e_0^{(n-1)}$ reads $\xi_d^{(n-1)}$.
     fn reference_order(&self) -> usize {
-        self.order - 1
+        self.spec.order - 1
     }
 
     /// No internal state: never asked.
     fn state_label(&self, _index: usize) -> (&'static str, Option<usize>) {
         ("none", None)
+    }
+
+    /// $2n - 1$: $e_0, \dots, e_{n-1}$, $k_0, \dots, k_{n-2}$.
+    fn term_count(&self) -> usize {
+        2 * self.spec.order - 1
+    }
+
+    fn term_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        let n = self.spec.order;
+        if index < n {
+            ("e", Some(index))
+        } else {
+            ("k", Some(index - n))
+        }
     }
 
     /// Nothing to write; checks that every $e_j(t)$ is inside its funnel, so that a run does
@@ -354,7 +363,7 @@ impl<F: Real> Controller<F> for FunnelController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        check_lengths(self.order, 0, x, state, Some(rate))?;
+        check_lengths(self.spec.order, 0, x, state, Some(rate))?;
         let law = self.law(t, x, r, out);
         finite_output(law, out.mu, t, x, r, state)
     }
@@ -437,11 +446,13 @@ mod tests {
 
         assert!((0.2..0.8).contains(&(e0 / psi).abs()) && (0.2..0.8).contains(&(e1 / psi1).abs()));
         assert!(close(out.error.e, e));
-        assert!(close(out.s[0], e0), "{} vs {e0}", out.s[0]);
-        assert!(close(out.s[1], e1), "{} vs {e1}", out.s[1]);
-        assert!(close(out.virtual_control[0], k0));
+        assert!(close(out.terms[0], e0), "{} vs {e0}", out.terms[0]);
+        assert!(close(out.terms[1], e1), "{} vs {e1}", out.terms[1]);
+        assert!(close(out.terms[2], k0));
         assert!(close(out.mu, mu), "{} vs {mu}", out.mu);
         assert_eq!(out.fhat, None);
+        let labels: Vec<_> = (0..c.term_count()).map(|i| c.term_label(i)).collect();
+        assert_eq!(labels, [("e", Some(0)), ("e", Some(1)), ("k", Some(0))]);
     }
 
     #[test]
@@ -474,11 +485,11 @@ mod tests {
         for (ej, psij) in [(e0, psi), (e1, psi1), (e2, psi2)] {
             assert!((0.1..0.9).contains(&(ej / psij).abs()), "{ej} in ±{psij}");
         }
-        assert!(close(out.s[0], e0));
-        assert!(close(out.s[1], e1));
-        assert!(close(out.s[2], e2), "{} vs {e2}", out.s[2]);
-        assert!(close(out.virtual_control[0], k0));
-        assert!(close(out.virtual_control[1], k1));
+        assert!(close(out.terms[0], e0));
+        assert!(close(out.terms[1], e1));
+        assert!(close(out.terms[2], e2), "{} vs {e2}", out.terms[2]);
+        assert!(close(out.terms[3], k0));
+        assert!(close(out.terms[4], k1));
         assert!(close(out.mu, mu), "{} vs {mu}", out.mu);
     }
 
@@ -492,7 +503,7 @@ mod tests {
         let e0 = x[0] - r.yd - cc;
         let mu = -2.5 * e0 / (1.0 - e0 * e0 / (psi * psi));
         assert!(e0.abs() > 0.1 * psi);
-        assert!(close(out.s[0], e0));
+        assert!(close(out.terms[0], e0));
         assert!(close(out.mu, mu), "{} vs {mu}", out.mu);
     }
 
@@ -507,8 +518,8 @@ mod tests {
         let e = x[0] - r.yd;
         let k0 = 1.0 / (1.0 - e * e / (b.value * b.value));
         let e1 = x[1] - r.yd_dot + k0 * e;
-        assert!(close(out.s[0], e));
-        assert!(close(out.s[1], e1));
+        assert!(close(out.terms[0], e));
+        assert!(close(out.terms[1], e1));
     }
 
     #[test]
@@ -663,12 +674,12 @@ mod tests {
             for j in 1..4 {
                 let psi = w.stage_funnel(j).unwrap();
                 let width = psi.bound(t0).value;
-                let expected = (2.0 * out.s[j].abs()).max(psi.terminal());
+                let expected = (2.0 * out.terms[j].abs()).max(psi.terminal());
                 assert!(
                     (width - expected).abs() < 1e-12 * expected,
                     "stage {j} at t0 = {t0}"
                 );
-                assert!(out.s[j].abs() / width <= 0.5 + 1e-15);
+                assert!(out.terms[j].abs() / width <= 0.5 + 1e-15);
                 if t0 == 0.0 {
                     assert_eq!(psi.initial(), expected);
                 }

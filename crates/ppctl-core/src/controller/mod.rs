@@ -17,6 +17,11 @@
 //! [`Controller::evaluate`] gives $\mu$, the terms that made it, and the state's derivative.
 //! [`Controller::step`] advances the internal state by one sampling interval for an
 //! embedded loop.
+//!
+//! What every law is built for, the order $n$, the funnel and the slope $m$, is one [`Spec`]
+//! in each. What every law returns, $\mu$, the error and $\hat f$, are fields of
+//! [`ControlOutput`]; the terms that are a law's own are [`ControlOutput::terms`], named by
+//! [`Controller::term_label`] (each type's doc has the table), and recorded under those names.
 
 mod adrc;
 mod funnel_control;
@@ -34,9 +39,10 @@ pub use proposed::ProposedController;
 pub use qiu::QiuController;
 pub use sliding::{SlidingModeController, SuperTwistingController};
 
+use crate::error::positive;
 use crate::filter::FirstOrderFilter;
 use crate::funnel::{Funnel, TransformedError};
-use crate::{CoreError, Quantity, Real};
+use crate::{CoreError, Quantity, Real, Requirement};
 
 /// Highest plant order a controller supports (fixed so that nothing is allocated).
 pub const MAX_ORDER: usize = crate::fuzzy::MAX_INPUTS;
@@ -80,41 +86,99 @@ impl<F: Real> Reference<F> {
     }
 }
 
+/// Most law-specific terms a [`ControlOutput`] holds: the proposed law's $2n$ for
+/// $n =$ [`MAX_ORDER`].
+pub const MAX_TERMS: usize = 2 * MAX_ORDER;
+
+/// What every law is built for: the plant order $n$, the funnel, and the actuator's slope $m$.
+///
+/// The funnel is the one the error must stay in (the funnel-based laws transform $e$ by it)
+/// or is judged by (the others report [`ErrorTransform::position`]); $m$ is the nominal input
+/// gain $b_0$ of the laws that divide by it, and the simulator's
+/// $\bar f = \dot\xi_n - m\mu$ (2.5) for every law. A controller returns its own from
+/// [`Controller::spec`], which gives [`Controller::order`], [`Controller::funnel`] and
+/// [`Controller::slope`].
+///
+/// | symbol | field | equation |
+/// |---|---|---|
+/// | $n$ | `order` | (2.1) |
+/// | $h_{low}, h_{up}$ (or $q$) and the transformation | `funnel` | (2.10)–(2.12), (4.3) |
+/// | $m$ | `slope` | (2.3) |
+///
+/// [`ErrorTransform::position`]: crate::funnel::ErrorTransform::position
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Spec<F> {
+    order: usize,
+    funnel: Funnel<F>,
+    slope: F,
+}
+
+impl<F: Real> Spec<F> {
+    /// Accepts $1 \le n \le$ [`MAX_ORDER`] (reported as `order`) and $m > 0$ (as `m`). Each
+    /// law checks its own range of $n$ first, so only $m$ is reported from here.
+    pub fn new(order: usize, funnel: Funnel<F>, slope: F) -> Result<Self, CoreError> {
+        if !(1..=MAX_ORDER).contains(&order) {
+            return Err(CoreError::InvalidParameter {
+                name: "order",
+                index: None,
+                value: order as f64,
+                requirement: Requirement::Between(1.0, MAX_ORDER as f64),
+            });
+        }
+        Ok(Self {
+            order,
+            funnel,
+            slope: positive("m", None, slope)?,
+        })
+    }
+}
+
 /// The control and every term that made it, ready to record.
+///
+/// What every law has is a field of its own; the terms that are the law's own (the proposed
+/// law's $s_i$, $\bar\xi_{i+1}$ and $\sigma$, a PID's three actions, …) are in `terms`, in
+/// the order and under the names the controller gives by [`Controller::term_label`].
+///
+/// | symbol | field | equation |
+/// |---|---|---|
+/// | $\mu$ | `mu` | (3.7), (4.3); each baseline's law |
+/// | $e$, $h_{low}$, $h_{up}$, $\nu$, $s_1$, $b$, $c$ | `error` | (2.10)–(2.12) |
+/// | $\hat f$, the estimate of $\bar f$ (2.5) | `fhat` | (2.19); $\hat\theta^T\varphi + \hat d$ (4.3) |
+/// | the law's own terms | `terms[..term_count]` | each type's table |
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct ControlOutput<F> {
     /// The dead-zone input $\mu$ (3.7) / (4.3).
     pub mu: F,
     /// $e$, the funnel bounds, $\nu$, $s_1$, $b$, $c$.
     pub error: TransformedError<F>,
-    /// $s_1, \dots, s_n$ in `s[0..n]`.
-    pub s: [F; MAX_ORDER],
-    /// Virtual controls $\bar\xi_2, \dots, \bar\xi_n$ in `virtual_control[0..n-1]`.
-    pub virtual_control: [F; MAX_ORDER],
-    /// Filtered derivatives $\dot\zeta_1, \dots, \dot\zeta_{n-1}$ in `zeta_rate[0..n-1]`.
-    pub zeta_rate: [F; MAX_ORDER],
     /// The estimate of the mixed disturbance $\bar f$: $\hat f$ (proposed),
     /// $\hat\theta^T\varphi + \hat d$ (Qiu), the extended state (ADRC); `None` for a law
     /// that estimates nothing.
     pub fhat: Option<F>,
-    /// $\hat\theta^T\varphi(\xi)$.
-    pub theta_phi: F,
-    /// The proposed observer's $\sigma = w - \xi_n$; `None` for Qiu's.
-    pub sigma: Option<F>,
-    /// Qiu's $\hat d$; `None` for the proposed method.
-    pub dhat: Option<F>,
+    /// The law's own terms in `terms[..term_count]` ([`Controller::term_count`]), entry `i`
+    /// named by [`Controller::term_label`]`(i)`; zero beyond in what
+    /// [`evaluate`](Controller::evaluate) returns.
+    pub terms: [F; MAX_TERMS],
 }
 
 /// A feedback law $\mu = \kappa(t, \xi, \xi_d, \dot\xi_d, z)$ with internal state $z$.
 pub trait Controller<F: Real> {
+    /// The order, funnel and slope it is built for.
+    fn spec(&self) -> &Spec<F>;
     /// Plant order $n$ it is built for.
-    fn order(&self) -> usize;
+    fn order(&self) -> usize {
+        self.spec().order
+    }
+    /// The funnel the error must stay in (or, for a law that does not use one, is judged by).
+    fn funnel(&self) -> &Funnel<F> {
+        &self.spec().funnel
+    }
+    /// The actuator slope $m$.
+    fn slope(&self) -> F {
+        self.spec().slope
+    }
     /// Length of the internal state $z$.
     fn state_len(&self) -> usize;
-    /// The funnel the error must stay in.
-    fn funnel(&self) -> &Funnel<F>;
-    /// The actuator slope $m$ the law divides by.
-    fn slope(&self) -> F;
     /// The highest derivative of $\xi_d$ the law reads: the caller fills [`Reference`] up to
     /// it. 1 ($\dot\xi_d$) for the paper's laws.
     fn reference_order(&self) -> usize {
@@ -176,6 +240,15 @@ pub trait Controller<F: Real> {
     /// A name for entry `index` of the internal state, as (symbol, subscript): `("zeta", Some(1))`
     /// for $\zeta_1$, `("w", None)` for $w$, `("theta", Some(3))` for $\hat\theta_3$.
     fn state_label(&self, index: usize) -> (&'static str, Option<usize>);
+
+    /// How many of [`ControlOutput::terms`] the law fills (at most [`MAX_TERMS`]).
+    fn term_count(&self) -> usize;
+
+    /// A name for entry `index` of [`ControlOutput::terms`], as (symbol, subscript), as
+    /// [`state_label`](Self::state_label): `("s", Some(1))` for $s_1$, `("sigma", None)` for
+    /// $\sigma$. The simulator records the terms as columns named so (`s1`, `sigma`); every
+    /// name differs from the others and from the columns every law has.
+    fn term_label(&self, index: usize) -> (&'static str, Option<usize>);
 
     /// One sampled-data step: evaluates at `t`, then advances `state` by `dt` (forward Euler,
     /// the controller's own dynamics only). `rate` is scratch of length [`state_len`](Self::state_len).
@@ -406,23 +479,23 @@ kinds!(
 );
 
 impl<F: Real> Controller<F> for AnyController<F> {
-    fn order(&self) -> usize {
-        each!(self, c => c.order())
+    fn spec(&self) -> &Spec<F> {
+        each!(self, c => c.spec())
     }
     fn state_len(&self) -> usize {
         each!(self, c => c.state_len())
-    }
-    fn funnel(&self) -> &Funnel<F> {
-        each!(self, c => c.funnel())
-    }
-    fn slope(&self) -> F {
-        each!(self, c => c.slope())
     }
     fn reference_order(&self) -> usize {
         each!(self, c => c.reference_order())
     }
     fn state_label(&self, index: usize) -> (&'static str, Option<usize>) {
         each!(self, c => c.state_label(index))
+    }
+    fn term_count(&self) -> usize {
+        each!(self, c => c.term_count())
+    }
+    fn term_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        each!(self, c => c.term_label(index))
     }
     fn initial_state(
         &self,
@@ -504,6 +577,31 @@ mod tests {
     fn every_kind_is_its_own() {
         for (c, &kind) in every_kind().iter().zip(KINDS) {
             assert_eq!(c.kind(), kind);
+        }
+    }
+
+    /// Each law fills at most [`MAX_TERMS`] terms, names each once, and leaves the rest zero.
+    #[test]
+    fn terms_are_named_once_each_and_zero_beyond_their_count() {
+        for c in every_kind() {
+            let count = c.term_count();
+            assert!(count <= MAX_TERMS, "{}", c.kind());
+            let names: Vec<String> = (0..count)
+                .map(|i| match c.term_label(i) {
+                    (sym, Some(k)) => format!("{sym}{k}"),
+                    (sym, None) => sym.to_string(),
+                })
+                .collect();
+            for (i, name) in names.iter().enumerate() {
+                assert!(!names[..i].contains(name), "{}: {name} twice", c.kind());
+            }
+            let x = [5.0, 0.2];
+            let r = Reference::new(0.0, 1.0);
+            let (mut z, mut rate) = ([0.0; 13], [0.0; 13]);
+            let n = c.state_len();
+            c.initial_state(0.0, &x, r, &mut z[..n]).unwrap();
+            let out = c.evaluate(0.0, &x, r, &z[..n], &mut rate[..n]).unwrap();
+            assert!(out.terms[count..].iter().all(|&v| v == 0.0), "{}", c.kind());
         }
     }
 

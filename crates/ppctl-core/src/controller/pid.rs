@@ -26,14 +26,14 @@
 //! - **Start:** $I(0) = 0$ and $x_f(0) = \varepsilon(0)$, so $D(0) = 0$: no derivative kick at
 //!   the start.
 //! - **Derivative on the error**, not on the measurement alone (the standard form above).
-//! - **Outputs:** `s[0]` $= e$ (the paper's sign), `s[1]` $= D$ when $n \ge 2$;
-//!   `virtual_control[0]` $= v$ (the unsaturated output) when $n \ge 2$; other entries 0. The
-//!   proportional term is $-K_pe$ and $I$ is the state's entry 0; `fhat` is `None`.
+//! - **Outputs** ([`ControlOutput::terms`]): the three actions $P = K_p\varepsilon$, $I$, $D$
+//!   as `p_term`, `i_term`, `d_term` (not `d`, the disturbance's column), and the unsaturated
+//!   output $v$ as `v`; `fhat` is `None`.
 //! - **Any order** $n \ge 1$: PID feeds back the output error only.
 
 use super::{
     check_finite, check_initial_inputs, check_lengths, finite_output, ControlOutput, Controller,
-    Reference, MAX_ORDER,
+    Reference, Spec, MAX_ORDER,
 };
 use crate::error::{finite, positive};
 use crate::funnel::{ErrorTransform, Funnel};
@@ -51,11 +51,19 @@ use crate::{CoreError, Quantity, Real, Requirement};
 /// | $\mu_{min}, \mu_{max}$ | `limits` | §13 / `mu_min`, `mu_max` |
 /// | $K_d/T_f = K_pN$ | `d_gain` | §3.5 (0 if $K_d = 0$) |
 /// | $1/T_f$ | `filter_rate` | §3.5 (0 if $K_d = 0$) |
-/// | the scenario's funnel | `funnel` | judges the run only |
-/// | $m$ | `slope` | not read by the law / `slope` |
+/// | $n$, the scenario's funnel, $m$ | `spec` ([`Spec`]) | the plant's order; judges the run only; not read by the law / `slope` |
+///
+/// Its terms ([`ControlOutput::terms`]), recorded under these names:
+///
+/// | entry | symbol | name |
+/// |---|---|---|
+/// | 0 | $P = K_p\varepsilon$ | `p_term` |
+/// | 1 | $I$ | `i_term` |
+/// | 2 | $D = K_pN(\varepsilon - x_f)$ | `d_term` |
+/// | 3 | $v = P + I + D$ | `v` |
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PidController<F> {
-    order: usize,
+    spec: Spec<F>,
     kp: F,
     ki: F,
     kd: F,
@@ -64,8 +72,6 @@ pub struct PidController<F> {
     limits: Option<(F, F)>,
     d_gain: F,
     filter_rate: F,
-    funnel: Funnel<F>,
-    slope: F,
 }
 
 /// Checks that `value` is finite and not negative.
@@ -130,7 +136,7 @@ impl<F: Real> PidController<F> {
             }
         }
         Ok(Self {
-            order: n,
+            spec: Spec::new(n, funnel, slope)?,
             kp,
             ki,
             kd,
@@ -139,8 +145,6 @@ impl<F: Real> PidController<F> {
             limits,
             d_gain,
             filter_rate,
-            funnel,
-            slope: positive("m", None, slope)?,
         })
     }
 
@@ -186,39 +190,28 @@ impl<F: Real> PidController<F> {
         let eps = -e;
         let (i, xf) = (state[0], state[1]);
         // §3.5: D = K_d s/(1 + s T_f) ε = (K_d/T_f)(ε - x_f).
+        let p = self.kp * eps;
         let d = self.d_gain * (eps - xf);
-        let v = self.kp * eps + i + d;
+        let v = p + i + d;
         let mu = self.saturate(v);
         // §13: back-calculation; (sat(v) - v) is exactly 0 while unsaturated.
         rate[0] = self.ki * eps + (mu - v) / self.tt;
         rate[1] = self.filter_rate * (eps - xf);
 
         out.mu = mu;
-        out.error = self.funnel.position(t, e);
-        out.s[0] = e;
-        if self.order >= 2 {
-            out.s[1] = d;
-            out.virtual_control[0] = v;
-        }
+        out.error = self.spec.funnel.position(t, e);
+        out.terms[..4].copy_from_slice(&[p, i, d, v]);
     }
 }
 
+/// [`Controller::slope`] is $m$, which the law does not read.
 impl<F: Real> Controller<F> for PidController<F> {
-    fn order(&self) -> usize {
-        self.order
+    fn spec(&self) -> &Spec<F> {
+        &self.spec
     }
 
     fn state_len(&self) -> usize {
         2
-    }
-
-    fn funnel(&self) -> &Funnel<F> {
-        &self.funnel
-    }
-
-    /// $m$, which the law does not read.
-    fn slope(&self) -> F {
-        self.slope
     }
 
     /// $\xi_d$ only.
@@ -230,6 +223,20 @@ impl<F: Real> Controller<F> for PidController<F> {
         match index {
             0 => ("i", None),
             _ => ("xf", None),
+        }
+    }
+
+    /// $P$, $I$, $D$, $v$.
+    fn term_count(&self) -> usize {
+        4
+    }
+
+    fn term_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        match index {
+            0 => ("p_term", None),
+            1 => ("i_term", None),
+            2 => ("d_term", None),
+            _ => ("v", None),
         }
     }
 
@@ -260,7 +267,7 @@ impl<F: Real> Controller<F> for PidController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        check_lengths(self.order, 2, x, state, Some(rate))?;
+        check_lengths(self.spec.order, 2, x, state, Some(rate))?;
         check_initial_inputs(self, t, x, r, state)?;
         check_finite(t, state, Quantity::ControllerState)?;
         self.law(t, x, r, state, rate, out);
@@ -333,9 +340,10 @@ mod tests {
                     assert!(close(out.mu, mu), "{what}: μ {} vs {mu}", out.mu);
                     assert!(close(rate[0], i_dot), "{what}: İ {} vs {i_dot}", rate[0]);
                     assert!(close(rate[1], xf_dot), "{what}");
-                    assert!(close(out.s[0], -eps));
-                    assert!(close(out.s[1], d));
-                    assert!(close(out.virtual_control[0], v));
+                    assert!(close(out.terms[0], kp * eps));
+                    assert_eq!(out.terms[1], z[0]);
+                    assert!(close(out.terms[2], d));
+                    assert!(close(out.terms[3], v));
                     assert_eq!(out.fhat, None);
                     if lim.is_none() {
                         assert_eq!(rate[0], ki * eps, "no limits, no anti-windup term");
@@ -350,7 +358,7 @@ mod tests {
         }
     }
 
-    /// n = 1 has no D or v column, and $K_d = 0$ gives $D = 0$ with $x_f$ at rest.
+    /// $K_d = 0$ gives $D = 0$ with $x_f$ at rest, for n = 1 as for any order.
     #[test]
     fn first_order_without_derivative_action() {
         let c = PidController::new(1, 2.0, 1.5, 0.0, 10.0, 0.8, None, paper_funnel(), 5.0).unwrap();
@@ -360,8 +368,17 @@ mod tests {
         let eps = r.yd - x[0];
         assert!(close(out.mu, 2.0 * eps + 0.6));
         assert_eq!(rate, [1.5 * eps, 0.0]);
-        assert_eq!(out.s[1], 0.0);
-        assert_eq!(out.virtual_control[0], 0.0);
+        assert_eq!(out.terms[..4], [2.0 * eps, 0.6, 0.0, 2.0 * eps + 0.6]);
+        let labels: Vec<_> = (0..c.term_count()).map(|i| c.term_label(i)).collect();
+        assert_eq!(
+            labels,
+            [
+                ("p_term", None),
+                ("i_term", None),
+                ("d_term", None),
+                ("v", None)
+            ]
+        );
         assert_eq!(c.state_label(0), ("i", None));
         assert_eq!(c.state_label(1), ("xf", None));
     }
@@ -375,7 +392,7 @@ mod tests {
         assert_eq!(z, [0.0, -5.0]);
         let mut rate = [0.0; 2];
         let out = c.evaluate(0.0, &x, r, &z, &mut rate).unwrap();
-        assert_eq!(out.s[1], 0.0, "D(0) = 0");
+        assert_eq!(out.terms[2], 0.0, "D(0) = 0");
         assert_eq!(out.mu, 2.0 * -5.0);
         assert_eq!(rate[1], 0.0);
     }

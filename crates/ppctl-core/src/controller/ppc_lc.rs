@@ -41,7 +41,7 @@
 //! bounded and with a bounded rate.
 
 use super::{
-    check_initial_inputs, check_lengths, finite_output, ControlOutput, Controller, Reference,
+    check_initial_inputs, check_lengths, finite_output, ControlOutput, Controller, Reference, Spec,
     MAX_ORDER,
 };
 use crate::error::positive;
@@ -52,23 +52,25 @@ use crate::{CoreError, Real, Requirement};
 ///
 /// | symbol | field | BR 2014 / scenario key |
 /// |---|---|---|
+/// | $n$, $h_{low}, h_{up}$ (or $q$) and its transform, $m$ | `spec` ([`Spec`]) | $\rho_1$, $T(\hat e_1)$ / the scenario's funnel; $m$ not read by the law / `slope` |
 /// | $k_1, \dots, k_n$ | `k` | $k_i$ / `k` |
 /// | $\rho_2, \dots, \rho_n$ ($\rho_{i,0}, \rho_{i,\infty}, l_i$) | `widths` | $\rho_i(t)$ / `rho0`, `rho_inf`, `rho_rate` |
 /// | $l_2, \dots, l_n$ | `rates` | $l_i$ / `rho_rate` (kept to rebuild a $\rho_i$) |
-/// | $h_{low}, h_{up}$ (or $q$) and its transform | `funnel` | $\rho_1$, $T(\hat e_1)$ / the scenario's funnel |
-/// | $m$ | `slope` | not read by the law / `slope` |
 ///
-/// Outputs: `s[0]` $= s_1$, `s[i-1]` $= T(\hat e_i)$ for $i = 2..n$; `virtual_control[i-1]`
-/// $= \alpha_i$ for $i = 1..n-1$; `mu` $= \alpha_n$; `fhat` `None`.
+/// `mu` $= \alpha_n$, `fhat` `None`. Its terms ([`ControlOutput::terms`], $2n - 1$ of
+/// them), recorded under these names, with $s_i = T(\hat e_i)$ for $i \ge 2$:
+///
+/// | entries | symbol | names |
+/// |---|---|---|
+/// | $0 .. n-1$ | $s_1$ (the funnel's transformed error), $s_2, \dots, s_n$ | `s1` … `sn` |
+/// | $n .. 2n-2$ | $\alpha_1, \dots, \alpha_{n-1}$ | `alpha1` … `alpha{n-1}` |
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LowComplexityController<F> {
-    order: usize,
+    spec: Spec<F>,
     k: [F; MAX_ORDER],
     /// `widths[i - 2]` is $\rho_i$.
     widths: [ExponentialFunnel<F>; MAX_ORDER],
     rates: [F; MAX_ORDER],
-    funnel: Funnel<F>,
-    slope: F,
 }
 
 /// BR's $T(s) = \ln\frac{1+s}{1-s}$ for $|s| < 1$.
@@ -124,12 +126,10 @@ impl<F: Real> LowComplexityController<F> {
             widths[j] = ExponentialFunnel::new(r0, ri, rates[j])?;
         }
         Ok(Self {
-            order,
+            spec: Spec::new(order, funnel, slope)?,
             k: gains,
             widths,
             rates,
-            funnel,
-            slope: positive("m", None, slope)?,
         })
     }
 
@@ -151,8 +151,8 @@ impl<F: Real> LowComplexityController<F> {
         check_initial_inputs(&self, t0, x0, r0, &[])?;
         let mut c = self;
         let half = F::lit(0.5);
-        let mut alpha = -c.k[0] * c.funnel.transform(t0, x0[0] - r0.yd)?.s;
-        for i in 1..c.order {
+        let mut alpha = -c.k[0] * c.spec.funnel.transform(t0, x0[0] - r0.yd)?.s;
+        for i in 1..c.spec.order {
             let j = i - 1;
             let z = x0[i] - alpha;
             let rho_inf = c.widths[j].terminal();
@@ -179,12 +179,12 @@ impl<F: Real> LowComplexityController<F> {
     /// [`with_initial_widths`](Self::with_initial_widths), their `initial()` are the
     /// $\rho_{i,0}$ chosen.
     pub fn widths(&self) -> &[ExponentialFunnel<F>] {
-        &self.widths[..self.order - 1]
+        &self.widths[..self.spec.order - 1]
     }
 
     /// The gains $k_1, \dots, k_n$.
     pub fn gains(&self) -> &[F] {
-        &self.k[..self.order]
+        &self.k[..self.spec.order]
     }
 
     /// $\hat e_i = z/\rho_i(t)$ for stage $i + 1$ (array index `i` $\ge 1$), with
@@ -206,7 +206,8 @@ impl<F: Real> LowComplexityController<F> {
     }
 
     /// The chain of stages into `out`, for the order $n$ = `x.len()`; $\mu$ may be
-    /// non-finite (see [`finite_output`]). Array index $i - 1$ holds BR's subscript $i$.
+    /// non-finite (see [`finite_output`]). Array index $i - 1$ holds BR's subscript $i$ (of
+    /// $s_i$ in `terms`, of $\alpha_i$ in `terms[n..]`).
     #[inline(always)]
     fn law(
         &self,
@@ -215,14 +216,15 @@ impl<F: Real> LowComplexityController<F> {
         r: Reference<F>,
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        let e = self.funnel.transform(t, x[0] - r.yd)?;
+        let n = x.len();
+        let e = self.spec.funnel.transform(t, x[0] - r.yd)?;
         out.error = e;
-        out.s[0] = e.s;
+        out.terms[0] = e.s;
         let mut alpha = -self.k[0] * e.s;
-        for i in 1..x.len() {
-            out.virtual_control[i - 1] = alpha;
+        for i in 1..n {
+            out.terms[n + i - 1] = alpha;
             let s = log_transform(self.normalised(t, i, x[i] - alpha)?);
-            out.s[i] = s;
+            out.terms[i] = s;
             alpha = -self.k[i] * s;
         }
         out.mu = alpha;
@@ -230,22 +232,14 @@ impl<F: Real> LowComplexityController<F> {
     }
 }
 
+/// [`Controller::slope`] is $m$, which the law does not read ($\mu = \alpha_n$).
 impl<F: Real> Controller<F> for LowComplexityController<F> {
-    fn order(&self) -> usize {
-        self.order
+    fn spec(&self) -> &Spec<F> {
+        &self.spec
     }
 
     fn state_len(&self) -> usize {
         0
-    }
-
-    fn funnel(&self) -> &Funnel<F> {
-        &self.funnel
-    }
-
-    /// $m$, which the law does not read ($\mu = \alpha_n$).
-    fn slope(&self) -> F {
-        self.slope
     }
 
     /// $\xi_d$ only.
@@ -256,6 +250,20 @@ impl<F: Real> Controller<F> for LowComplexityController<F> {
     /// No internal state: never asked for a valid index.
     fn state_label(&self, index: usize) -> (&'static str, Option<usize>) {
         ("z", Some(index + 1))
+    }
+
+    /// $2n - 1$: $s_1, \dots, s_n$, $\alpha_1, \dots, \alpha_{n-1}$.
+    fn term_count(&self) -> usize {
+        2 * self.spec.order - 1
+    }
+
+    fn term_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        let n = self.spec.order;
+        if index < n {
+            ("s", Some(index + 1))
+        } else {
+            ("alpha", Some(index - n + 1))
+        }
     }
 
     /// Nothing to write; checks that $e(t_0)$ is inside the funnel and every
@@ -284,7 +292,7 @@ impl<F: Real> Controller<F> for LowComplexityController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        check_lengths(self.order, 0, x, state, Some(rate))?;
+        check_lengths(self.spec.order, 0, x, state, Some(rate))?;
         check_initial_inputs(self, t, x, r, state)?;
         let law = self.law(t, x, r, out);
         finite_output(law, out.mu, t, x, r, state)
@@ -347,10 +355,11 @@ mod tests {
             s1.abs() > 0.5 && e2.abs() > 0.2 && e2.abs() < 0.9,
             "{s1} {e2}"
         );
-        assert!(close(out.s[0], s1), "{} vs {s1}", out.s[0]);
+        // [s1, s2, α1].
+        assert!(close(out.terms[0], s1), "{} vs {s1}", out.terms[0]);
         assert!(close(out.error.s, s1));
-        assert!(close(out.virtual_control[0], alpha1));
-        assert!(close(out.s[1], t_of(e2)));
+        assert!(close(out.terms[2], alpha1));
+        assert!(close(out.terms[1], t_of(e2)));
         assert!(close(out.mu, mu), "{} vs {mu}", out.mu);
         assert_eq!(out.fhat, None);
         assert_eq!(c.control(t, &x, r, &[], &mut []).unwrap(), out.mu);
@@ -382,11 +391,23 @@ mod tests {
             e2.abs() > 0.2 && e3.abs() > 0.2 && e3.abs() < 0.9,
             "{e2} {e3}"
         );
-        assert!(close(out.s[0], s1));
-        assert!(close(out.virtual_control[0], alpha1));
-        assert!(close(out.s[1], t_of(e2)));
-        assert!(close(out.virtual_control[1], alpha2));
-        assert!(close(out.s[2], t_of(e3)));
+        // [s1, s2, s3, α1, α2].
+        assert!(close(out.terms[0], s1));
+        assert!(close(out.terms[3], alpha1));
+        assert!(close(out.terms[1], t_of(e2)));
+        assert!(close(out.terms[4], alpha2));
+        assert!(close(out.terms[2], t_of(e3)));
+        let labels: Vec<_> = (0..c.term_count()).map(|i| c.term_label(i)).collect();
+        assert_eq!(
+            labels,
+            [
+                ("s", Some(1)),
+                ("s", Some(2)),
+                ("s", Some(3)),
+                ("alpha", Some(1)),
+                ("alpha", Some(2))
+            ]
+        );
         assert!(close(out.mu, mu), "{} vs {mu}", out.mu);
     }
 
@@ -403,8 +424,9 @@ mod tests {
         let varpi = 2.0f64.sqrt() / (0.5 * 4.0);
         let qt = (2.0f64.sqrt() - 0.5 * varpi * t).powi(2) + 0.1;
         let s1 = (core::f64::consts::FRAC_PI_2 * 0.7 / qt).tan();
-        assert!(close(out.s[0], s1));
+        assert!(close(out.terms[0], s1));
         assert!(close(out.mu, -3.0 * s1));
+        assert_eq!((c.term_count(), c.term_label(0)), (1, ("s", Some(1))));
     }
 
     #[test]
@@ -482,7 +504,7 @@ mod tests {
         let r = Reference::new(t.sin(), t.cos());
         let x = [4.3, 2.0, 1.0];
         let out = c.evaluate(t, &x, r, &[], &mut []).unwrap();
-        let (alpha1, alpha2) = (out.virtual_control[0], out.virtual_control[1]);
+        let (alpha1, alpha2) = (out.terms[3], out.terms[4]);
         let (rho2, rho3) = (rho(t, 3.0, 0.2, 0.7), rho(t, 4.0, 0.3, 0.5));
         let violated = |err: CoreError, z: f64, rho: f64| match err {
             CoreError::FunnelViolated {
@@ -579,7 +601,7 @@ mod tests {
         // The law's own ê_i(0) = (ξ_i - α_{i-1})/ρ_i(0), as it computes them.
         let mut alpha_prev = out.error.s * -1.5;
         for i in 1..4 {
-            assert_eq!(alpha_prev, out.virtual_control[i - 1]);
+            assert_eq!(alpha_prev, out.terms[4 + i - 1], "α_{i}");
             let e_hat = (x0[i] - alpha_prev) / w.widths()[i - 1].bound(0.0).value;
             assert!(e_hat.abs() <= 0.5, "ê_{}(0) = {e_hat}", i + 1);
             if i < 3 {
@@ -610,7 +632,7 @@ mod tests {
         let out = w.evaluate(t0, &x0, r0, &[], &mut []).unwrap();
         for i in 1..3 {
             let rho = w.widths()[i - 1].bound(t0).value;
-            let e_hat = (x0[i] - out.virtual_control[i - 1]) / rho;
+            let e_hat = (x0[i] - out.terms[3 + i - 1]) / rho;
             assert!(e_hat.abs() <= 0.5 && e_hat.abs() > 0.5 - 1e-12, "{e_hat}");
             assert!(w.widths()[i - 1].initial() > rho);
         }

@@ -7,7 +7,7 @@
 
 use super::{
     check_initial_inputs, check_lengths, command_filters, finite_output, ControlOutput, Controller,
-    Reference, MAX_ORDER,
+    Reference, Spec, MAX_ORDER,
 };
 use crate::error::{finite, positive};
 use crate::filter::FirstOrderFilter;
@@ -20,20 +20,25 @@ use crate::{CoreError, Real, Requirement};
 ///
 /// | symbol | field | equation |
 /// |---|---|---|
+/// | $n$, $h_{low}, h_{up}$ and (2.11), $m$ | `spec` ([`Spec`]) | (2.1), (2.10)–(2.12), (2.3), (3.7) |
 /// | $k_1, \dots, k_n$ | `k` | (3.1), (3.4), (3.7) |
 /// | $\tau_1, \dots, \tau_{n-1}$ | `filters` | (3.2), (3.5) |
-/// | $h_{low}, h_{up}$ and (2.11) | `funnel` | (2.10)–(2.12) |
 /// | $c_1, c_2, p_1, q_1, \gamma, \varphi$ | `observer` | (2.17)–(2.19) |
-/// | $m$ | `slope` | (2.3), (3.7) |
 /// | $w(0)$ | `w0` | Section 4: 0 |
+///
+/// Its terms ([`ControlOutput::terms`], $2n$ of them), recorded under these names:
+///
+/// | entries | symbol | names | equation |
+/// |---|---|---|---|
+/// | $0 .. n-1$ | $s_1, \dots, s_n$ | `s1` … `sn` | (2.11), (3.3), (3.6) |
+/// | $n .. 2n-2$ | $\bar\xi_2, \dots, \bar\xi_n$ | `alpha2` … `alphan` | (3.1), (3.4) |
+/// | $2n - 1$ | $\sigma = w - \xi_n$ | `sigma` | (2.17) |
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ProposedController<F> {
-    order: usize,
+    spec: Spec<F>,
     k: [F; MAX_ORDER],
     filters: [FirstOrderFilter<F>; MAX_ORDER],
-    funnel: Funnel<F>,
     observer: FixedTimeObserver<F>,
-    slope: F,
     w0: F,
 }
 
@@ -84,12 +89,10 @@ impl<F: Real> ProposedController<F> {
             gains[i] = positive("k", Some(i), ki)?;
         }
         Ok(Self {
-            order,
             k: gains,
             filters: command_filters(tau)?,
-            funnel,
             observer,
-            slope: positive("m", None, slope)?,
+            spec: Spec::new(order, funnel, slope)?,
             w0: finite("w0", None, w0)?,
         })
     }
@@ -123,10 +126,10 @@ impl<F: Real> ProposedController<F> {
         &self.observer
     }
 
-    /// The backstepping chain (3.1)–(3.5) at the filter states `zeta`: $s_1, \dots, s_{n-1}$,
-    /// the virtual controls $\bar\xi_2, \dots, \bar\xi_n$ and the filters' rates
-    /// $\dot\zeta_1, \dots, \dot\zeta_{n-1}$ (also into `zeta_rate`). Array index $i - 1$
-    /// holds the paper's subscript $i$.
+    /// The backstepping chain (3.1)–(3.5) at the filter states `zeta`: $s_1, \dots, s_{n-1}$
+    /// and the virtual controls $\bar\xi_2, \dots, \bar\xi_n$ into `out.terms` (the layout
+    /// of the type's table), the filters' rates $\dot\zeta_1, \dots, \dot\zeta_{n-1}$ into
+    /// `zeta_rate`. Index $i - 1$ of `zeta` and `zeta_rate` holds the paper's subscript $i$.
     #[inline(always)]
     fn backstep(
         &self,
@@ -139,20 +142,21 @@ impl<F: Real> ProposedController<F> {
     ) -> Result<(), CoreError> {
         let n = x.len();
         // (2.11)-(2.12): s_1 and the known part c of its derivative.
-        let e = self.funnel.transform(t, x[0] - r.yd)?;
+        let e = self.spec.funnel.transform(t, x[0] - r.yd)?;
         out.error = e;
-        out.s[0] = e.s;
+        // s_i at terms[i - 1], ξ̄_i at terms[n + i - 2].
+        let terms = &mut out.terms;
+        terms[0] = e.s;
         // (3.1): ξ̄_2 = -k_1 s_1 - c + ξ̇_d.
         let mut xi_bar = -self.k[0] * e.s - e.c + r.yd_dot;
         for i in 1..n {
             // (3.2), (3.5): ζ_i follows ξ̄_{i+1}.
-            out.virtual_control[i - 1] = xi_bar;
+            terms[n + i - 1] = xi_bar;
             zeta_rate[i - 1] = self.filters[i - 1].rate(zeta[i - 1], xi_bar);
-            out.zeta_rate[i - 1] = zeta_rate[i - 1];
             if i + 1 < n {
                 // (3.3)-(3.4): s_{i+1} = ξ_{i+1} - ζ_i, ξ̄_{i+2} = -k_{i+1} s_{i+1} + ζ̇_i - s_i.
-                out.s[i] = x[i] - zeta[i - 1];
-                xi_bar = -self.k[i] * out.s[i] + zeta_rate[i - 1] - out.s[i - 1];
+                terms[i] = x[i] - zeta[i - 1];
+                xi_bar = -self.k[i] * terms[i] + zeta_rate[i - 1] - terms[i - 1];
             }
         }
         Ok(())
@@ -180,13 +184,13 @@ impl<F: Real> ProposedController<F> {
         // (3.6): s_n = ξ_n - ζ_{n-1} + σ.
         let s_n = x[n - 1] - zeta[n - 2] + est.sigma;
         // (3.7): μ = (-k_n s_n - f̂ + ζ̇_{n-1} - s_{n-1}) / m.
-        let mu = (-self.k[n - 1] * s_n - est.fhat + zeta_rate[n - 2] - out.s[n - 2]) / self.slope;
-        obs_rate[0] = self.observer.w_dot(&est, self.slope * mu);
-        out.s[n - 1] = s_n;
+        let m = self.spec.slope;
+        let mu = (-self.k[n - 1] * s_n - est.fhat + zeta_rate[n - 2] - out.terms[n - 2]) / m;
+        obs_rate[0] = self.observer.w_dot(&est, m * mu);
+        out.terms[n - 1] = s_n;
+        out.terms[2 * n - 1] = est.sigma;
         out.mu = mu;
         out.fhat = Some(est.fhat);
-        out.theta_phi = est.theta_phi;
-        out.sigma = Some(est.sigma);
         Ok(())
     }
 
@@ -209,30 +213,38 @@ impl<F: Real> ProposedController<F> {
 }
 
 impl<F: Real> Controller<F> for ProposedController<F> {
-    fn order(&self) -> usize {
-        self.order
+    fn spec(&self) -> &Spec<F> {
+        &self.spec
     }
 
     fn state_len(&self) -> usize {
-        self.order - 1 + self.observer.state_len()
-    }
-
-    fn funnel(&self) -> &Funnel<F> {
-        &self.funnel
-    }
-
-    fn slope(&self) -> F {
-        self.slope
+        self.spec.order - 1 + self.observer.state_len()
     }
 
     fn state_label(&self, index: usize) -> (&'static str, Option<usize>) {
-        let filters = self.order - 1;
+        let filters = self.spec.order - 1;
         if index < filters {
             ("zeta", Some(index + 1))
         } else if index == filters {
             ("w", None)
         } else {
             ("theta", Some(index - filters))
+        }
+    }
+
+    /// $2n$: $s_1, \dots, s_n$, $\bar\xi_2, \dots, \bar\xi_n$, $\sigma$.
+    fn term_count(&self) -> usize {
+        2 * self.spec.order
+    }
+
+    fn term_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        let n = self.spec.order;
+        if index < n {
+            ("s", Some(index + 1))
+        } else if index < 2 * n - 1 {
+            ("alpha", Some(index - n + 2))
+        } else {
+            ("sigma", None)
         }
     }
 
@@ -247,12 +259,14 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         state: &mut [F],
     ) -> Result<(), CoreError> {
         check_initial_inputs(self, t, x, r, state)?;
-        let filters = self.order - 1;
+        let n = self.spec.order;
+        let filters = n - 1;
         let (mut zeta, mut zeta_rate) = ([F::zero(); MAX_ORDER], [F::zero(); MAX_ORDER]);
         let mut out = ControlOutput::default();
         for i in 0..filters {
             self.backstep(t, x, r, &zeta, &mut zeta_rate, &mut out)?;
-            zeta[i] = out.virtual_control[i];
+            // ξ̄_{i+2}.
+            zeta[i] = out.terms[n + i];
         }
         let (zeta_state, obs) = state.split_at_mut(filters);
         zeta_state.copy_from_slice(&zeta[..filters]);
@@ -273,8 +287,8 @@ impl<F: Real> Controller<F> for ProposedController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        check_lengths(self.order, self.state_len(), x, state, Some(rate))?;
-        let law = if self.order == 2 {
+        check_lengths(self.spec.order, self.state_len(), x, state, Some(rate))?;
+        let law = if self.spec.order == 2 {
             // The paper's order: every trip count and index known, so `out` can live in
             // registers and `control` drops the terms it does not return.
             self.law(t, &x[..2], r, state, rate, out)
@@ -310,15 +324,15 @@ mod tests {
         let mut rate = [0.0; 13];
         let out = c.evaluate(0.0, &x, r, &z, &mut rate).unwrap();
         assert_eq!(rate[0], 0.0, "ζ̇_1(0) = 0");
-        assert!(out.s[0].abs() < 1e-15, "e(0) = 5 is mid-funnel");
+        assert!(out.terms[0].abs() < 1e-15, "e(0) = 5 is mid-funnel");
         // ξ̄_2(0) = -k1·0 - c(0) + ξ̇_d(0), c = -ḣ_low - ν(ḣ_up - ḣ_low).
         let hl_dot = 2.0 * (-0.05 - 3.6) / 15.0;
         let hu_dot = 2.0 * (0.05 - 6.4) / 15.0;
         let c0 = -hl_dot - 0.5 * (hu_dot - hl_dot);
         assert!((z[0] - (-c0 + 1.0)).abs() < 1e-14);
         // σ(0) = w(0) - ξ_2(0) = -0.2; s_2 = ξ_2 - ζ_1 + σ.
-        assert_eq!(out.sigma, Some(-0.2));
-        assert!((out.s[1] - (0.2 - z[0] - 0.2)).abs() < 1e-15);
+        assert_eq!(out.terms[3], -0.2);
+        assert!((out.terms[1] - (0.2 - z[0] - 0.2)).abs() < 1e-15);
     }
 
     #[test]
@@ -357,11 +371,13 @@ mod tests {
         let mu = (-5.0 * s2 - fhat + zeta_dot - s1) / 5.0;
 
         let close = |a: f64, b: f64| (a - b).abs() < 1e-12 * (1.0 + b.abs());
-        assert!(close(out.s[0], s1));
-        assert!(close(out.virtual_control[0], xi2_bar));
+        // [s1, s2, ξ̄2, σ].
+        assert!(close(out.terms[0], s1));
+        assert!(close(out.terms[2], xi2_bar));
         assert!(close(rate[0], zeta_dot));
         assert!(close(out.fhat.unwrap(), fhat));
-        assert!(close(out.s[1], s2));
+        assert!(close(out.terms[1], s2));
+        assert_eq!(out.terms[3], sigma);
         assert!(close(out.mu, mu), "{} vs {mu}", out.mu);
         assert!(close(rate[1], fhat + 5.0 * mu));
         for l in 0..11 {
@@ -426,14 +442,16 @@ mod tests {
 
         assert!(zeta1_dot.abs() > 0.1 && zeta2_dot.abs() > 0.1 && sigma > 0.0);
         let close = |a: f64, b: f64| (a - b).abs() < 1e-12 * (1.0 + b.abs());
-        assert!(close(out.s[0], s1));
-        assert!(close(out.virtual_control[0], xi2_bar));
+        // [s1, s2, s3, ξ̄2, ξ̄3, σ].
+        assert!(close(out.terms[0], s1));
+        assert!(close(out.terms[3], xi2_bar));
         assert!(close(rate[0], zeta1_dot));
-        assert!(close(out.s[1], s2));
-        assert!(close(out.virtual_control[1], xi3_bar));
+        assert!(close(out.terms[1], s2));
+        assert!(close(out.terms[4], xi3_bar));
         assert!(close(rate[1], zeta2_dot));
         assert!(close(out.fhat.unwrap(), fhat));
-        assert!(close(out.s[2], s3));
+        assert!(close(out.terms[2], s3));
+        assert_eq!(out.terms[5], sigma);
         assert!(close(out.mu, mu), "{} vs {mu}", out.mu);
         assert!(close(rate[2], fhat + 2.0 * mu));
         for l in 0..11 {
@@ -487,13 +505,44 @@ mod tests {
         );
         // (3.4) with ζ̇_1(0) = 0: ξ̄_3 = -k_2 s_2 - s_1.
         let s2 = x[1] - z[0];
-        assert!((out.s[1] - s2).abs() < 1e-15);
-        assert!((z[1] - (-3.0 * s2 - out.s[0])).abs() < 1e-14);
+        assert!((out.terms[1] - s2).abs() < 1e-15);
+        assert!((z[1] - (-3.0 * s2 - out.terms[0])).abs() < 1e-14);
         // (3.6)-(3.7).
-        let s3 = x[2] - z[1] + out.sigma.unwrap();
-        assert!((out.s[2] - s3).abs() < 1e-15);
+        let s3 = x[2] - z[1] + out.terms[5];
+        assert!((out.terms[2] - s3).abs() < 1e-15);
         let mu = (-4.0 * s3 - out.fhat.unwrap() + 0.0 - s2) / 2.0;
         assert!((out.mu - mu).abs() < 1e-13);
+    }
+
+    /// The terms are named as the trajectory has always named them: `s1..sn`, `alpha2..alphan`,
+    /// `sigma`.
+    #[test]
+    fn terms_are_named_s_alpha_sigma() {
+        let label = |c: &ProposedController<f64>| -> Vec<_> {
+            (0..c.term_count()).map(|i| c.term_label(i)).collect()
+        };
+        let c = ProposedController::paper(15.0).unwrap();
+        assert_eq!(
+            label(&c),
+            [
+                ("s", Some(1)),
+                ("s", Some(2)),
+                ("alpha", Some(2)),
+                ("sigma", None)
+            ]
+        );
+        let c = symmetric_funnel_controller(&[2.0, 3.0, 4.0], &[10.0, 15.0], 0.0);
+        assert_eq!(
+            label(&c),
+            [
+                ("s", Some(1)),
+                ("s", Some(2)),
+                ("s", Some(3)),
+                ("alpha", Some(2)),
+                ("alpha", Some(3)),
+                ("sigma", None)
+            ]
+        );
     }
 
     #[test]

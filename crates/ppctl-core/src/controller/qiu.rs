@@ -12,7 +12,7 @@
 
 use super::{
     check_initial_inputs, check_lengths, command_filters, finite_output, ControlOutput, Controller,
-    Reference,
+    Reference, Spec,
 };
 use crate::error::{finite, positive};
 use crate::filter::FirstOrderFilter;
@@ -26,22 +26,28 @@ use crate::{CoreError, Real, Requirement};
 ///
 /// | symbol | field | equation |
 /// |---|---|---|
+/// | $n = 2$, $q(t)$ and $\tan$, $m$ | `spec` ([`Spec`]) | (4.3), (2.3) |
 /// | $c_1, c_2$ | `c1`, `c2` | (4.3) |
 /// | $\eta$ | `eta` | (4.3), $\eta \in [1/2, 1]$ |
 /// | $\tau_1$ | `filter` | (4.3) |
-/// | $q(t)$ and $\tan$ | `funnel` | (4.3) |
 /// | $\delta, \gamma, \varphi$ | `observer` | (4.3), (4.4) |
-/// | $m$ | `slope` | (2.3) |
 /// | $\hat\kappa(0)$ | `kappa0` | Section 4: 0 |
+///
+/// Its terms ([`ControlOutput::terms`]), recorded under these names:
+///
+/// | entry | symbol | name |
+/// |---|---|---|
+/// | 0, 1 | $s_1 = \tan\frac{\pi e}{2q}$, $s_2 = \xi_2 - \zeta_1$ | `s1`, `s2` |
+/// | 2 | $\bar\xi_2$ | `alpha2` |
+/// | 3 | $\hat d$ | `dhat` |
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct QiuController<F> {
+    spec: Spec<F>,
     c1: F,
     c2: F,
     eta: F,
     filter: FirstOrderFilter<F>,
-    funnel: Funnel<F>,
     observer: NonlinearObserver<F>,
-    slope: F,
     kappa0: F,
 }
 
@@ -78,9 +84,8 @@ impl<F: Real> QiuController<F> {
             c2: positive("c2", None, c2)?,
             eta,
             filter: command_filters(&[tau1])?[0],
-            funnel,
             observer,
-            slope: positive("m", None, slope)?,
+            spec: Spec::new(2, funnel, slope)?,
             kappa0: finite("kappa0", None, kappa0)?,
         })
     }
@@ -128,46 +133,37 @@ impl<F: Real> QiuController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        let e = self.funnel.transform(t, x[0] - r.yd)?;
+        let e = self.spec.funnel.transform(t, x[0] - r.yd)?;
         let xi2_bar = self.virtual_control(e.s, e.b, e.c, r.yd_dot);
         let zeta = state[0];
         let zeta_rate = self.filter.rate(zeta, xi2_bar);
         rate[0] = zeta_rate;
         let s2 = x[1] - zeta;
         let est = self.observer.estimate(x, s2, &state[1..], &mut rate[1..]);
+        let m = self.spec.slope;
         let mu = (-self.c2 * sig(s2, self.power()) - F::lit(1.5) * s2 - est.theta_phi - est.dhat
             + zeta_rate)
-            / self.slope;
-        rate[1] = self.observer.kappa_dot(&est, self.slope * mu);
+            / m;
+        rate[1] = self.observer.kappa_dot(&est, m * mu);
 
         out.mu = mu;
         out.error = e;
         out.fhat = Some(est.fhat);
-        out.theta_phi = est.theta_phi;
-        out.dhat = Some(est.dhat);
-        out.s[0] = e.s;
-        out.s[1] = s2;
-        out.virtual_control[0] = xi2_bar;
-        out.zeta_rate[0] = zeta_rate;
+        out.terms[0] = e.s;
+        out.terms[1] = s2;
+        out.terms[2] = xi2_bar;
+        out.terms[3] = est.dhat;
         Ok(())
     }
 }
 
 impl<F: Real> Controller<F> for QiuController<F> {
-    fn order(&self) -> usize {
-        2
+    fn spec(&self) -> &Spec<F> {
+        &self.spec
     }
 
     fn state_len(&self) -> usize {
         1 + self.observer.state_len()
-    }
-
-    fn funnel(&self) -> &Funnel<F> {
-        &self.funnel
-    }
-
-    fn slope(&self) -> F {
-        self.slope
     }
 
     fn state_label(&self, index: usize) -> (&'static str, Option<usize>) {
@@ -175,6 +171,20 @@ impl<F: Real> Controller<F> for QiuController<F> {
             0 => ("zeta", Some(1)),
             1 => ("kappa", None),
             i => ("theta", Some(i - 1)),
+        }
+    }
+
+    /// $s_1, s_2, \bar\xi_2, \hat d$.
+    fn term_count(&self) -> usize {
+        4
+    }
+
+    fn term_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        match index {
+            0 => ("s", Some(1)),
+            1 => ("s", Some(2)),
+            2 => ("alpha", Some(2)),
+            _ => ("dhat", None),
         }
     }
 
@@ -188,7 +198,7 @@ impl<F: Real> Controller<F> for QiuController<F> {
         state: &mut [F],
     ) -> Result<(), CoreError> {
         check_initial_inputs(self, t, x, r, state)?;
-        let e = self.funnel.transform(t, x[0] - r.yd)?;
+        let e = self.spec.funnel.transform(t, x[0] - r.yd)?;
         state[0] = self.virtual_control(e.s, e.b, e.c, r.yd_dot);
         self.observer.initial_state(self.kappa0, &mut state[1..]);
         Ok(())
@@ -255,12 +265,15 @@ mod tests {
         let kappa_dot = -5.0 * (theta_phi + z[1] + 5.0 * x[1] + 5.0 * mu);
 
         let close = |a: f64, b: f64| (a - b).abs() < 1e-11 * (1.0 + b.abs());
-        assert!(close(out.s[0], s1));
+        // [s1, s2, ξ̄2, d̂].
+        assert!(close(out.terms[0], s1));
+        assert!(close(out.terms[1], s2));
         assert!(
-            close(out.virtual_control[0], xi2_bar),
+            close(out.terms[2], xi2_bar),
             "{} vs {xi2_bar}",
-            out.virtual_control[0]
+            out.terms[2]
         );
+        assert!(close(out.terms[3], dhat));
         assert!(close(rate[0], zeta_dot));
         assert!(close(out.mu, mu));
         assert!(close(rate[1], kappa_dot));
@@ -273,7 +286,7 @@ mod tests {
     #[test]
     fn rejects_bad_parameters() {
         let good = QiuController::<f64>::paper(10.0).unwrap();
-        let (f, o) = (good.funnel, good.observer);
+        let (f, o) = (good.spec.funnel, good.observer);
         assert!(QiuController::new(5.0, 5.0, 0.4, 20.0, f, o, 5.0, 0.0).is_err());
         assert!(QiuController::new(5.0, 5.0, 0.5, -1.0, f, o, 5.0, 0.0).is_err());
         assert!(QiuController::new(0.0, 5.0, 0.5, 20.0, f, o, 5.0, 0.0).is_err());

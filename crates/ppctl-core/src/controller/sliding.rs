@@ -31,15 +31,15 @@
 //! **Choices** the standard forms leave open:
 //! - **choice** $v(0) = 0$: the super-twisting integrator starts with no disturbance
 //!   compensated (the law knows none).
-//! - **choice** the recorded terms: `s[0]` $= s$; `virtual_control[0]` $= w$, the switching
-//!   term in units of $\dot\xi_n$ (for $n \ge 2$): on the surface its average is $-\bar f$ (the
-//!   equivalent-control principle), and $\mu_{eq} = \mu - w/b_0$. The other entries are 0.
+//! - **choice** the recorded terms ([`ControlOutput::terms`]): $s$ as `surface`; $w$ as
+//!   `switching`, the switching term in units of $\dot\xi_n$: on the surface its average is
+//!   $-\bar f$ (the equivalent-control principle), and $\mu_{eq} = \mu - w/b_0$.
 //! - $\mathrm{sat}(s/\Phi)$ is computed as $s/\max(\Phi, |s|)$, equal for finite $s$ and NaN for
 //!   a non-finite one, so a bad measurement still shows in $\mu$.
 
 use super::adrc::{checked_order, repeated_root};
 use super::{
-    check_initial_inputs, check_lengths, finite_output, ControlOutput, Controller, Reference,
+    check_initial_inputs, check_lengths, finite_output, ControlOutput, Controller, Reference, Spec,
     MAX_ORDER,
 };
 use crate::error::positive;
@@ -47,10 +47,10 @@ use crate::funnel::{ErrorTransform, Funnel};
 use crate::sig::sig;
 use crate::{CoreError, Real};
 
-/// The surface $s = (d/dt + \lambda)^{n-1}e$ and the equivalent control, shared by both laws.
+/// The surface $s = (d/dt + \lambda)^{n-1}e$ and the equivalent control, shared by both laws,
+/// for $n$ = `x.len()`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Surface<F> {
-    order: usize,
     lambda: F,
     /// $\binom{n-1}{i}\lambda^i$ at index $i$, $i = 0..n-1$.
     c: [F; MAX_ORDER],
@@ -59,11 +59,11 @@ struct Surface<F> {
 impl<F: Real> Surface<F> {
     /// Order $1 \le n \le$ [`MAX_ORDER`], $\lambda > 0$ (`lambda`).
     fn new(n: usize, lambda: F) -> Result<Self, CoreError> {
-        let order = checked_order(n)?;
+        checked_order(n)?;
         let lambda = positive("lambda", None, lambda)?;
         let mut c = [F::zero(); MAX_ORDER];
         c[..n].copy_from_slice(&repeated_root(n - 1, lambda)[..n]);
-        Ok(Self { order, lambda, c })
+        Ok(Self { lambda, c })
     }
 
     /// $e^{(k)} = \xi_{k+1} - \xi_d^{(k)}$.
@@ -75,7 +75,7 @@ impl<F: Real> Surface<F> {
     /// $s = \sum_{i=0}^{n-1}\binom{n-1}{i}\lambda^i e^{(n-1-i)}$.
     #[inline(always)]
     fn value(&self, x: &[F], r: Reference<F>) -> F {
-        let n = self.order;
+        let n = x.len();
         (0..n).fold(F::zero(), |s, i| {
             s + self.c[i] * Self::error(x, r, n - 1 - i)
         })
@@ -85,14 +85,14 @@ impl<F: Real> Surface<F> {
     /// $\dot\xi_n$ that holds $\dot s = 0$ on the nominal chain.
     #[inline(always)]
     fn equivalent(&self, x: &[F], r: Reference<F>) -> F {
-        let n = self.order;
+        let n = x.len();
         (1..n).fold(r.derivative(n), |u, i| {
             u - self.c[i] * Self::error(x, r, n - i)
         })
     }
 }
 
-/// The recorded terms common to both laws.
+/// The recorded terms common to both laws: $s$ and $w$ at `terms[0]`, `terms[1]`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn record<F: Real>(
@@ -107,9 +107,18 @@ fn record<F: Real>(
 ) {
     out.mu = mu;
     out.error = funnel.position(t, x[0] - r.yd);
-    out.s[0] = s;
-    if x.len() >= 2 {
-        out.virtual_control[0] = w;
+    out.terms[0] = s;
+    out.terms[1] = w;
+}
+
+/// The terms of both laws: 2.
+const TERM_COUNT: usize = 2;
+
+/// The names of both laws' terms.
+fn term_label(index: usize) -> (&'static str, Option<usize>) {
+    match index {
+        0 => ("surface", None),
+        _ => ("switching", None),
     }
 }
 
@@ -118,18 +127,23 @@ fn record<F: Real>(
 ///
 /// | symbol | field | scenario key (error name) |
 /// |---|---|---|
-/// | $n$, $\lambda$ | `surface` | the plant's order, `lambda` |
+/// | $n$, the funnel (judges only), $b_0 = m$ | `spec` ([`Spec`]) | the plant's order, `funnel`, `slope` (`m`) |
+/// | $\lambda$ | `surface` | `lambda` |
 /// | $K$ | `gain` | `gain` |
 /// | $\Phi$ | `boundary` | `boundary` |
-/// | $b_0 = m$ | `slope` | `slope` (`m`) |
-/// | the funnel (judges only) | `funnel` | `funnel` |
+///
+/// Its terms ([`ControlOutput::terms`]), recorded under these names:
+///
+/// | entry | symbol | name |
+/// |---|---|---|
+/// | 0 | $s$ | `surface` |
+/// | 1 | $w = -K\,\mathrm{sat}(s/\Phi)$ | `switching` |
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlidingModeController<F> {
+    spec: Spec<F>,
     surface: Surface<F>,
     gain: F,
     boundary: F,
-    funnel: Funnel<F>,
-    slope: F,
 }
 
 impl<F: Real> SlidingModeController<F> {
@@ -147,8 +161,7 @@ impl<F: Real> SlidingModeController<F> {
             surface: Surface::new(n, lambda)?,
             gain: positive("gain", None, gain)?,
             boundary: positive("boundary", None, boundary)?,
-            funnel,
-            slope: positive("m", None, slope)?,
+            spec: Spec::new(n, funnel, slope)?,
         })
     }
 
@@ -159,30 +172,31 @@ impl<F: Real> SlidingModeController<F> {
 }
 
 impl<F: Real> Controller<F> for SlidingModeController<F> {
-    fn order(&self) -> usize {
-        self.surface.order
+    fn spec(&self) -> &Spec<F> {
+        &self.spec
     }
 
     fn state_len(&self) -> usize {
         0
     }
 
-    fn funnel(&self) -> &Funnel<F> {
-        &self.funnel
-    }
-
-    fn slope(&self) -> F {
-        self.slope
-    }
-
     /// $\xi_d^{(n)}$, in $\mu_{eq}$.
     fn reference_order(&self) -> usize {
-        self.surface.order
+        self.spec.order
     }
 
     /// No state: never asked.
     fn state_label(&self, _index: usize) -> (&'static str, Option<usize>) {
         ("", None)
+    }
+
+    /// $s$, $w$.
+    fn term_count(&self) -> usize {
+        TERM_COUNT
+    }
+
+    fn term_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        term_label(index)
     }
 
     /// Nothing to set; the inputs are checked.
@@ -207,13 +221,13 @@ impl<F: Real> Controller<F> for SlidingModeController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        check_lengths(self.surface.order, 0, x, state, Some(rate))?;
+        check_lengths(self.spec.order, 0, x, state, Some(rate))?;
         let s = self.surface.value(x, r);
         // sat(s/Φ) = s / max(Φ, |s|): ±1 exactly outside the layer, NaN for a non-finite s
         // (max ignores a NaN), so every input reaches μ as `diagnose` assumes.
         let w = -self.gain * (s / self.boundary.max(s.abs()));
-        let mu = (self.surface.equivalent(x, r) + w) / self.slope;
-        record(&self.funnel, t, x, r, s, w, mu, out);
+        let mu = (self.surface.equivalent(x, r) + w) / self.spec.slope;
+        record(&self.spec.funnel, t, x, r, s, w, mu, out);
         finite_output(Ok(()), mu, t, x, r, state)
     }
 }
@@ -225,18 +239,23 @@ impl<F: Real> Controller<F> for SlidingModeController<F> {
 ///
 /// | symbol | field | scenario key (error name) |
 /// |---|---|---|
-/// | $n$, $\lambda$ | `surface` | the plant's order, `lambda` |
+/// | $n$, the funnel (judges only), $b_0 = m$ | `spec` ([`Spec`]) | the plant's order, `funnel`, `slope` (`m`) |
+/// | $\lambda$ | `surface` | `lambda` |
 /// | $k_1$ | `k1` | `k1` |
 /// | $k_2$ | `k2` | `k2` |
-/// | $b_0 = m$ | `slope` | `slope` (`m`) |
-/// | the funnel (judges only) | `funnel` | `funnel` |
+///
+/// Its terms ([`ControlOutput::terms`]), recorded under these names:
+///
+/// | entry | symbol | name |
+/// |---|---|---|
+/// | 0 | $s$ | `surface` |
+/// | 1 | $w = -k_1\lvert s\rvert^{1/2}\operatorname{sign}(s) + v$ | `switching` |
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SuperTwistingController<F> {
+    spec: Spec<F>,
     surface: Surface<F>,
     k1: F,
     k2: F,
-    funnel: Funnel<F>,
-    slope: F,
 }
 
 impl<F: Real> SuperTwistingController<F> {
@@ -254,8 +273,7 @@ impl<F: Real> SuperTwistingController<F> {
             surface: Surface::new(n, lambda)?,
             k1: positive("k1", None, k1)?,
             k2: positive("k2", None, k2)?,
-            funnel,
-            slope: positive("m", None, slope)?,
+            spec: Spec::new(n, funnel, slope)?,
         })
     }
 
@@ -266,29 +284,30 @@ impl<F: Real> SuperTwistingController<F> {
 }
 
 impl<F: Real> Controller<F> for SuperTwistingController<F> {
-    fn order(&self) -> usize {
-        self.surface.order
+    fn spec(&self) -> &Spec<F> {
+        &self.spec
     }
 
     fn state_len(&self) -> usize {
         1
     }
 
-    fn funnel(&self) -> &Funnel<F> {
-        &self.funnel
-    }
-
-    fn slope(&self) -> F {
-        self.slope
-    }
-
     /// $\xi_d^{(n)}$, in $\mu_{eq}$.
     fn reference_order(&self) -> usize {
-        self.surface.order
+        self.spec.order
     }
 
     fn state_label(&self, _index: usize) -> (&'static str, Option<usize>) {
         ("v", None)
+    }
+
+    /// $s$, $w$.
+    fn term_count(&self) -> usize {
+        TERM_COUNT
+    }
+
+    fn term_label(&self, index: usize) -> (&'static str, Option<usize>) {
+        term_label(index)
     }
 
     /// $v(0) = 0$.
@@ -315,13 +334,13 @@ impl<F: Real> Controller<F> for SuperTwistingController<F> {
         rate: &mut [F],
         out: &mut ControlOutput<F>,
     ) -> Result<(), CoreError> {
-        check_lengths(self.surface.order, 1, x, state, Some(rate))?;
+        check_lengths(self.spec.order, 1, x, state, Some(rate))?;
         let s = self.surface.value(x, r);
         let w = -self.k1 * sig(s, F::lit(0.5)) + state[0];
         // sig^0 is the sign with sign(0) = 0: on the surface v holds still.
         rate[0] = -self.k2 * sig(s, F::zero());
-        let mu = (self.surface.equivalent(x, r) + w) / self.slope;
-        record(&self.funnel, t, x, r, s, w, mu, out);
+        let mu = (self.surface.equivalent(x, r) + w) / self.spec.slope;
+        record(&self.spec.funnel, t, x, r, s, w, mu, out);
         finite_output(Ok(()), mu, t, x, r, state)
     }
 }
@@ -378,8 +397,8 @@ mod tests {
         let (s, u_eq) = second_order_terms(lambda, x);
         assert!(s.abs() < phi && s != 0.0, "inside the layer: s = {s}");
         let w = -k * s / phi;
-        assert!(close(out.s[0], s));
-        assert!(close(out.virtual_control[0], w));
+        assert!(close(out.terms[0], s));
+        assert!(close(out.terms[1], w));
         assert!(
             close(out.mu, (u_eq + w) / m),
             "{} vs {}",
@@ -400,8 +419,8 @@ mod tests {
             let (s, u_eq) = third_order_terms(lambda, x);
             assert!(s.abs() > phi, "outside the layer: s = {s}");
             let w = -k * s.signum();
-            assert!(close(out.s[0], s));
-            assert!(close(out.virtual_control[0], w));
+            assert!(close(out.terms[0], s));
+            assert!(close(out.terms[1], w));
             assert!(
                 close(out.mu, (u_eq + w) / m),
                 "{} vs {}",
@@ -421,8 +440,8 @@ mod tests {
         let out = c.evaluate(0.7, &x, reference(), &[v], &mut rate).unwrap();
         let (s, u_eq) = second_order_terms(lambda, x);
         let w = -k1 * s.abs().sqrt() * s.signum() + v;
-        assert!(close(out.s[0], s));
-        assert!(close(out.virtual_control[0], w));
+        assert!(close(out.terms[0], s));
+        assert!(close(out.terms[1], w));
         assert!(close(out.mu, (u_eq + w) / m));
         assert_eq!(rate[0], -k2 * s.signum());
         assert_eq!(out.fhat, None);
@@ -438,8 +457,8 @@ mod tests {
             let out = c.evaluate(1.3, &x, reference(), &[v], &mut rate).unwrap();
             let (s, u_eq) = third_order_terms(lambda, x);
             let w = -k1 * s.abs().sqrt() * s.signum() + v;
-            assert!(close(out.s[0], s));
-            assert!(close(out.virtual_control[0], w));
+            assert!(close(out.terms[0], s));
+            assert!(close(out.terms[1], w));
             assert!(
                 close(out.mu, (u_eq + w) / m),
                 "{} vs {}",
@@ -458,7 +477,7 @@ mod tests {
         let x = [0.2 + 0.25, -0.5 - 0.5];
         let mut rate = [1.0];
         let out = c.evaluate(0.7, &x, reference(), &[0.3], &mut rate).unwrap();
-        assert_eq!(out.s[0], 0.0);
+        assert_eq!(out.terms[0], 0.0);
         assert_eq!(rate[0], 0.0);
         assert!(close(out.mu, (0.9 - 2.0 * -0.5 + 0.3) / 2.0));
         let mut z = [7.0];
@@ -472,9 +491,13 @@ mod tests {
         let r = Reference::new(0.2, -0.5);
         let c = SlidingModeController::new(1, 2.0, 3.0, 0.5, funnel(), 2.0).unwrap();
         let out = c.evaluate(0.4, &[0.3], r, &[], &mut []).unwrap();
-        assert!(close(out.s[0], 0.1));
+        assert!(close(out.terms[0], 0.1));
         assert!(close(out.mu, (-0.5 - 3.0 * 0.1 / 0.5) / 2.0));
-        assert_eq!(out.virtual_control, [0.0; MAX_ORDER]);
+        assert!(close(out.terms[1], -3.0 * 0.1 / 0.5), "w");
+        assert_eq!(
+            (c.term_label(0), c.term_label(1)),
+            (("surface", None), ("switching", None))
+        );
         let c = SuperTwistingController::new(1, 2.0, 3.0, 4.0, funnel(), 2.0).unwrap();
         let out = c.evaluate(0.4, &[0.3], r, &[0.2], &mut [0.0]).unwrap();
         assert!(close(out.mu, (-0.5 - 3.0 * 0.1f64.sqrt() + 0.2) / 2.0));

@@ -144,10 +144,7 @@ where
         if i < self.order {
             format!("x{}", i + 1)
         } else {
-            match self.controller.state_label(i - self.order) {
-                (sym, Some(k)) => format!("{sym}{k}"),
-                (sym, None) => sym.to_string(),
-            }
+            label_name(self.controller.state_label(i - self.order))
         }
     }
 
@@ -172,6 +169,14 @@ where
             d,
             fbar: f + d + u - self.controller.slope() * control.mu,
         })
+    }
+}
+
+/// A controller's (symbol, subscript) label as one name: `("zeta", Some(1))` is `zeta1`.
+fn label_name((symbol, index): (&str, Option<usize>)) -> String {
+    match index {
+        Some(k) => format!("{symbol}{k}"),
+        None => symbol.to_string(),
     }
 }
 
@@ -269,11 +274,14 @@ impl Run {
     }
 }
 
-/// The recorded columns for a loop of order `n`. The first columns are fixed:
-/// `t, x1..xn, yd, e, lower, upper, mu, u, fbar`, then `fhat` if the controller estimates
-/// $\bar f$; then `yd_dot, nu, f, d, s1..sn`, `alpha2..alphan` and `sigma` (proposed) or
-/// `dhat` (Qiu).
-pub fn column_names(n: usize, first: &Signals) -> Vec<String> {
+/// The recorded columns for `controller`'s loop, of order $n$. The first columns are every
+/// law's: `t, x1..xn, yd, e, lower, upper, mu, u, fbar`, then `fhat` if the controller
+/// estimates $\bar f$ (as `first` shows), then `yd_dot, nu, f, d`. Then the law's own terms
+/// ([`ControlOutput::terms`]), named by [`Controller::term_label`]: `s1..sn`,
+/// `alpha2..alphan` and `sigma` for the proposed law, `s1, s2, alpha2, dhat` for Qiu's, each
+/// baseline's in its type's table.
+pub fn column_names<C: Controller<f64>>(controller: &C, first: &Signals) -> Vec<String> {
+    let n = controller.order();
     let mut names = vec!["t".to_string()];
     names.extend((1..=n).map(|i| format!("x{i}")));
     for s in ["yd", "e", "lower", "upper", "mu", "u", "fbar"] {
@@ -285,19 +293,13 @@ pub fn column_names(n: usize, first: &Signals) -> Vec<String> {
     for s in ["yd_dot", "nu", "f", "d"] {
         names.push(s.into());
     }
-    names.extend((1..=n).map(|i| format!("s{i}")));
-    names.extend((2..=n).map(|i| format!("alpha{i}")));
-    if first.control.sigma.is_some() {
-        names.push("sigma".into());
-    }
-    if first.control.dhat.is_some() {
-        names.push("dhat".into());
-    }
+    names.extend((0..controller.term_count()).map(|i| label_name(controller.term_label(i))));
     names
 }
 
-/// The recorded row of [`column_names`] for state `y` (its first `n` entries) and signals `s`.
-pub(crate) fn row(n: usize, y: &[f64], s: &Signals, out: &mut Vec<f64>) {
+/// The recorded row of [`column_names`] for state `y` (its first `n` entries) and signals `s`,
+/// with the law's first `terms` terms ([`Controller::term_count`]).
+pub(crate) fn row(n: usize, terms: usize, y: &[f64], s: &Signals, out: &mut Vec<f64>) {
     out.clear();
     out.push(s.t);
     out.extend_from_slice(&y[..n]);
@@ -313,10 +315,7 @@ pub(crate) fn row(n: usize, y: &[f64], s: &Signals, out: &mut Vec<f64>) {
     ]);
     out.extend(c.fhat);
     out.extend_from_slice(&[s.reference.yd_dot, c.error.nu, s.f, s.d]);
-    out.extend_from_slice(&c.s[..n]);
-    out.extend_from_slice(&c.virtual_control[..n - 1]);
-    out.extend(c.sigma);
-    out.extend(c.dhat);
+    out.extend_from_slice(&c.terms[..terms]);
 }
 
 /// Appends `row` to `trajectory`, refusing (by column name) any non-finite value.
@@ -373,7 +372,8 @@ where
     cl.forget_time_signals();
     let y0 = cl.initial_state(settings.t0, x0)?;
     let first = cl.signals(settings.t0, &y0)?;
-    let names = column_names(n, &first);
+    let names = column_names(&cl.controller, &first);
+    let terms = cl.controller.term_count();
     let mut trajectory = Trajectory::new(names);
     // Room for the samples up front: the columns are not reallocated while the run records.
     trajectory.reserve(expected_samples(settings));
@@ -387,7 +387,7 @@ where
         settings.record_interval,
         |t, y, cl| {
             let s = cl.signals(t, y)?;
-            row(n, y, &s, &mut buf);
+            row(n, terms, y, &s, &mut buf);
             push_finite(&mut trajectory, t, &buf)
         },
     );
@@ -413,7 +413,12 @@ mod tests {
     use crate::plant::{IntegratorChain, OneLinkManipulator};
     use crate::signal::{NoDisturbance, Sinusoid};
     use ppctl_core::actuator::Saturation;
-    use ppctl_core::controller::{ProposedController, QiuController};
+    use ppctl_core::controller::{
+        AdrcController, AnyController, FunnelController, LowComplexityController, PidController,
+        ProposedController, QiuController, SlidingModeController, SuperTwistingController, KINDS,
+    };
+    use ppctl_core::fuzzy::{GaussianBasis, RuleBase};
+    use ppctl_core::observer::FixedTimeObserver;
 
     fn short() -> RunSettings {
         RunSettings {
@@ -518,6 +523,91 @@ mod tests {
         let cl = PaperCase::Qiu.closed_loop();
         assert_eq!(cl.state_name(3), "kappa");
         assert_eq!(cl.state_name(14), "theta11");
+    }
+
+    /// The paper's laws record the columns they always have, by name and in order.
+    #[test]
+    fn the_paper_cases_record_their_columns() {
+        let names = |case: PaperCase| {
+            let mut cl = case.closed_loop();
+            let y = cl.initial_state(0.0, &INITIAL_STATE).unwrap();
+            let first = cl.signals(0.0, &y).unwrap();
+            column_names(&cl.controller, &first).join(",")
+        };
+        let every_law = "t,x1,x2,yd,e,lower,upper,mu,u,fbar,fhat,yd_dot,nu,f,d";
+        assert_eq!(
+            names(PaperCase::Proposed),
+            format!("{every_law},s1,s2,alpha2,sigma")
+        );
+        assert_eq!(
+            names(PaperCase::Qiu),
+            format!("{every_law},s1,s2,alpha2,dhat")
+        );
+    }
+
+    /// No law names a term as another term or as a column every law has, for n = 1..4.
+    #[test]
+    fn every_kind_names_each_column_once() {
+        let funnel = *ProposedController::paper(15.0).unwrap().funnel();
+        let first = Signals {
+            t: 0.0,
+            reference: Reference::new(0.0, 0.0),
+            control: ControlOutput {
+                fhat: Some(0.0),
+                ..ControlOutput::default()
+            },
+            u: 0.0,
+            f: 0.0,
+            d: 0.0,
+            fbar: 0.0,
+        };
+        let mut kinds_seen = Vec::new();
+        for n in 1..=4 {
+            let (ones, stages) = (vec![1.0; n], vec![1.0; n - 1]);
+            let mut laws: Vec<AnyController<f64>> = vec![
+                LowComplexityController::new(&ones, &stages, &stages, &stages, funnel, 5.0)
+                    .unwrap()
+                    .into(),
+                FunnelController::new(1.0, &stages, &stages, &stages, funnel, 5.0)
+                    .unwrap()
+                    .into(),
+                AdrcController::new(n, 1.0, 5.0, funnel, 5.0)
+                    .unwrap()
+                    .into(),
+                SlidingModeController::new(n, 1.0, 1.0, 0.1, funnel, 5.0)
+                    .unwrap()
+                    .into(),
+                SuperTwistingController::new(n, 1.0, 1.0, 1.0, funnel, 5.0)
+                    .unwrap()
+                    .into(),
+                PidController::new(n, 1.0, 1.0, 1.0, 10.0, 1.0, None, funnel, 5.0)
+                    .unwrap()
+                    .into(),
+            ];
+            if n >= 2 {
+                let basis = GaussianBasis::paper(n, RuleBase::Paired).unwrap();
+                let observer = FixedTimeObserver::new(5.0, 5.0, 0.9, 1.1, 0.5, basis).unwrap();
+                let proposed =
+                    ProposedController::new(&ones, &stages, funnel, observer, 5.0, 0.0).unwrap();
+                laws.push(proposed.into());
+            }
+            if n == 2 {
+                laws.push(QiuController::paper(10.0).unwrap().into());
+            }
+            for c in laws {
+                let names = column_names(&c, &first);
+                assert_eq!(names.len(), 13 + n + c.term_count(), "{} n = {n}", c.kind());
+                for (i, name) in names.iter().enumerate() {
+                    assert!(
+                        !names[..i].contains(name),
+                        "{} n = {n}: {name} twice",
+                        c.kind()
+                    );
+                }
+                kinds_seen.push(c.kind());
+            }
+        }
+        assert!(KINDS.iter().all(|k| kinds_seen.contains(k)));
     }
 
     #[test]

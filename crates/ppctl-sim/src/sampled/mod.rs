@@ -74,10 +74,11 @@ impl SampledSettings {
     }
 }
 
-/// The columns [`simulate_sampled`] records for a loop of order `n`: those of
+/// The columns [`simulate_sampled`] records for `controller`'s loop, of order $n$: those of
 /// [`column_names`], then `x1_meas … xn_meas`.
-pub fn sampled_column_names(n: usize, first: &Signals) -> Vec<String> {
-    let mut names = column_names(n, first);
+pub fn sampled_column_names<C: Controller<f64>>(controller: &C, first: &Signals) -> Vec<String> {
+    let n = controller.order();
+    let mut names = column_names(controller, first);
     names.extend((1..=n).map(|i| format!("x{i}_meas")));
     names
 }
@@ -92,9 +93,9 @@ pub fn sampled_column_names(n: usize, first: &Signals) -> Vec<String> {
 ///
 /// **Recorded** every `record_interval` at a sample instant: the columns of
 /// [`sampled_column_names`]. `x1…xn`, `e` $= \xi_1 - \xi_d$, `f`, `d` and `fbar`
-/// $= f + d + u_\mu - m\mu$ use the true state; `mu`, `u` are the held values; `nu`, `s…`,
-/// `alpha…`, `fhat`, `sigma`/`dhat` are what the controller computed from the measurement,
-/// which is recorded as `x1_meas…xn_meas`.
+/// $= f + d + u_\mu - m\mu$ use the true state; `mu`, `u` are the held values; `nu`, `fhat`
+/// and the law's terms (`s…`, `alpha…`, `sigma`, …) are what the controller computed from
+/// the measurement, which is recorded as `x1_meas…xn_meas`.
 ///
 /// **Noise**: a [`ChaCha8Rng`](rand_chacha::ChaCha8Rng) seeded with `seed` draws, at every sample, one
 /// $\mathcal N(0, \varsigma_i^2)$ value per state in order $i = 1 \dots n$ (also for a zero
@@ -302,20 +303,22 @@ where
     })
 }
 
-/// One recorded row: [`column_names`]'s layout with the true state, then the measurement.
-fn row(n: usize, x: &[f64], x_meas: &[f64], s: &Signals, out: &mut Vec<f64>) {
-    closed_loop::row(n, x, s, out);
+/// One recorded row: [`column_names`]'s layout with the true state and the law's first `terms`
+/// terms, then the measurement.
+fn row(n: usize, terms: usize, x: &[f64], x_meas: &[f64], s: &Signals, out: &mut Vec<f64>) {
+    closed_loop::row(n, terms, x, s, out);
     out.extend_from_slice(x_meas);
 }
 
 /// Appends the row for `s`, refusing (by column name) any non-finite value.
 fn record(
     n: usize,
+    terms: usize,
     s: &Signals,
     b: &mut Buffers,
     trajectory: &mut Trajectory,
 ) -> Result<(), SimError> {
-    row(n, &b.x, &b.x_meas, s, &mut b.row);
+    row(n, terms, &b.x, &b.x_meas, s, &mut b.row);
     push_finite(trajectory, s.t, &b.row)
 }
 
@@ -359,7 +362,8 @@ where
     let r0 = cl.reference_at(t0);
     cl.controller.initial_state(t0, &b.x_meas, r0, &mut b.z)?;
     let first = sample(cl, t0, schedule.ts, &mut b)?;
-    let mut trajectory = Trajectory::new(sampled_column_names(n, &first));
+    let mut trajectory = Trajectory::new(sampled_column_names(&cl.controller, &first));
+    let terms = cl.controller.term_count();
     b.row.reserve(trajectory.names().len());
 
     let mut signals = first;
@@ -367,7 +371,7 @@ where
         let mut k = 0;
         loop {
             if k % schedule.per_record == 0 {
-                record(n, &signals, &mut b, &mut trajectory)?;
+                record(n, terms, &signals, &mut b, &mut trajectory)?;
             }
             if k == schedule.last {
                 return Ok(());
@@ -455,7 +459,8 @@ mod tests {
         let tr = &run.trajectory;
         let mut cl = PaperCase::Proposed.closed_loop();
         let y0 = cl.initial_state(0.0, &INITIAL_STATE).unwrap();
-        let mut expected = column_names(2, &cl.signals(0.0, &y0).unwrap());
+        let first = cl.signals(0.0, &y0).unwrap();
+        let mut expected = column_names(&cl.controller, &first);
         expected.extend(["x1_meas".to_string(), "x2_meas".to_string()]);
         assert_eq!(tr.names(), expected.as_slice());
         assert_eq!(tr.len(), 51);
