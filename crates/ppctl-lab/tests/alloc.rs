@@ -2,7 +2,7 @@
 //! as `ppctl compare` builds it; counted by a global allocator (`allocation_counter`).
 
 use allocation_counter::measure;
-use ppctl_core::controller::{Controller, Reference};
+use ppctl_core::controller::{Controller, Reference, KINDS};
 use ppctl_core::funnel::ErrorTransform;
 use ppctl_sim::paper::INITIAL_STATE;
 
@@ -13,11 +13,13 @@ use ppctl_sim::paper::INITIAL_STATE;
 fn a_control_step_of_every_kind_does_not_allocate() {
     let paper = include_str!("../../../scenarios/paper-proposed.toml");
     let c = ppctl_lab::compare::Comparison::parse(paper, "paper", None, &[]).unwrap();
-    assert_eq!(c.entries.len(), 8);
+    let names: Vec<&str> = c.entries.iter().map(|e| e.name.as_str()).collect();
+    assert_eq!(names, KINDS);
     for i in 0..c.entries.len() {
         let built = c.scenario(i).unwrap().build().unwrap();
         let cl = &built.closed_loop;
         let ctrl = &cl.controller;
+        assert_eq!(ctrl.kind(), c.entries[i].name);
         let n = ctrl.state_len();
         let mut z = vec![0.0; n];
         ctrl.initial_state(0.0, &INITIAL_STATE, cl.reference_at(0.0), &mut z)

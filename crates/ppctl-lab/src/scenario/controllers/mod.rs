@@ -310,6 +310,12 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_kinds_are_the_cores_laws_in_its_order() {
+        let names: Vec<&str> = KINDS.iter().map(|k| k.name).collect();
+        assert_eq!(names, ppctl_core::controller::KINDS);
+    }
+
+    #[test]
     fn names_are_unique_and_every_kind_fits_some_order() {
         for (i, a) in KINDS.iter().enumerate() {
             assert!(
