@@ -535,7 +535,7 @@ pub fn refuse_the_rest(
                 .map(|n| format!("; did you mean `{n}`?"))
                 .unwrap_or_default();
             format!(
-                "unknown key `{name}`{hint} (allowed {what}: {})",
+                "unknown key `{name}` {what}{hint} (allowed: {})",
                 names.join(", ")
             )
         };
@@ -736,7 +736,7 @@ mod tests {
         assert_eq!(got[3].0, "s.sub.b");
         assert_eq!(got[3].1, "is required");
         assert!(
-            got[4].1.starts_with("unknown key `kk`; did you mean `k`?"),
+            got[4].1.starts_with("unknown key `kk` here; did you mean `k`?"),
             "{}",
             got[4].1
         );
