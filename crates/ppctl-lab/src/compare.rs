@@ -26,8 +26,15 @@
 //!
 //! Without a list, every kind that fits the plant's order is compared (Qiu's is for n = 2).
 
+use crate::report::{self, CouldNotStart, Outcome};
 use crate::scenario::controllers::{nominal, table_for};
-use crate::scenario::{apply_sets, parse_tree, ControllerKind, Problem, Scenario, ScenarioError};
+use crate::scenario::{
+    apply_sets, parse_tree, Built, ControllerKind, Problem, Scenario, ScenarioError,
+};
+use ppctl_sim::metrics::Metrics;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::fmt::Write as _;
 use std::path::Path;
 
 /// One controller of a comparison.
@@ -73,11 +80,20 @@ impl Comparison {
         controllers: Option<&[String]>,
         sets: &[String],
     ) -> Result<Self, ScenarioError> {
+        Self::from_tree(parse_tree(text, origin)?, origin, controllers, sets)
+    }
+
+    /// As [`parse`](Self::parse), from the scenario's TOML tree.
+    pub fn from_tree(
+        mut tree: toml::Table,
+        origin: &str,
+        controllers: Option<&[String]>,
+        sets: &[String],
+    ) -> Result<Self, ScenarioError> {
         let invalid = |problems: Vec<Problem>| ScenarioError::Invalid {
             file: origin.to_string(),
             problems,
         };
-        let mut tree = parse_tree(text, origin)?;
         let section = match tree.remove("compare") {
             None => toml::Table::new(),
             Some(toml::Value::Table(t)) => t,
@@ -193,12 +209,15 @@ impl Comparison {
     }
 
     /// Every entry's scenario, built: all problems of every entry at once, before any run.
-    pub fn scenarios(&self) -> Result<Vec<Scenario>, ScenarioError> {
+    pub fn scenarios(&self) -> Result<Vec<(Scenario, Built)>, ScenarioError> {
         let mut scenarios = Vec::new();
         let mut failures = Vec::new();
         for i in 0..self.entries.len() {
-            match self.scenario(i).and_then(|s| s.build().map(|_| s)) {
-                Ok(s) => scenarios.push(s),
+            match self
+                .scenario(i)
+                .and_then(|s| s.build().map(|built| (s, built)))
+            {
+                Ok(pair) => scenarios.push(pair),
                 Err(e) => failures.push(e),
             }
         }
@@ -218,6 +237,111 @@ impl Comparison {
             }),
         }
     }
+}
+
+/// Runs every entry of [`Comparison::scenarios`], in parallel, and measures each.
+pub fn run(scenarios: Vec<(Scenario, Built)>) -> Result<Vec<Outcome>, CouldNotStart> {
+    scenarios
+        .into_par_iter()
+        .map(|(s, mut built)| report::run(&s, &mut built))
+        .collect()
+}
+
+/// The metrics a comparison reports, in its columns' order.
+pub const COLUMNS: [&str; 9] = [
+    "max_abs_error_after_ts",
+    "settling_time",
+    "iae",
+    "itae",
+    "control_energy",
+    "control_total_variation",
+    "peak_abs_u",
+    "disturbance_rms_error",
+    "min_funnel_margin",
+];
+
+/// One controller's line of the comparison.
+#[derive(Debug, Clone, Serialize)]
+pub struct Row {
+    /// The entry's name.
+    pub controller: String,
+    /// Its kind.
+    pub kind: &'static str,
+    /// `complete`, or `incomplete` if the run stopped early.
+    pub status: &'static str,
+    /// Reached the end with $e$ inside the funnel throughout.
+    pub funnel_kept: bool,
+    /// When $e$ first left the funnel.
+    pub funnel_left_at: Option<f64>,
+    /// The metrics of what was recorded.
+    #[serde(flatten)]
+    pub metrics: Option<Metrics>,
+    /// Why the run stopped early.
+    pub reason: Option<String>,
+    /// Its `[controller]` table, every default filled in.
+    pub parameters: toml::Table,
+}
+
+impl Row {
+    /// The line of entry `name` of kind `kind`, run as `o`.
+    pub fn new(name: &str, kind: &'static str, o: &Outcome) -> Self {
+        let funnel_left_at = o.run.funnel_left_at();
+        let parameters = match toml::Value::try_from(&o.report.parameters.controller) {
+            Ok(toml::Value::Table(t)) => t,
+            _ => toml::Table::new(),
+        };
+        Self {
+            controller: name.to_string(),
+            kind,
+            status: o.report.status,
+            funnel_kept: o.report.status == "complete" && funnel_left_at.is_none(),
+            funnel_left_at,
+            metrics: o.report.metrics,
+            reason: o.report.reason.clone(),
+            parameters,
+        }
+    }
+}
+
+impl Comparison {
+    /// The lines of the comparison, one an entry, from the entries' outcomes in order.
+    pub fn rows(&self, outcomes: &[Outcome]) -> Vec<Row> {
+        self.entries
+            .iter()
+            .zip(outcomes)
+            .map(|(e, o)| Row::new(&e.name, e.kind.name(), o))
+            .collect()
+    }
+}
+
+fn cell(v: Option<f64>) -> String {
+    v.map_or(String::new(), |v| v.to_string())
+}
+
+/// `comparison.csv`'s text: a row a controller, numbers in Rust's shortest round-trip form.
+pub fn csv(rows: &[Row]) -> String {
+    let mut s = String::from("controller,kind,status,funnel_kept,funnel_left_at");
+    for c in COLUMNS {
+        let _ = write!(s, ",{c}");
+    }
+    s.push_str(",reason\n");
+    for r in rows {
+        let _ = write!(
+            s,
+            "{},{},{},{},{}",
+            r.controller,
+            r.kind,
+            r.status,
+            r.funnel_kept,
+            cell(r.funnel_left_at)
+        );
+        for c in COLUMNS {
+            let _ = write!(s, ",{}", cell(r.metrics.as_ref().and_then(|m| m.get(c))));
+        }
+        let reason = r.reason.as_deref().unwrap_or("").replace('"', "\"\"");
+        let _ = writeln!(s, ",\"{reason}\"");
+    }
+    s
 }
 
 fn problem(key: &str, value: &toml::Value, message: &str) -> Problem {

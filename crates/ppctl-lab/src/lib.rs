@@ -9,9 +9,11 @@
 //! | module | what |
 //! |---|---|
 //! | [`scenario`] | scenario files: TOML, `--set` overrides, the key table, validation, building the loop |
+//! | [`report`] | a run measured: status, reason, metrics, the scenario resolved |
 //! | [`compare`] | one scenario run with several controllers, judged by the same funnel |
 //! | [`study`] | a scenario over grids and random draws of its keys: design, runs, summaries |
 
 pub mod compare;
+pub mod report;
 pub mod scenario;
 pub mod study;

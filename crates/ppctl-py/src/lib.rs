@@ -2,15 +2,15 @@
 //!
 //! A scenario comes in as a path, TOML text or a Python dict, goes through the same steps as
 //! `ppctl run` (TOML tree → overrides → [`Scenario::from_tree`] → [`Scenario::build`] →
-//! `ppctl::report::run`, the command line's run and metrics) with the GIL released while it
+//! `ppctl_lab::report::run`, the command line's run and metrics) with the GIL released while it
 //! simulates, and goes back as a dict of plain Python values and numpy arrays that
 //! `python/ppctl/__init__.py` wraps in a `Run`. Errors are raised as the exception classes of `ppctl._errors`, which
 //! carry the key, the value and the message of every problem.
 
 use numpy::PyArray1;
 use ppctl_core::CoreError;
+use ppctl_lab::scenario::{apply_sets, parse_tree, Problem, Scenario, ScenarioError};
 use ppctl_sim::metrics;
-use ppctl_lab::scenario::{apply_set, parse_tree, set_value, Problem, Scenario, ScenarioError};
 use ppctl_sim::SimError;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -167,68 +167,6 @@ fn dict_to_table(d: &Bound<'_, PyDict>, prefix: &str) -> Result<toml::Table, Pro
     Ok(table)
 }
 
-/// Applies `set`: a dict `{key: value}` (a value of None removes the key), a list of
-/// `"key=value"` strings, or one such string.
-fn apply_overrides(
-    tree: &mut toml::Table,
-    set: Option<&Bound<'_, PyAny>>,
-) -> Result<(), Vec<Problem>> {
-    let Some(set) = set.filter(|s| !s.is_none()) else {
-        return Ok(());
-    };
-    let mut problems = Vec::new();
-    if let Ok(d) = set.cast::<PyDict>() {
-        for (k, v) in d.iter() {
-            let Ok(key) = k.extract::<String>() else {
-                problems.push(Problem {
-                    key: "set".into(),
-                    value: k
-                        .repr()
-                        .map_or_else(|_| "?".into(), |r| r.to_string_lossy().into_owned()),
-                    message: "a key of `set` must be a dotted string, e.g. \"controller.ts\""
-                        .into(),
-                });
-                continue;
-            };
-            let value = if v.is_none() {
-                None
-            } else {
-                match to_toml(&v, &key) {
-                    Ok(value) => Some(value),
-                    Err(p) => {
-                        problems.push(p);
-                        continue;
-                    }
-                }
-            };
-            if let Err(p) = set_value(tree, &key, value) {
-                problems.push(p);
-            }
-        }
-    } else if let Ok(s) = set.extract::<String>() {
-        problems.extend(apply_set(tree, &s).err());
-    } else if let Ok(list) = set.extract::<Vec<String>>() {
-        problems.extend(list.iter().filter_map(|s| apply_set(tree, s).err()));
-    } else {
-        problems.push(Problem {
-            key: "set".into(),
-            value: set
-                .repr()
-                .map_or_else(|_| "?".into(), |r| r.to_string_lossy().into_owned()),
-            message: format!(
-                "`set` is a {}; allowed: a dict {{\"key\": value}}, a list of \"key=value\" \
-                 strings, or None",
-                type_name(set)
-            ),
-        });
-    }
-    if problems.is_empty() {
-        Ok(())
-    } else {
-        Err(problems)
-    }
-}
-
 /// The TOML tree of a scenario given as `kind` (`"path"`, `"text"`, `"dict"`) and where it
 /// came from, for messages.
 fn scenario_tree(
@@ -280,11 +218,9 @@ fn resolve(
     extra: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Scenario> {
     let (mut tree, origin) = scenario_tree(py, kind, source)?;
-    let mut problems = apply_overrides(&mut tree, set).err().unwrap_or_default();
-    problems.extend(apply_overrides(&mut tree, extra).err().unwrap_or_default());
-    if !problems.is_empty() {
-        return Err(invalid(py, &origin, problems));
-    }
+    let mut sets = set_strings(py, set)?;
+    sets.extend(set_strings(py, extra)?);
+    apply_sets(&mut tree, &sets).map_err(|problems| invalid(py, &origin, problems))?;
     Scenario::from_tree(tree, &origin).map_err(|e| scenario_error(py, &e))
 }
 
@@ -341,15 +277,11 @@ fn violation_kwargs<'py>(py: Python<'py>, e: &SimError) -> PyResult<Option<Bound
     }
 }
 
-/// An error that stopped a run before its first step (`ppctl::report::run`'s, which names the
+/// An error that stopped a run before its first step (`ppctl_lab::report::run`'s, which names the
 /// scenario): `FunnelViolated` for $e(0)$ outside the funnel, `SimulationError` otherwise.
-fn start_error(py: Python<'_>, e: &anyhow::Error) -> PyErr {
-    let message = format!("{e:#}");
-    let violation = e
-        .chain()
-        .find_map(|c| c.downcast_ref::<SimError>())
-        .map_or(Ok(None), |sim| violation_kwargs(py, sim));
-    match violation {
+fn start_error(py: Python<'_>, e: &ppctl_lab::report::CouldNotStart) -> PyErr {
+    let message = e.to_string();
+    match violation_kwargs(py, &e.source) {
         Ok(Some(kw)) => raise(py, "FunnelViolated", message, &kw),
         Ok(None) => raise(py, "SimulationError", message, &PyDict::new(py)),
         Err(err) => err,
@@ -373,7 +305,7 @@ fn run<'py>(
     let mut built = scenario.build().map_err(|e| scenario_error(py, &e))?;
     // The run and its report as `ppctl run` makes them (metrics.json's fields).
     let outcome = py
-        .detach(|| ppctl::report::run(&scenario, &mut built))
+        .detach(|| ppctl_lab::report::run(&scenario, &mut built))
         .map_err(|e| start_error(py, &e))?;
     let (run, report) = (outcome.run, outcome.report);
     let out = PyDict::new(py);
@@ -453,8 +385,10 @@ fn command_error(py: Python<'_>, e: &anyhow::Error) -> PyErr {
     raise(py, "SimulationError", text, &PyDict::new(py))
 }
 
-/// `set` as `key=value` strings, the way `--set` takes them, for the commands: a dict's
-/// values written as TOML (None as `key=`, which restores the default).
+/// `set` as `key=value` strings, the way `--set` takes them: a dict `{key: value}` with its
+/// values written as TOML (None as `key=`, which restores the default), a list of
+/// `"key=value"` strings, or one such string. The one reading of `set`, for a run and for
+/// the commands.
 fn set_strings(py: Python<'_>, set: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
     let Some(set) = set.filter(|s| !s.is_none()) else {
         return Ok(Vec::new());
@@ -537,6 +471,29 @@ fn compare(
     .map_err(|e| command_error(py, &e))
 }
 
+/// The comparison's table as `comparison.csv` holds it, without writing a file: the scenario
+/// given as `kind` and `source` (as for [`run`]), run with `controllers` and `set`.
+#[pyfunction]
+#[pyo3(signature = (kind, source, controllers=None, set=None))]
+fn compare_table(
+    py: Python<'_>,
+    kind: &str,
+    source: &Bound<'_, PyAny>,
+    controllers: Option<Vec<String>>,
+    set: Option<&Bound<'_, PyAny>>,
+) -> PyResult<String> {
+    let sets = set_strings(py, set)?;
+    let (tree, origin) = scenario_tree(py, kind, source)?;
+    let comparison =
+        ppctl_lab::compare::Comparison::from_tree(tree, &origin, controllers.as_deref(), &sets)
+            .map_err(|e| scenario_error(py, &e))?;
+    let scenarios = comparison.scenarios().map_err(|e| scenario_error(py, &e))?;
+    let outcomes = py
+        .detach(|| ppctl_lab::compare::run(scenarios))
+        .map_err(|e| start_error(py, &e))?;
+    Ok(ppctl_lab::compare::csv(&comparison.rows(&outcomes)))
+}
+
 /// `ppctl study`: runs the study file `path` into `out` on `threads` threads (None: every
 /// core), figures with `plots`.
 #[pyfunction]
@@ -607,6 +564,7 @@ fn _ppctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check, m)?)?;
     m.add_function(wrap_pyfunction!(metric_names, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(compare_table, m)?)?;
     m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(tree_to_toml, m)?)?;

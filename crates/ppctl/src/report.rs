@@ -3,72 +3,18 @@
 use crate::figures;
 use crate::output::{create_dir, trajectory_csv, write_atomic};
 use anyhow::{Context, Result};
-use ppctl_lab::scenario::{Built, Scenario};
-use ppctl_sim::closed_loop::Run;
-use ppctl_sim::metrics::{self, Metrics};
 use serde::Serialize;
 use std::path::Path;
 
-/// What `metrics.json` holds.
+pub use ppctl_lab::report::{run, Outcome, RunReport};
+
+/// What `metrics.json` holds: the run's report, and what `--verify` found if asked.
 #[derive(Debug, Serialize)]
-pub struct RunReport {
-    /// The scenario file.
-    pub scenario: String,
-    /// Its `name`, if any.
-    pub name: Option<String>,
-    /// `complete` or `incomplete`.
-    pub status: &'static str,
-    /// Why the run stopped early, if it did.
-    pub reason: Option<String>,
-    /// Preset time $t_s$ of the funnel, if finite.
-    pub ts: Option<f64>,
-    /// Final band of the funnel.
-    pub final_band: [f64; 2],
-    /// The metrics, flattened into this object; `null` if fewer than two samples were recorded.
+struct MetricsFile<'a> {
     #[serde(flatten)]
-    pub metrics: Option<Metrics>,
-    /// Accepted integrator steps.
-    pub steps: usize,
-    /// What `--verify` found, if asked.
+    report: &'a RunReport,
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub verification: Option<crate::run::Verification>,
-    /// Every parameter of the scenario, defaults filled in.
-    pub parameters: ppctl_lab::scenario::Spec,
-}
-
-/// A scenario run and measured.
-pub struct Outcome {
-    /// The run.
-    pub run: Run,
-    /// Its report.
-    pub report: RunReport,
-}
-
-/// Runs a built scenario and computes its metrics.
-pub fn run(scenario: &Scenario, built: &mut Built) -> Result<Outcome> {
-    let run = built
-        .run()
-        .with_context(|| format!("{}: the run could not start", scenario.origin))?;
-    let (lo, up) = built.final_band();
-    let ts = built.settling_time();
-    let metrics = metrics::compute(&run.trajectory, ts, (lo, up)).ok();
-    let report = RunReport {
-        scenario: scenario.origin.clone(),
-        name: scenario.spec.name.clone(),
-        status: if run.is_complete() {
-            "complete"
-        } else {
-            "incomplete"
-        },
-        reason: run.outcome.as_ref().err().map(ToString::to_string),
-        ts,
-        final_band: [lo, up],
-        metrics,
-        steps: run.stats.steps,
-        verification: None,
-        parameters: scenario.spec.clone(),
-    };
-    Ok(Outcome { run, report })
+    verification: Option<&'a crate::run::Verification>,
 }
 
 /// The files a run writes into its folder.
@@ -93,7 +39,13 @@ pub fn remove_stale(dir: &Path, name: &str) -> Result<()> {
 /// Writes `trajectory.csv`, `metrics.json` and (with `plots`) `overview.svg/png` into `dir`.
 /// `metrics.json` is written last: its presence with `"status": "complete"` means the rest
 /// is complete.
-pub fn write(dir: &Path, o: &Outcome, title: &str, plots: bool) -> Result<()> {
+pub fn write(
+    dir: &Path,
+    o: &Outcome,
+    verification: Option<&crate::run::Verification>,
+    title: &str,
+    plots: bool,
+) -> Result<()> {
     create_dir(dir)?;
     remove_stale(dir, "metrics.json")?;
     write_atomic(
@@ -103,6 +55,10 @@ pub fn write(dir: &Path, o: &Outcome, title: &str, plots: bool) -> Result<()> {
     if plots && o.run.trajectory.len() >= 2 {
         figures::trajectory_figure(&o.run.trajectory, o.report.ts, title, &dir.join("overview"))?;
     }
-    let json = serde_json::to_string_pretty(&o.report).context("serialising metrics")?;
+    let file = MetricsFile {
+        report: &o.report,
+        verification,
+    };
+    let json = serde_json::to_string_pretty(&file).context("serialising metrics")?;
     write_atomic(&dir.join("metrics.json"), (json + "\n").as_bytes())
 }

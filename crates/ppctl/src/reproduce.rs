@@ -217,7 +217,7 @@ pub fn reproduce(out: &Path) -> Result<()> {
         .collect::<Result<_>>()?;
     for r in &results {
         let title = format!("{} (t_s = {} s)", r.case, fmt_ts(r.report().ts));
-        report::write(&out.join(r.case), &r.outcome, &title, true)?;
+        report::write(&out.join(r.case), &r.outcome, None, &title, true)?;
     }
     let traj = |c: &str| {
         &results

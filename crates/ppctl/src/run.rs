@@ -129,7 +129,8 @@ pub fn run(
     check_writable(&out, report::FILES)
         .and_then(|()| report::remove_stale(&out, "metrics.json"))
         .map_err(|e| BadInput(format!("{e:#}")))?;
-    let mut outcome = report::run(&scenario, &mut built)?;
+    let outcome = report::run(&scenario, &mut built)?;
+    let mut verification = None;
     if let Some(threshold) = verify_threshold {
         let v = verify(&mut built, &outcome.run, threshold)?;
         if v.passed {
@@ -147,14 +148,14 @@ pub fn run(
                 if v.samples < outcome.run.trajectory.len() { ", the rerun stopped earlier" } else { "" }
             );
         }
-        outcome.report.verification = Some(v);
+        verification = Some(v);
     }
     let title = scenario
         .spec
         .name
         .clone()
         .unwrap_or_else(|| scenario.origin.clone());
-    report::write(&out, &outcome, &title, plots)?;
+    report::write(&out, &outcome, verification.as_ref(), &title, plots)?;
     let r = &outcome.report;
     println!("{}: {} -> {}", scenario.origin, r.status, out.display());
     if let Some(m) = &r.metrics {

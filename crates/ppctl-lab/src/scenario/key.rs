@@ -736,7 +736,9 @@ mod tests {
         assert_eq!(got[3].0, "s.sub.b");
         assert_eq!(got[3].1, "is required");
         assert!(
-            got[4].1.starts_with("unknown key `kk` here; did you mean `k`?"),
+            got[4]
+                .1
+                .starts_with("unknown key `kk` here; did you mean `k`?"),
             "{}",
             got[4].1
         );

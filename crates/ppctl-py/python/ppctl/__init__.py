@@ -343,7 +343,7 @@ def _as_file(scenario: Scenario, folder: str) -> str:
     return path
 
 
-def _read_csv(path: str) -> "Any":
+def _read_csv(path: "Any") -> "Any":
     import pandas as pd
 
     # Rust writes the shortest form that reads back to the same double. pandas before 3 reads
@@ -368,16 +368,22 @@ def compare(
     ``[compare]`` list, else every kind that fits the plant). ``set`` overrides keys for every
     controller (``"KEY"``) or one (``"NAME:KEY"``), as ``--set`` does. The files
     (``comparison.csv/md/json`` and a folder a controller with its ``trajectory.csv``) go to
-    ``out``, or to a temporary folder removed afterwards; ``plots`` draws the figures too.
+    ``out`` if given (``plots`` draws the figures too); without it nothing is written.
     A controller that leaves the funnel is a row (``funnel_kept`` False), not an exception.
     Raises :class:`ScenarioError` for bad input.
     """
+    names = list(controllers) if controllers else None
+    if out is None:
+        import io
+
+        kind, source = _source(scenario)
+        return _read_csv(io.StringIO(_ppctl.compare_table(kind, source, names, set)))
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="ppctl-compare-") as tmp:
         path = _as_file(scenario, tmp)
-        folder = os.fspath(out) if out is not None else os.path.join(tmp, "out")
-        _ppctl.compare(path, folder, list(controllers) if controllers else None, set, plots)
+        folder = os.fspath(out)
+        _ppctl.compare(path, folder, names, set, plots)
         return _read_csv(os.path.join(folder, "comparison.csv"))
 
 

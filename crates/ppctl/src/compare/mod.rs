@@ -8,11 +8,8 @@ use crate::output::{check_writable, create_dir, write_atomic};
 use crate::report::{self, Outcome};
 use crate::BadInput;
 use anyhow::{Context, Result};
-use ppctl_lab::compare::Comparison;
+use ppctl_lab::compare::{csv, Comparison, Row, COLUMNS};
 use ppctl_lab::scenario::ControllerKind;
-use ppctl_sim::metrics::Metrics;
-use rayon::prelude::*;
-use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -36,61 +33,6 @@ pub fn default_out(scenario: &Path) -> PathBuf {
         .map_or_else(|| "scenario".into(), |s| s.to_string_lossy().into_owned());
     PathBuf::from("runs").join(format!("compare-{stem}"))
 }
-
-/// One controller's line of the comparison.
-#[derive(Debug, Serialize)]
-pub struct Row {
-    /// The entry's name.
-    pub controller: String,
-    /// Its kind.
-    pub kind: &'static str,
-    /// `complete`, or `incomplete` if the run stopped early.
-    pub status: &'static str,
-    /// Reached the end with $e$ inside the funnel throughout.
-    pub funnel_kept: bool,
-    /// When $e$ first left the funnel.
-    pub funnel_left_at: Option<f64>,
-    /// The metrics of what was recorded.
-    #[serde(flatten)]
-    pub metrics: Option<Metrics>,
-    /// Why the run stopped early.
-    pub reason: Option<String>,
-    /// Its `[controller]` table, every default filled in.
-    pub parameters: toml::Table,
-}
-
-impl Row {
-    fn new(name: &str, kind: &'static str, o: &Outcome) -> Self {
-        let funnel_left_at = o.run.funnel_left_at();
-        let parameters = match toml::Value::try_from(&o.report.parameters.controller) {
-            Ok(toml::Value::Table(t)) => t,
-            _ => toml::Table::new(),
-        };
-        Self {
-            controller: name.to_string(),
-            kind,
-            status: o.report.status,
-            funnel_kept: o.report.status == "complete" && funnel_left_at.is_none(),
-            funnel_left_at,
-            metrics: o.report.metrics,
-            reason: o.report.reason.clone(),
-            parameters,
-        }
-    }
-}
-
-/// The metrics a comparison reports, in its columns' order.
-const COLUMNS: [&str; 9] = [
-    "max_abs_error_after_ts",
-    "settling_time",
-    "iae",
-    "itae",
-    "control_energy",
-    "control_total_variation",
-    "peak_abs_u",
-    "disturbance_rms_error",
-    "min_funnel_margin",
-];
 
 /// What `ppctl compare` was asked to do.
 pub struct Options<'a> {
@@ -116,27 +58,21 @@ pub fn compare(o: &Options) -> Result<()> {
     for name in ["comparison.md", "comparison.csv", "comparison.json"] {
         report::remove_stale(o.out, name)?;
     }
-    let outcomes: Vec<Outcome> = scenarios
-        .par_iter()
-        .map(|s| {
-            let mut built = s.build()?;
-            report::run(s, &mut built)
-        })
-        .collect::<Result<_>>()?;
+    let outcomes: Vec<Outcome> = ppctl_lab::compare::run(scenarios)?;
     let title = comparison
         .tree
         .get("name")
         .and_then(|v| v.as_str())
         .unwrap_or("scenario");
-    let mut rows = Vec::new();
+    let rows = comparison.rows(&outcomes);
     for (entry, outcome) in comparison.entries.iter().zip(&outcomes) {
         report::write(
             &o.out.join(&entry.name),
             outcome,
+            None,
             &format!("{title}: {}", entry.name),
             o.plots,
         )?;
-        rows.push(Row::new(&entry.name, entry.kind.name(), outcome));
     }
     if o.plots {
         let runs: Vec<(&str, &Outcome)> = comparison
@@ -174,36 +110,6 @@ pub fn compare(o: &Options) -> Result<()> {
         );
     }
     Ok(())
-}
-
-fn cell(v: Option<f64>) -> String {
-    v.map_or(String::new(), |v| v.to_string())
-}
-
-/// `comparison.csv`: a row a controller, numbers in Rust's shortest round-trip form.
-fn csv(rows: &[Row]) -> String {
-    let mut s = String::from("controller,kind,status,funnel_kept,funnel_left_at");
-    for c in COLUMNS {
-        let _ = write!(s, ",{c}");
-    }
-    s.push_str(",reason\n");
-    for r in rows {
-        let _ = write!(
-            s,
-            "{},{},{},{},{}",
-            r.controller,
-            r.kind,
-            r.status,
-            r.funnel_kept,
-            cell(r.funnel_left_at)
-        );
-        for c in COLUMNS {
-            let _ = write!(s, ",{}", cell(r.metrics.as_ref().and_then(|m| m.get(c))));
-        }
-        let reason = r.reason.as_deref().unwrap_or("").replace('"', "\"\"");
-        let _ = writeln!(s, ",\"{reason}\"");
-    }
-    s
 }
 
 /// A number for a table: four significant digits, `—` where undefined.
