@@ -70,6 +70,8 @@ pub mod jet;
 pub mod observer;
 mod real;
 pub mod sig;
+#[cfg(test)]
+mod test_support;
 
 pub use error::{CoreError, Quantity, Requirement};
 pub use real::Real;

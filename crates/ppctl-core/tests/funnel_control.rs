@@ -12,16 +12,14 @@
 //! for $n = 2$, $k_1$ peaks near 80 after $t_s$ and RK4 at $10^{-4}$ overshoots the edge at
 //! $t \approx 16.1$ s, while $3\cdot10^{-5}$ and $10^{-5}$ agree and stay inside.)
 
+mod common;
+use common::paper_funnel;
+
 use ppctl_core::controller::{Controller, FunnelController, Reference};
-use ppctl_core::funnel::{ErrorTransform, Funnel, LogTransform, PerformanceFunction};
+use ppctl_core::funnel::{ErrorTransform, PerformanceFunction};
 
 const M: f64 = 5.0;
 const T_END: f64 = 30.0;
-
-/// The paper's funnel (2.10), $t_s = 15$.
-fn paper_funnel() -> Funnel<f64> {
-    LogTransform::paper(15.0).unwrap().into()
-}
 
 /// $\xi_d = \sin t$ with its derivatives up to order `n - 1`.
 fn reference(t: f64, n: usize) -> Reference<f64> {

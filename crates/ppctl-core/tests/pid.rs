@@ -4,13 +4,10 @@
 //! RK4 over plant and controller state together, $[\xi_1, \dots, \xi_n, I, x_f]$, on
 //! $\dot\xi_i = \xi_{i+1}$, $\dot\xi_n = f(\xi) + m\mu + d(t)$.
 
-use ppctl_core::controller::{Controller, PidController, Reference};
-use ppctl_core::funnel::{Funnel, LogTransform};
+mod common;
+use common::paper_funnel;
 
-/// The paper's funnel $h(t; 3.6, -0.05, 15) < e < h(t; 6.4, 0.05, 15)$.
-fn paper_funnel() -> Funnel<f64> {
-    LogTransform::paper(15.0).unwrap().into()
-}
+use ppctl_core::controller::{Controller, PidController, Reference};
 
 /// A plant: $f(\xi)$, $m$, $d(t)$, the reference $\xi_d(t)$.
 struct Plant<'a> {

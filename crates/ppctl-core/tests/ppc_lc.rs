@@ -6,13 +6,11 @@
 //! $\dot\xi_n = f(\xi) + m\mu + d(t)$ with an ideal actuator, $m = 5$, $d = 3\sin 2\pi t$,
 //! $\xi_d = \sin t$; the law knows none of $f$, $d$, $m$.
 
-use ppctl_core::controller::{Controller, LowComplexityController, Reference};
-use ppctl_core::funnel::{ErrorTransform, Funnel, LogTransform, PerformanceFunction};
+mod common;
+use common::paper_funnel;
 
-/// The paper's funnel $h(t; 3.6, -0.05, 15) < e < h(t; 6.4, 0.05, 15)$.
-fn paper_funnel() -> Funnel<f64> {
-    LogTransform::paper(15.0).unwrap().into()
-}
+use ppctl_core::controller::{Controller, LowComplexityController, Reference};
+use ppctl_core::funnel::{ErrorTransform, PerformanceFunction};
 
 /// The same bounds by hand, so that the check does not lean on the funnel it judges.
 fn paper_bounds(t: f64) -> (f64, f64) {

@@ -11,7 +11,7 @@
 //! working directory, so even the default output folder `runs/…` would land there.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// A small valid scenario: section, then `key = value` lines as written in TOML.
 const BASE: &[(&str, &[(&str, &str)])] = &[
@@ -102,16 +102,15 @@ fn scenario(edits: &[&str]) -> String {
     text
 }
 
+mod common;
+
 /// A fresh, empty folder for one case.
 fn sandbox(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ppctl-bad-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::temp_dir("bad", tag)
 }
 
 fn ppctl(cwd: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ppctl"))
+    common::ppctl_command()
         .args(args)
         .current_dir(cwd)
         .output()

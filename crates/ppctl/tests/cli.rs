@@ -8,7 +8,7 @@
 use serde_json::Value;
 use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// Flags under which a one-link run leaves the funnel: saturated at ±1 the actuator cannot
 /// hold the link against gravity (`key=` removes the dead-zone's keys, which saturation does
@@ -221,26 +221,15 @@ const RUNS: &[RunCase] = &[
     },
 ];
 
-fn ppctl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ppctl"))
-        .args(args)
-        .output()
-        .expect("ppctl runs")
-}
+mod common;
+use common::ppctl;
 
 fn scenario(name: &str) -> String {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios")
-        .join(name)
-        .display()
-        .to_string()
+    common::scenarios().join(name).display().to_string()
 }
 
 fn temp_dir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ppctl-cli-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::temp_dir("cli", tag)
 }
 
 fn json(path: &Path) -> Value {

@@ -2,31 +2,14 @@
 //! controller that leaves the funnel reported as a result, and bad input refused with exit 2.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn ppctl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ppctl"))
-        .args(args)
-        .output()
-        .expect("ppctl runs")
-}
-
-fn scenarios() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
-}
+mod common;
+use common::{ppctl, scenarios, text};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("ppctl-compare-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
 }
 
 /// `comparison.csv` as rows of named cells.

@@ -2,22 +2,14 @@
 //! resumed, and bad study input refused with exit 2.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::time::{Duration, Instant};
 
-fn ppctl() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_ppctl"))
-}
-
-fn scenarios() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios")
-}
+mod common;
+use common::{ppctl_command as ppctl, scenarios};
 
 fn temp_dir(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ppctl-study-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::temp_dir("study", tag)
 }
 
 /// Writes a study of the paper's proposed case into `dir` and returns its path.

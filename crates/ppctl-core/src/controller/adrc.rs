@@ -253,6 +253,7 @@ impl<F: Real> Controller<F> for AdrcController<F> {
 mod tests {
     use super::*;
     use crate::funnel::{LogTransform, PolynomialFunnel};
+    use crate::test_support::close;
 
     fn funnel() -> Funnel<f64> {
         LogTransform::general(
@@ -261,10 +262,6 @@ mod tests {
         )
         .unwrap()
         .into()
-    }
-
-    fn close(a: f64, b: f64) -> bool {
-        (a - b).abs() <= 1e-11 * b.abs().max(1e-300)
     }
 
     /// A reference with every derivative up to 3 non-zero and distinct.

@@ -372,12 +372,8 @@ impl<F: Real> Controller<F> for FunnelController<F> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::funnel::{FractionalFunnel, LogTransform, TanTransform};
-
-    /// The paper's funnel (2.10): $3.6 \to -0.05$ below, $6.4 \to 0.05$ above, $t_s = 15$.
-    fn paper_funnel() -> Funnel<f64> {
-        LogTransform::paper(15.0).unwrap().into()
-    }
+    use crate::funnel::{FractionalFunnel, TanTransform};
+    use crate::test_support::{close, paper_funnel};
 
     /// A reference whose derivatives are non-zero and distinct (the law does not know they
     /// are not those of one signal).
@@ -386,10 +382,6 @@ mod tests {
         r.higher[0] = 0.33;
         r.higher[1] = -0.21;
         r
-    }
-
-    fn close(a: f64, b: f64) -> bool {
-        (a - b).abs() <= 1e-11 * b.abs().max(1e-300)
     }
 
     /// The paper's quadratic bound $a_\infty + (a_0 - a_\infty)(1 - t/t_s)^2$ and its first two

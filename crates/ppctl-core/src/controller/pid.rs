@@ -278,15 +278,8 @@ impl<F: Real> Controller<F> for PidController<F> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::funnel::LogTransform;
 
-    fn paper_funnel() -> Funnel<f64> {
-        LogTransform::paper(15.0).unwrap().into()
-    }
-
-    fn close(a: f64, b: f64) -> bool {
-        (a - b).abs() < 1e-11 * (1.0 + b.abs())
-    }
+    use crate::test_support::{close_or_small as close, paper_funnel};
 
     /// Åström & Hägglund's equations, written from the definitions: μ, v, D, İ, ẋ_f.
     #[allow(clippy::too_many_arguments)]

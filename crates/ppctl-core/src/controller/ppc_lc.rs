@@ -302,13 +302,9 @@ impl<F: Real> Controller<F> for LowComplexityController<F> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::funnel::{FractionalFunnel, LogTransform, TanTransform};
+    use crate::funnel::{FractionalFunnel, TanTransform};
+    use crate::test_support::{close_or_small as close, paper_funnel};
     use crate::Quantity;
-
-    /// The paper's funnel: $h_{low} = h(t; 3.6, -0.05, 15)$, $h_{up} = h(t; 6.4, 0.05, 15)$.
-    fn paper_funnel() -> Funnel<f64> {
-        LogTransform::paper(15.0).unwrap().into()
-    }
 
     /// The paper's bounds at `t < 15`, by hand.
     fn paper_bounds(t: f64) -> (f64, f64) {
@@ -329,10 +325,6 @@ mod tests {
 
     fn rho(t: f64, r0: f64, ri: f64, l: f64) -> f64 {
         (r0 - ri) * (-l * t).exp() + ri
-    }
-
-    fn close(a: f64, b: f64) -> bool {
-        (a - b).abs() < 1e-11 * (1.0 + b.abs())
     }
 
     #[test]
