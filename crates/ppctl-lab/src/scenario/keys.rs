@@ -5,7 +5,7 @@
 
 use super::controllers::{self, COMMON, KINDS};
 use super::key::{Key, Range};
-use super::sections::{self, of_kind};
+use super::sections;
 use serde::Serialize;
 
 /// One key, as the table lists it.
@@ -61,207 +61,164 @@ impl KeyRow {
     }
 }
 
-/// A group of keys: a table, for one kind of it.
-fn group(rows: &mut Vec<KeyRow>, path: &str, table: &str, keys: &[Key]) {
-    rows.extend(keys.iter().map(|k| KeyRow::new(path, table, k)));
+/// A group of keys: the keys of a table, read when the key `when.0` is `when.1` (a kind).
+struct Group<'a> {
+    path: &'a str,
+    title: &'a str,
+    when: Option<(&'a str, &'a str)>,
+    keys: &'a [Key],
+}
+
+/// Every group of keys, in the order the docs list them.
+fn groups() -> Vec<Group<'static>> {
+    let plain = |path, title, keys| Group {
+        path,
+        title,
+        when: None,
+        keys,
+    };
+    let mut g = vec![
+        plain("", "top level", sections::TOP),
+        plain("simulation", "[simulation]", sections::SIMULATION),
+        plain(
+            "plant",
+            "[plant]",
+            &[sections::PLANT_KIND, sections::INITIAL_STATE],
+        ),
+    ];
+    let kinds = |g: &mut Vec<Group<'static>>,
+                 path,
+                 title,
+                 by: &'static str,
+                 list: &'static [(&'static str, &'static [Key])]| {
+        for (kind, keys) in list {
+            g.push(Group {
+                path,
+                title,
+                when: Some((by, kind)),
+                keys,
+            });
+        }
+    };
+    kinds(&mut g, "plant", "[plant]", "plant.kind", sections::PLANTS);
+    g.push(plain("reference", "[reference]", sections::REFERENCE));
+    g.push(plain("disturbance", "[disturbance]", sections::DISTURBANCE));
+    g.push(plain("actuator", "[actuator]", &[sections::ACTUATOR_KIND]));
+    kinds(
+        &mut g,
+        "actuator",
+        "[actuator]",
+        "actuator.kind",
+        sections::ACTUATORS,
+    );
+    g.push(plain(
+        "controller",
+        "[controller]",
+        &[controllers::KIND_KEY],
+    ));
+    g.push(plain("controller", "[controller]", COMMON));
+    for law in KINDS {
+        for keys in law.keys {
+            g.push(Group {
+                path: "controller",
+                title: "[controller]",
+                when: Some(("controller.kind", law.name)),
+                keys,
+            });
+        }
+    }
+    let funnel = "controller.funnel";
+    g.push(plain(
+        funnel,
+        "[controller.funnel]",
+        &[sections::FUNNEL_KIND, sections::FUNNEL_TRANSFORM],
+    ));
+    kinds(
+        &mut g,
+        funnel,
+        "[controller.funnel]",
+        "controller.funnel.transform",
+        sections::FUNNEL_BOUNDS,
+    );
+    kinds(
+        &mut g,
+        funnel,
+        "[controller.funnel]",
+        "controller.funnel.kind",
+        sections::FUNNEL_SHAPES,
+    );
+    g.push(plain("sampled", "[sampled]", sections::SAMPLED));
+    g
+}
+
+/// The title of a group's table in the docs: `[plant], kind = "chain"`.
+fn title(g: &Group) -> String {
+    match g.when {
+        None => g.title.to_string(),
+        Some((key, value)) => {
+            let by = key.rsplit('.').next().unwrap_or(key);
+            format!("{}, {by} = \"{value}\"", g.title)
+        }
+    }
 }
 
 /// Every key of every section and every kind, in the order the docs list them.
 pub fn every_key() -> Vec<KeyRow> {
-    let mut rows = Vec::new();
-    group(&mut rows, "", "top level", sections::TOP);
-    group(
-        &mut rows,
-        "simulation",
-        "[simulation]",
-        sections::SIMULATION,
-    );
-    group(
-        &mut rows,
-        "plant",
-        "[plant]",
-        &[sections::PLANT_KIND, sections::INITIAL_STATE],
-    );
-    for (kind, keys) in sections::PLANTS {
-        group(
-            &mut rows,
-            "plant",
-            &format!("[plant], kind = \"{kind}\""),
-            keys,
-        );
-    }
-    group(&mut rows, "reference", "[reference]", sections::REFERENCE);
-    group(
-        &mut rows,
-        "disturbance",
-        "[disturbance]",
-        sections::DISTURBANCE,
-    );
-    group(
-        &mut rows,
-        "actuator",
-        "[actuator]",
-        &[sections::ACTUATOR_KIND],
-    );
-    for (kind, keys) in sections::ACTUATORS {
-        group(
-            &mut rows,
-            "actuator",
-            &format!("[actuator], kind = \"{kind}\""),
-            keys,
-        );
-    }
-    group(
-        &mut rows,
-        "controller",
-        "[controller]",
-        &[controllers::KIND_KEY],
-    );
-    group(&mut rows, "controller", "[controller]", COMMON);
-    for law in KINDS {
-        let table = format!("[controller], kind = \"{}\"", law.name);
-        for keys in law.keys {
-            group(&mut rows, "controller", &table, keys);
-        }
-    }
-    let funnel = "controller.funnel";
-    group(
-        &mut rows,
-        funnel,
-        "[controller.funnel]",
-        &[sections::FUNNEL_KIND, sections::FUNNEL_TRANSFORM],
-    );
-    for (t, keys) in sections::FUNNEL_BOUNDS {
-        group(
-            &mut rows,
-            funnel,
-            &format!("[controller.funnel], transform = \"{t}\""),
-            keys,
-        );
-    }
-    for (k, keys) in sections::FUNNEL_SHAPES {
-        group(
-            &mut rows,
-            funnel,
-            &format!("[controller.funnel], kind = \"{k}\""),
-            keys,
-        );
-    }
-    group(&mut rows, "sampled", "[sampled]", sections::SAMPLED);
-    rows
+    groups()
+        .iter()
+        .flat_map(|g| {
+            g.keys
+                .iter()
+                .map(move |k| KeyRow::new(g.path, &title(g), k))
+        })
+        .collect()
 }
 
-/// The keys the resolved scenario `resolved` reads, with their values.
+/// The value at the dotted `path` of `tree`.
+fn at<'a>(tree: &'a toml::Table, path: &str) -> Option<&'a toml::Value> {
+    let mut parts = path.split('.');
+    let mut node = tree.get(parts.next()?)?;
+    for part in parts {
+        node = node.get(part)?;
+    }
+    Some(node)
+}
+
+/// The keys the resolved scenario `resolved` reads, with their values: the groups of its
+/// kinds, and its `[parameters]` after `[plant]`.
 pub fn of_scenario(resolved: &toml::Table) -> Vec<KeyRow> {
-    let text = |path: &str| {
-        let mut node = resolved.get(path.split('.').next().unwrap_or(""));
-        for part in path.split('.').skip(1) {
-            node = node.and_then(|v| v.get(part));
-        }
-        node.and_then(toml::Value::as_str).unwrap_or("").to_string()
-    };
-    let plant = text("plant.kind");
-    let actuator = text("actuator.kind");
-    let law = controllers::find(&text("controller.kind"));
-    let (fkind, transform) = (
-        text("controller.funnel.kind"),
-        text("controller.funnel.transform"),
-    );
     let mut rows = Vec::new();
-    group(&mut rows, "", "top level", sections::TOP);
-    group(
-        &mut rows,
-        "simulation",
-        "[simulation]",
-        sections::SIMULATION,
-    );
-    group(&mut rows, "plant", "[plant]", &[sections::PLANT_KIND]);
-    group(
-        &mut rows,
-        "plant",
-        "[plant]",
-        of_kind(sections::PLANTS, &plant),
-    );
-    group(&mut rows, "plant", "[plant]", &[sections::INITIAL_STATE]);
-    if let Some(toml::Value::Table(params)) = resolved.get("parameters") {
-        for (name, v) in params {
-            rows.push(KeyRow {
-                key: format!("parameters.{name}"),
-                table: "[parameters]".into(),
-                ty: "number".into(),
-                default: "the file's".into(),
-                value: Some(v.clone()),
-                range: "finite".into(),
-                min: None,
-                max: None,
-                meaning: "a parameter of the expressions".into(),
-                equation: String::new(),
-            });
+    for g in groups() {
+        let read = g.when.is_none_or(|(key, kind)| {
+            at(resolved, key).and_then(toml::Value::as_str) == Some(kind)
+        });
+        if !read || (g.path == "sampled" && !resolved.contains_key("sampled")) {
+            continue;
         }
-    }
-    group(&mut rows, "reference", "[reference]", sections::REFERENCE);
-    group(
-        &mut rows,
-        "disturbance",
-        "[disturbance]",
-        sections::DISTURBANCE,
-    );
-    group(
-        &mut rows,
-        "actuator",
-        "[actuator]",
-        &[sections::ACTUATOR_KIND],
-    );
-    group(
-        &mut rows,
-        "actuator",
-        "[actuator]",
-        of_kind(sections::ACTUATORS, &actuator),
-    );
-    group(
-        &mut rows,
-        "controller",
-        "[controller]",
-        &[controllers::KIND_KEY],
-    );
-    group(&mut rows, "controller", "[controller]", COMMON);
-    if let Some(law) = law {
-        for keys in law.keys {
-            group(&mut rows, "controller", "[controller]", keys);
-        }
-    }
-    let funnel = "controller.funnel";
-    group(
-        &mut rows,
-        funnel,
-        "[controller.funnel]",
-        &[sections::FUNNEL_KIND, sections::FUNNEL_TRANSFORM],
-    );
-    group(
-        &mut rows,
-        funnel,
-        "[controller.funnel]",
-        of_kind(sections::FUNNEL_BOUNDS, &transform),
-    );
-    group(
-        &mut rows,
-        funnel,
-        "[controller.funnel]",
-        of_kind(sections::FUNNEL_SHAPES, &fkind),
-    );
-    if resolved.contains_key("sampled") {
-        group(&mut rows, "sampled", "[sampled]", sections::SAMPLED);
-    }
-    for row in &mut rows {
-        if row.value.is_none() {
-            let mut node = resolved.get(row.key.split('.').next().unwrap_or(""));
-            for part in row.key.split('.').skip(1) {
-                node = node.and_then(|v| v.get(part));
+        if g.path == "reference" {
+            if let Some(toml::Value::Table(params)) = resolved.get("parameters") {
+                rows.extend(params.iter().map(|(name, v)| KeyRow {
+                    key: format!("parameters.{name}"),
+                    table: "[parameters]".into(),
+                    ty: "number".into(),
+                    default: "the file's".into(),
+                    value: Some(v.clone()),
+                    range: "finite".into(),
+                    min: None,
+                    max: None,
+                    meaning: "a parameter of the expressions".into(),
+                    equation: String::new(),
+                }));
             }
-            row.value = node.cloned();
+        }
+        for k in g.keys {
+            let mut row = KeyRow::new(g.path, g.title, k);
+            row.value = at(resolved, &row.key).cloned();
+            if row.value.is_some() || row.default != "none" {
+                rows.push(row);
+            }
         }
     }
-    rows.retain(|r| r.value.is_some() || r.default != "none");
     rows
 }
 

@@ -3,7 +3,7 @@
 //!
 //! The defaults were chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, no_checks, params, LawInput, LawKind};
+use super::{core, fitted, no_checks, params, widths, LawInput, LawKind};
 use crate::scenario::key::{Key, Len, Lit, Range, Type};
 use ppctl_core::controller::{AnyController, FunnelController, Reference, MAX_ORDER};
 use ppctl_core::CoreError;
@@ -41,13 +41,7 @@ struct Params {
 
 fn build(i: &LawInput) -> Result<AnyController<f64>, super::LawError> {
     let p: Params = params(i.table)?;
-    let psi0 = match p.psi0.as_array() {
-        Some(a) => a
-            .iter()
-            .filter_map(crate::scenario::key::as_number)
-            .collect(),
-        None => vec![1.0; i.n - 1],
-    };
+    let psi0 = widths(&p.psi0, i.n);
     Ok(
         FunnelController::new(p.gain, &psi0, &p.psi_inf, &p.psi_rate, i.funnel, i.slope)
             .map_err(core("controller"))?
@@ -63,9 +57,7 @@ fn fit(
     r0: Reference<f64>,
 ) -> Result<AnyController<f64>, CoreError> {
     match c {
-        AnyController::Funnel(c)
-            if table.get("psi0").and_then(toml::Value::as_str) == Some("initial") =>
-        {
+        AnyController::Funnel(c) if fitted(table, "psi0") => {
             Ok(c.with_initial_widths(t0, x0, r0)?.into())
         }
         other => Ok(other),

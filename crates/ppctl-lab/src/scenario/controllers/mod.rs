@@ -237,6 +237,20 @@ fn params<P: DeserializeOwned>(table: &toml::Table) -> Result<P, LawError> {
     })
 }
 
+/// Inner widths given as numbers, or (for `"initial"`) a placeholder of 1 each that the law's
+/// fit replaces by twice each stage's initial error.
+fn widths(v: &toml::Value, n: usize) -> Vec<f64> {
+    match v.as_array() {
+        Some(a) => a.iter().filter_map(super::key::as_number).collect(),
+        None => vec![1.0; n - 1],
+    }
+}
+
+/// Whether the widths at `key` of a resolved table are to be fitted to the initial state.
+fn fitted(table: &toml::Table, key: &str) -> bool {
+    table.get(key).and_then(toml::Value::as_str) == Some("initial")
+}
+
 /// The laws' fit when nothing depends on the initial state.
 fn unchanged(
     c: AnyController<f64>,

@@ -3,7 +3,7 @@
 //!
 //! The defaults were chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, no_checks, params, LawInput, LawKind};
+use super::{core, fitted, no_checks, params, widths, LawInput, LawKind};
 use crate::scenario::key::{Key, Len, Lit, Range, Type};
 use ppctl_core::controller::{AnyController, LowComplexityController, Reference, MAX_ORDER};
 use ppctl_core::CoreError;
@@ -39,17 +39,6 @@ struct Params {
     rho_rate: Vec<f64>,
 }
 
-/// The given widths, or a placeholder of 1 that [`fit`] replaces.
-fn widths(v: &toml::Value, n: usize) -> Vec<f64> {
-    match v.as_array() {
-        Some(a) => a
-            .iter()
-            .filter_map(crate::scenario::key::as_number)
-            .collect(),
-        None => vec![1.0; n - 1],
-    }
-}
-
 fn build(i: &LawInput) -> Result<AnyController<f64>, super::LawError> {
     let p: Params = params(i.table)?;
     let rho0 = widths(&p.rho0, i.n);
@@ -68,9 +57,7 @@ fn fit(
     r0: Reference<f64>,
 ) -> Result<AnyController<f64>, CoreError> {
     match c {
-        AnyController::PpcLc(c)
-            if table.get("rho0").and_then(toml::Value::as_str) == Some("initial") =>
-        {
+        AnyController::PpcLc(c) if fitted(table, "rho0") => {
             Ok(c.with_initial_widths(t0, x0, r0)?.into())
         }
         other => Ok(other),
