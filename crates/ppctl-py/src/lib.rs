@@ -12,7 +12,7 @@ use ppctl_core::CoreError;
 use ppctl_lab::scenario::{apply_sets, parse_tree, Problem, Scenario, ScenarioError};
 use ppctl_sim::metrics;
 use ppctl_sim::SimError;
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyRuntimeError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
@@ -507,17 +507,7 @@ fn study(
     plots: bool,
 ) -> PyResult<()> {
     let sets = set_strings(py, set)?;
-    if threads == Some(0) {
-        return Err(invalid(
-            py,
-            "study",
-            vec![Problem {
-                key: "threads".into(),
-                value: "0".into(),
-                message: "must be at least 1, or None for every core".into(),
-            }],
-        ));
-    }
+    threads_at_least_one(py, threads)?;
     py.detach(|| {
         ppctl::study::study(&ppctl::study::Options {
             path: &path,
@@ -531,6 +521,52 @@ fn study(
         })
     })
     .map_err(|e| command_error(py, &e))
+}
+
+/// A study's runs table (`runs.csv`'s text) and summary (`summary.json`'s text, without the
+/// wall time), without writing a file: the study file `path` with `set`, run on `threads`
+/// threads (None: every core).
+#[pyfunction]
+#[pyo3(signature = (path, threads=None, set=None))]
+fn study_tables(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    threads: Option<usize>,
+    set: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(String, String)> {
+    let sets = set_strings(py, set)?;
+    threads_at_least_one(py, threads)?;
+    let study = ppctl_lab::study::Study::load(&path, &sets).map_err(|e| scenario_error(py, &e))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start the worker threads: {e}")))?;
+    let records = py
+        .detach(|| pool.install(|| ppctl_lab::study::run_all(&study)))
+        .map_err(|e| scenario_error(py, &e))?;
+    let keys: Vec<String> = study.design.axes.iter().map(|(k, _)| k.clone()).collect();
+    let table = ppctl_lab::study::results::runs_table(&keys, &records)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let summary = ppctl_lab::study::results::summary(&study, &records, None);
+    let json =
+        serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok((ppctl_lab::table::csv_text(&table), json))
+}
+
+/// `threads = 0` is refused as the command line refuses it.
+fn threads_at_least_one(py: Python<'_>, threads: Option<usize>) -> PyResult<()> {
+    if threads == Some(0) {
+        return Err(invalid(
+            py,
+            "study",
+            vec![Problem {
+                key: "threads".into(),
+                value: "0".into(),
+                message: "must be at least 1, or None for every core".into(),
+            }],
+        ));
+    }
+    Ok(())
 }
 
 /// `ppctl reproduce`: the paper's Section 4 into `out`.
@@ -566,6 +602,7 @@ fn _ppctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(compare_table, m)?)?;
     m.add_function(wrap_pyfunction!(study, m)?)?;
+    m.add_function(wrap_pyfunction!(study_tables, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(tree_to_toml, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

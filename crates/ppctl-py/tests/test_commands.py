@@ -92,3 +92,38 @@ def test_reproduce_writes_what_the_cli_writes(tmp_path):
     run = ppctl.run(str(REPO / "scenarios" / "paper-proposed.toml"))
     assert run.columns == header
     assert all(np.array_equal(run[c], columns[c]) for c in header)
+
+
+def test_study_without_out_writes_nothing_and_equals_the_cli_files(tmp_path, monkeypatch):
+    path = str(REPO / "studies" / "paper-ts-gain.toml")
+    done = cli("study", path, "--out", str(tmp_path / "cli"), "--no-plots", "--threads", "2")
+    assert done.returncode == 0, done.stderr
+    # Nothing is written: not into the working folder, not into a temporary one.
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    monkeypatch.setenv("TMPDIR", str(work))
+    runs, summary = ppctl.study(path, threads=2)
+    assert list(work.iterdir()) == []
+    want = ppctl._read_csv(tmp_path / "cli" / "runs.csv")
+    pd.testing.assert_frame_equal(runs, want, check_exact=True)
+    with open(tmp_path / "cli" / "summary.json") as f:
+        cli_summary = json.load(f)
+    cli_summary.pop("wall_seconds", None)
+    summary.pop("wall_seconds", None)
+    assert summary == cli_summary
+
+
+def test_compare_without_out_writes_nothing_and_equals_the_cli_table(tmp_path, monkeypatch):
+    paper = str(REPO / "scenarios" / "paper-proposed.toml")
+    done = cli("compare", paper, "--controllers", "proposed,pid", "--out", str(tmp_path / "cli"),
+               "--no-plots", "--set", "simulation.duration=3")
+    assert done.returncode == 0, done.stderr
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    monkeypatch.setenv("TMPDIR", str(work))
+    table = ppctl.compare(paper, controllers=["proposed", "pid"], set={"simulation.duration": 3})
+    assert list(work.iterdir()) == []
+    want = ppctl._read_csv(tmp_path / "cli" / "comparison.csv")
+    pd.testing.assert_frame_equal(table, want, check_exact=True)

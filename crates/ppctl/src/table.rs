@@ -51,172 +51,31 @@ use parquet::file::writer::SerializedFileWriter;
 #[cfg(test)]
 use parquet::schema::types::ColumnDescriptor;
 use parquet::schema::types::Type;
-use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
 use std::sync::Arc;
 
-/// One column of a [`Table`].
-#[derive(Debug, Clone)]
-pub enum Column {
-    /// Real values; `None` is missing (an empty CSV field, a Parquet null).
-    F64(Vec<Option<f64>>),
-    /// Counters and indices (run, seed, steps); never missing.
-    U64(Vec<u64>),
-    /// Text (status, reason); never missing, possibly empty.
-    Str(Vec<String>),
-}
+pub use ppctl_lab::table::{csv_text, Column, Table};
 
-impl Column {
-    /// The number of values.
-    pub fn len(&self) -> usize {
-        match self {
-            Column::F64(v) => v.len(),
-            Column::U64(v) => v.len(),
-            Column::Str(v) => v.len(),
-        }
-    }
-
-    /// The Parquet field the column is stored as (see the module doc).
-    fn parquet_type(&self, name: &str) -> Result<Type> {
-        let (physical, logical, repetition) = match self {
-            Column::F64(_) => (PhysicalType::DOUBLE, None, Repetition::OPTIONAL),
-            Column::U64(_) => (
-                PhysicalType::INT64,
-                Some(LogicalType::integer(64, false)),
-                Repetition::REQUIRED,
-            ),
-            Column::Str(_) => (
-                PhysicalType::BYTE_ARRAY,
-                Some(LogicalType::String),
-                Repetition::REQUIRED,
-            ),
-        };
-        Ok(Type::primitive_type_builder(name, physical)
-            .with_logical_type(logical)
-            .with_repetition(repetition)
-            .build()?)
-    }
-}
-
-/// Equal when every value is: `f64`s compare by their bits, so NaN equals NaN and `-0.0` does
-/// not equal `0.0`. Two equal tables write the same bytes.
-impl PartialEq for Column {
-    fn eq(&self, other: &Column) -> bool {
-        match (self, other) {
-            (Column::F64(a), Column::F64(b)) => {
-                a.len() == b.len()
-                    && a.iter()
-                        .zip(b)
-                        .all(|(x, y)| x.map(f64::to_bits) == y.map(f64::to_bits))
-            }
-            (Column::U64(a), Column::U64(b)) => a == b,
-            (Column::Str(a), Column::Str(b)) => a == b,
-            _ => false,
-        }
-    }
-}
-
-/// Named columns of equal length, in the order they were pushed; names are unique.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Table {
-    names: Vec<String>,
-    columns: Vec<Column>,
-}
-
-impl Table {
-    /// A table with no columns and no rows.
-    pub fn new() -> Self {
-        Self::default()
-    }
-
-    /// Appends a column; refuses an empty or repeated name and a length other than the
-    /// table's.
-    pub fn push_column(&mut self, name: impl Into<String>, column: Column) -> Result<()> {
-        let name = name.into();
-        ensure!(!name.is_empty(), "a column needs a name");
-        ensure!(
-            !self.names.contains(&name),
-            "column `{name}` is in the table already"
-        );
-        if let Some(first) = self.columns.first() {
-            ensure!(
-                column.len() == first.len(),
-                "column `{name}` has {} rows, the table {}",
-                column.len(),
-                first.len()
-            );
-        }
-        self.names.push(name);
-        self.columns.push(column);
-        Ok(())
-    }
-
-    /// The number of rows (0 for a table without columns).
-    pub fn len(&self) -> usize {
-        self.columns.first().map_or(0, Column::len)
-    }
-
-    /// Whether the table has no rows.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    #[cfg(test)]
-    /// The column names, in order.
-    pub fn names(&self) -> &[String] {
-        &self.names
-    }
-
-    #[cfg(test)]
-    /// The column named `name`, if there is one.
-    pub fn column(&self, name: &str) -> Option<&Column> {
-        let i = self.names.iter().position(|n| n == name)?;
-        Some(&self.columns[i])
-    }
-}
-
-/// Appends `s` as a CSV field, quoted only if it must be (RFC 4180).
-fn push_csv_field(out: &mut String, s: &str) {
-    if s.contains([',', '"', '\n', '\r']) {
-        out.push('"');
-        out.push_str(&s.replace('"', "\"\""));
-        out.push('"');
-    } else {
-        out.push_str(s);
-    }
-}
-
-/// The table as CSV text (see the module doc for the format).
-fn csv_text(t: &Table) -> String {
-    let mut s = String::with_capacity((t.len() + 1) * t.names.len() * 12);
-    for (j, name) in t.names.iter().enumerate() {
-        if j > 0 {
-            s.push(',');
-        }
-        push_csv_field(&mut s, name);
-    }
-    s.push('\n');
-    for i in 0..t.len() {
-        for (j, c) in t.columns.iter().enumerate() {
-            if j > 0 {
-                s.push(',');
-            }
-            match c {
-                Column::F64(v) => {
-                    if let Some(x) = v[i] {
-                        let _ = write!(s, "{x}");
-                    }
-                }
-                Column::U64(v) => {
-                    let _ = write!(s, "{}", v[i]);
-                }
-                Column::Str(v) => push_csv_field(&mut s, &v[i]),
-            }
-        }
-        s.push('\n');
-    }
-    s
+/// The Parquet field a column is stored as (see the module doc).
+fn parquet_type(column: &Column, name: &str) -> Result<Type> {
+    let (physical, logical, repetition) = match column {
+        Column::F64(_) => (PhysicalType::DOUBLE, None, Repetition::OPTIONAL),
+        Column::U64(_) => (
+            PhysicalType::INT64,
+            Some(LogicalType::integer(64, false)),
+            Repetition::REQUIRED,
+        ),
+        Column::Str(_) => (
+            PhysicalType::BYTE_ARRAY,
+            Some(LogicalType::String),
+            Repetition::REQUIRED,
+        ),
+    };
+    Ok(Type::primitive_type_builder(name, physical)
+        .with_logical_type(logical)
+        .with_repetition(repetition)
+        .build()?)
 }
 
 /// Writes `t` to `path` as CSV, atomically.
@@ -242,15 +101,13 @@ fn writer_properties() -> WriterProperties {
 /// Writes `t` to `path` as Parquet, atomically. A table needs at least one column.
 pub fn write_parquet(path: &Path, t: &Table) -> Result<()> {
     ensure!(
-        !t.names.is_empty(),
+        !t.names().is_empty(),
         "cannot write {}: the table has no columns",
         path.display()
     );
     let fields = t
-        .names
-        .iter()
-        .zip(&t.columns)
-        .map(|(n, c)| c.parquet_type(n).map(Arc::new))
+        .columns()
+        .map(|(n, c)| parquet_type(c, n).map(Arc::new))
         .collect::<Result<Vec<_>>>()?;
     let schema = Arc::new(
         Type::group_type_builder("runs")
@@ -263,7 +120,7 @@ pub fn write_parquet(path: &Path, t: &Table) -> Result<()> {
         // One row group; none for no rows, as Arrow's writer does.
         if !t.is_empty() {
             let mut rg = w.next_row_group()?;
-            for c in &t.columns {
+            for (_, c) in t.columns() {
                 let mut cw = rg.next_column()?.context("fewer columns than the schema")?;
                 match c {
                     Column::F64(v) => {

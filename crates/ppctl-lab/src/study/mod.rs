@@ -15,11 +15,12 @@
 pub mod axis;
 pub mod design;
 pub mod envelope;
+pub mod results;
 pub mod run;
 pub mod spec;
 pub mod summary;
 
 pub use design::{Design, RunPoint, Sampling};
 pub use envelope::{Envelope, EnvelopeQuantiles};
-pub use run::{run_point, RunRecord, Status};
+pub use run::{envelope_grid, run_all, run_point, RunRecord, Status};
 pub use spec::{Study, StudyFile};

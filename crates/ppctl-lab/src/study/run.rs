@@ -4,6 +4,7 @@
 use super::design::RunPoint;
 use super::envelope::Envelope;
 use super::spec::Study;
+use crate::scenario::ScenarioError;
 use ppctl_sim::metrics::{self, Metrics};
 use serde::{Deserialize, Serialize};
 
@@ -105,6 +106,34 @@ pub fn run_point(study: &Study, point: &RunPoint, grid: &Envelope) -> RunRecord 
         record.e_on_grid = grid.on_grid(run.trajectory.t(), e);
     }
     record
+}
+
+/// The times of `study`'s envelope: its run's interval at `envelope_points`.
+pub fn envelope_grid(study: &Study) -> Result<Envelope, ScenarioError> {
+    // Run 0 itself may be an error row; the grid only needs the interval.
+    let (_, built) = study
+        .scenario(&study.design.point(0))
+        .or_else(|_| study.nominal())?;
+    let s = built.settings;
+    Ok(Envelope::new(s.t0, s.t_end, study.envelope_points))
+}
+
+/// Every run of `study`, in parallel on the current rayon pool, by run index, each reduced as
+/// [`run_point`] does and without its error on the grid: what a study's summary needs, with
+/// no journal (`ppctl study` keeps one, to resume).
+pub fn run_all(study: &Study) -> Result<Vec<RunRecord>, ScenarioError> {
+    use rayon::prelude::*;
+    let grid = envelope_grid(study)?;
+    let mut records: Vec<RunRecord> = (0..study.design.total())
+        .into_par_iter()
+        .map(|i| {
+            let mut r = run_point(study, &study.design.point(i), &grid);
+            r.e_on_grid = Vec::new();
+            r
+        })
+        .collect();
+    records.sort_by_key(|r| r.run);
+    Ok(records)
 }
 
 /// NaN written as `null` in JSON (which has no NaN), and read back as NaN.

@@ -400,19 +400,22 @@ def study(
     run: the varied keys, status, the metrics) and ``summary.json`` as a dict (needs pandas).
 
     ``set`` overrides keys: ``study.…`` keys change the study, others every run's scenario.
-    The files go to ``out``, or to a temporary folder removed afterwards; ``plots`` draws the
-    figures too. Raises :class:`ScenarioError` for bad input.
+    With ``out`` the study's files go there as ``ppctl study`` writes them (``plots`` draws the
+    figures too); without it nothing is written. Raises :class:`ScenarioError` for bad input.
     """
     import json
-    import tempfile
 
-    with tempfile.TemporaryDirectory(prefix="ppctl-study-") as tmp:
-        folder = os.fspath(out) if out is not None else os.path.join(tmp, "out")
-        _ppctl.study(os.fspath(study), folder, threads, set, plots)
-        runs = _read_csv(os.path.join(folder, "runs.csv"))
-        with open(os.path.join(folder, "summary.json"), encoding="utf-8") as f:
-            summary = json.load(f)
-        return runs, summary
+    if out is None:
+        import io
+
+        runs_csv, summary_json = _ppctl.study_tables(os.fspath(study), threads, set)
+        return _read_csv(io.StringIO(runs_csv)), json.loads(summary_json)
+    folder = os.fspath(out)
+    _ppctl.study(os.fspath(study), folder, threads, set, plots)
+    runs = _read_csv(os.path.join(folder, "runs.csv"))
+    with open(os.path.join(folder, "summary.json"), encoding="utf-8") as f:
+        summary = json.load(f)
+    return runs, summary
 
 
 def reproduce(out: Union[str, "os.PathLike[str]"] = "figures") -> str:

@@ -7,11 +7,10 @@
 //! atomically. `docs/studies.md` documents them.
 
 use crate::output::{create_dir, write_atomic};
-use crate::table::{Column, Table};
 use crate::BadInput;
 use anyhow::{bail, Context, Result};
-use ppctl_lab::study::summary::{quantiles, wilson, Quantiles, Rate};
-use ppctl_lab::study::{run_point, Envelope, RunRecord, Status, Study};
+use ppctl_lab::study::summary::{quantiles, Rate};
+use ppctl_lab::study::{envelope_grid, run_point, Envelope, RunRecord, Study};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -23,11 +22,9 @@ mod results;
 mod shard;
 
 use plots::write_figures;
-use results::{keep_worst, metric, write_results};
+use ppctl_lab::study::results::metric;
+use results::{keep_worst, write_results};
 pub use shard::{merge, shard_from, Shard};
-
-/// The metrics of `metrics.json`, in its order: the runs table's metric columns.
-const METRICS: [&str; 11] = ppctl_sim::metrics::Metrics::NAMES;
 
 /// What `study.json` says: which study the folder holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -357,15 +354,6 @@ impl Envelopes {
 }
 
 /// The envelope's time grid, from the base scenario's simulated interval.
-pub(super) fn envelope_grid(study: &Study) -> Result<Envelope> {
-    // Run 0 itself may be an error row; the grid only needs the interval.
-    let (_, built) = study
-        .scenario(&study.design.point(0))
-        .or_else(|_| study.nominal())?;
-    let s = built.settings;
-    Ok(Envelope::new(s.t0, s.t_end, study.envelope_points))
-}
-
 fn progress_bar(len: u64) -> indicatif::ProgressBar {
     use std::io::IsTerminal;
     if !std::io::stderr().is_terminal() {

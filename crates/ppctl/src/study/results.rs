@@ -1,71 +1,7 @@
 //! What a finished study writes: the runs table, the summary, the worst runs' trajectories.
 
 use super::*;
-
-/// The summary of a group of runs (the whole study, or one grid cell).
-#[derive(Debug, Serialize)]
-struct GroupSummary {
-    /// Runs by status.
-    status: BTreeMap<&'static str, u64>,
-    /// Runs that kept the funnel to the end.
-    funnel_kept: Rate,
-    /// Quantiles of every metric.
-    metrics: BTreeMap<&'static str, Quantiles>,
-}
-
-/// `summary.json`.
-#[derive(Debug, Serialize)]
-struct Summary {
-    study: String,
-    scenario: String,
-    runs: u64,
-    axes: Vec<String>,
-    all: GroupSummary,
-    /// One per grid cell, when the study has grid axes.
-    cells: Vec<CellSummary>,
-    worst: Option<Worst>,
-    /// Seconds this invocation took (none for a merge); kept out of the runs files so that
-    /// they compare byte for byte.
-    wall_seconds: Option<f64>,
-}
-
-#[derive(Debug, Serialize)]
-struct CellSummary {
-    values: BTreeMap<String, toml::Value>,
-    summary: GroupSummary,
-}
-
-/// The run with the smallest funnel margin (or the first to leave the funnel), and how to
-/// replay it.
-#[derive(Debug, Serialize)]
-struct Worst {
-    run: u64,
-    status: &'static str,
-    reason: Option<String>,
-    values: BTreeMap<String, toml::Value>,
-    min_funnel_margin: Option<f64>,
-    replay: String,
-}
-
-pub(super) fn metric(r: &RunRecord, name: &str) -> Option<f64> {
-    r.metrics.as_ref()?.get(name)
-}
-
-fn group(records: &[&RunRecord]) -> GroupSummary {
-    let mut status = BTreeMap::new();
-    for r in records {
-        *status.entry(r.status.as_str()).or_insert(0) += 1;
-    }
-    let kept = records.iter().filter(|r| r.funnel_kept()).count() as u64;
-    GroupSummary {
-        status,
-        funnel_kept: wilson(kept, records.len() as u64),
-        metrics: METRICS
-            .iter()
-            .map(|&m| (m, quantiles(records.iter().map(|r| metric(r, m)))))
-            .collect(),
-    }
-}
+use ppctl_lab::study::results::{runs_table, summary, worst_first, Summary};
 
 pub(super) fn write_results(
     study: &Study,
@@ -79,56 +15,7 @@ pub(super) fn write_results(
     let table = runs_table(&keys, records)?;
     crate::table::write_csv(&out.join("runs.csv"), &table)?;
     crate::table::write_parquet(&out.join("runs.parquet"), &table)?;
-
-    let all: Vec<&RunRecord> = records.iter().collect();
-    let values_of = |r: &RunRecord| -> BTreeMap<String, toml::Value> {
-        keys.iter().cloned().zip(r.values.iter().cloned()).collect()
-    };
-    let runs_per_cell = study.design.runs;
-    let cells = if study.design.cells() > 1 {
-        records
-            .chunks(runs_per_cell as usize)
-            .map(|chunk| {
-                let group_records: Vec<&RunRecord> = chunk.iter().collect();
-                let grid_only: BTreeMap<String, toml::Value> = values_of(&chunk[0])
-                    .into_iter()
-                    .filter(|(k, _)| is_grid(study, k))
-                    .collect();
-                CellSummary {
-                    values: grid_only,
-                    summary: group(&group_records),
-                }
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
-    let worst = worst_first(records).into_iter().next().map(|r| {
-        let point = study.design.point(r.run);
-        let sets: Vec<String> = study
-            .replay_sets(&point)
-            .iter()
-            .map(|s| format!("--set '{s}'"))
-            .collect();
-        Worst {
-            run: r.run,
-            status: r.status.as_str(),
-            reason: r.reason.clone(),
-            values: values_of(r),
-            min_funnel_margin: metric(r, "min_funnel_margin"),
-            replay: format!("ppctl run {} {}", study.scenario_origin, sets.join(" ")),
-        }
-    });
-    let summary = Summary {
-        study: study.origin.clone(),
-        scenario: study.scenario_origin.clone(),
-        runs: records.len() as u64,
-        axes: keys.clone(),
-        all: group(&all),
-        cells,
-        worst,
-        wall_seconds,
-    };
+    let summary = summary(study, records, wall_seconds);
     let json = serde_json::to_string_pretty(&summary)?;
     write_atomic(&out.join("summary.json"), json.as_bytes())?;
     write_atomic(&out.join("summary.md"), summary_md(&summary).as_bytes())?;
@@ -137,75 +24,6 @@ pub(super) fn write_results(
         write_figures(study, records, envelope, out)?;
     }
     Ok(())
-}
-
-pub(super) fn is_grid(study: &Study, key: &str) -> bool {
-    study
-        .design
-        .axes
-        .iter()
-        .any(|(k, a)| k == key && matches!(a, ppctl_lab::study::axis::Axis::Grid(_)))
-}
-
-/// The runs table: `run`, `seed`, one column per axis, `status`, `reason`, `funnel_left_at`,
-/// the metrics, `steps`.
-fn runs_table(keys: &[String], records: &[RunRecord]) -> Result<Table> {
-    let mut t = Table::new();
-    t.push_column("run", Column::U64(records.iter().map(|r| r.run).collect()))?;
-    t.push_column(
-        "seed",
-        Column::U64(records.iter().map(|r| r.seed).collect()),
-    )?;
-    for (a, key) in keys.iter().enumerate() {
-        let values: Vec<&toml::Value> = records.iter().map(|r| &r.values[a]).collect();
-        let column = if values
-            .iter()
-            .all(|v| matches!(v, toml::Value::Float(_) | toml::Value::Integer(_)))
-        {
-            Column::F64(
-                values
-                    .iter()
-                    .map(|v| v.as_float().or(v.as_integer().map(|i| i as f64)))
-                    .collect(),
-            )
-        } else {
-            Column::Str(
-                values
-                    .iter()
-                    .map(|v| v.as_str().map_or_else(|| v.to_string(), str::to_string))
-                    .collect(),
-            )
-        };
-        t.push_column(key, column)?;
-    }
-    t.push_column(
-        "status",
-        Column::Str(records.iter().map(|r| r.status.as_str().into()).collect()),
-    )?;
-    t.push_column(
-        "reason",
-        Column::Str(
-            records
-                .iter()
-                .map(|r| r.reason.clone().unwrap_or_default())
-                .collect(),
-        ),
-    )?;
-    t.push_column(
-        "funnel_left_at",
-        Column::F64(records.iter().map(|r| r.funnel_left_at).collect()),
-    )?;
-    for m in METRICS {
-        t.push_column(
-            m,
-            Column::F64(records.iter().map(|r| metric(r, m)).collect()),
-        )?;
-    }
-    t.push_column(
-        "steps",
-        Column::U64(records.iter().map(|r| r.steps).collect()),
-    )?;
-    Ok(t)
 }
 
 /// A number for the summary's tables: five significant figures, `—` for none.
@@ -295,27 +113,6 @@ fn summary_md(s: &Summary) -> String {
         );
     }
     md
-}
-
-/// The runs from worst to best: an error first, then the earliest to leave the funnel, then
-/// the smallest funnel margin; ties by run index.
-pub(super) fn worst_first(records: &[RunRecord]) -> Vec<&RunRecord> {
-    let key = |r: &RunRecord| {
-        (
-            r.status != Status::Error,
-            r.funnel_left_at.unwrap_or(f64::INFINITY),
-            metric(r, "min_funnel_margin").unwrap_or(f64::NEG_INFINITY),
-        )
-    };
-    let mut order: Vec<&RunRecord> = records.iter().collect();
-    order.sort_by(|a, b| {
-        let (ka, kb) = (key(a), key(b));
-        ka.0.cmp(&kb.0)
-            .then(ka.1.total_cmp(&kb.1))
-            .then(ka.2.total_cmp(&kb.2))
-            .then(a.run.cmp(&b.run))
-    });
-    order
 }
 
 /// `--keep-trajectories K`: the K worst runs run again (each is deterministic) and their
