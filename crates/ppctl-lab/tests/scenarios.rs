@@ -154,6 +154,8 @@ fn parameters_give_the_trajectory_of_the_numbers_they_name_bit_for_bit() {
             short,
             "plant.f=\"-2*x2 - 10*sin(x1)\"",
             "disturbance.d=\"3*sin(2*pi*t)\"",
+            // Parameters no expression reads are refused: they would change nothing.
+            "parameters=",
         ],
     ));
     for col in ["x1", "x2", "e", "mu", "u"] {
@@ -166,7 +168,12 @@ fn parameters_give_the_trajectory_of_the_numbers_they_name_bit_for_bit() {
     ));
     let literal = run(&load(
         "one-link-expression.toml",
-        &[short, "disturbance.d=4*sin(2*pi*t)"],
+        &[
+            short,
+            "disturbance.d=4*sin(2*pi*t)",
+            "parameters.amp=",
+            "parameters.freq=",
+        ],
     ));
     assert!(max_difference(&louder, &named, "u") > 1e-3);
     assert_eq!(max_difference(&louder, &literal, "u"), 0.0);

@@ -153,6 +153,70 @@ fn actuator(a: &Actuator) -> Result<AnyActuator<f64>, CoreError> {
     })
 }
 
+/// Refuses every parameter that no expression reads: setting it would leave the run unchanged
+/// (a typo in `--set parameters.NAME` or a study's axis would otherwise pass unnoticed).
+fn unread_parameters(c: &mut Checker, s: &Spec, state_vars: &[String]) {
+    let names: Vec<&str> = s.parameters.keys().map(String::as_str).collect();
+    let mut expressions = vec![
+        (
+            "disturbance.d",
+            s.disturbance.d.as_str(),
+            state_vars.to_vec(),
+        ),
+        (
+            "reference.yd",
+            s.reference.yd.as_str(),
+            vec!["t".to_string()],
+        ),
+    ];
+    if let PlantModel::Chain { f, .. } = &s.plant.model {
+        expressions.push(("plant.f", f.as_str(), state_vars.to_vec()));
+    }
+    // Each expression read with the parameters as variables, to see which it uses; if one does
+    // not parse, that is reported where it is parsed for the loop, and nothing is known here.
+    let read: Option<Vec<Expr>> = expressions
+        .iter()
+        .map(|(_, text, vars)| {
+            let all: Vec<&str> = vars
+                .iter()
+                .map(String::as_str)
+                .chain(names.iter().copied())
+                .collect();
+            Expr::parse(text, &all).ok()
+        })
+        .collect();
+    let Some(read) = read else {
+        return;
+    };
+    let used: Vec<&str> = names
+        .iter()
+        .copied()
+        .filter(|n| read.iter().any(|e| e.uses(n)))
+        .collect();
+    for (name, v) in &s.parameters {
+        if used.contains(&name.as_str()) {
+            continue;
+        }
+        let hint = super::nearest(name, used.iter().copied())
+            .map(|n| format!("; did you mean `parameters.{n}`?"))
+            .unwrap_or_default();
+        let keys: Vec<&str> = expressions.iter().map(|(k, ..)| *k).collect();
+        let read = if used.is_empty() {
+            "none".to_string()
+        } else {
+            used.join(", ")
+        };
+        c.fail(
+            format!("parameters.{name}"),
+            toml::Value::Float(*v),
+            format!(
+                "is read by no expression ({}), so it would change nothing{hint} (read: {read})",
+                keys.join(", ")
+            ),
+        );
+    }
+}
+
 /// Builds the loop of a resolved scenario; checks the expressions and the initial point.
 pub fn build(s: &Spec) -> Result<Built, Vec<Problem>> {
     let mut c = Checker::default();
@@ -219,6 +283,7 @@ pub fn build(s: &Spec) -> Result<Built, Vec<Problem>> {
             None
         }
     };
+    unread_parameters(&mut c, s, &state_vars);
     let (Some(plant), Some(d), Some(reference), Some(ctrl), Some(act)) =
         (plant, d, reference, ctrl, act)
     else {
@@ -414,14 +479,16 @@ mod tests {
             -12.0 * ppctl_sim::trig::sin(1.0)
         );
         assert_eq!(l.disturbance.value(2.0, &[0.0, 0.0]), -1.0);
-        // A parameter the file does not define is refused, with the nearest one named: a typo
-        // would otherwise add a parameter nothing reads and leave the run unchanged.
+        // A parameter no expression reads is refused, with the nearest one named: a typo in
+        // --set would otherwise add a parameter and leave the run unchanged.
         let err = Scenario::parse(&text, "test.toml", &["parameters.ampp=3".to_string()])
+            .unwrap()
+            .build()
             .err()
             .unwrap()
             .to_string();
         assert!(
-            err.contains("parameters.ampp = (not defined): the scenario defines no parameter `ampp`; did you mean `parameters.amp`? (defined: a, amp)"),
+            err.contains("parameters.ampp = 3.0: is read by no expression (disturbance.d, reference.yd, plant.f), so it would change nothing; did you mean `parameters.amp`? (read: a, amp)"),
             "{err}"
         );
     }

@@ -6,7 +6,7 @@
 
 use super::error::Problem;
 use super::key::repr as entry_repr;
-use super::{nearest, resolve};
+use super::resolve;
 
 /// Applies every `key=value` of `sets` in order; returns every problem found.
 pub fn apply_sets<S: AsRef<str>>(tree: &mut toml::Table, sets: &[S]) -> Result<(), Vec<Problem>> {
@@ -53,11 +53,11 @@ pub fn apply_set(tree: &mut toml::Table, set: &str) -> Result<(), Problem> {
 ///
 /// # Errors
 ///
-/// A [`Problem`] naming the key: a path with an empty part; a `parameters.NAME` the tree does
-/// not define (a typo would otherwise add a parameter that nothing reads); a path through a
-/// value that is neither a table nor an array; an index that is not a number or beyond the
-/// array (the message gives its length); the removal of an array element. Every other key is
-/// checked when the tree is resolved, where an unknown one is refused with the nearest known.
+/// A [`Problem`] naming the key: a path with an empty part; a path through a value that is
+/// neither a table nor an array; an index that is not a number or beyond the array (the
+/// message gives its length); the removal of an array element. Every other key is checked
+/// when the tree is resolved, where an unknown one is refused with the nearest known, and when
+/// it is built, where a parameter no expression reads is refused.
 pub fn set_value(
     tree: &mut toml::Table,
     key: &str,
@@ -70,9 +70,6 @@ pub fn set_value(
             value: key.to_string(),
             message: "the key is empty or has an empty part".into(),
         });
-    }
-    if parts[0] == "parameters" {
-        undefined_parameter(tree, &parts, key)?;
     }
     if let Some(i) = missing_array(tree, &parts) {
         let array = parts[..i].join(".");
@@ -151,37 +148,6 @@ pub fn set_value(
         };
     }
     unreachable!("the last part returns")
-}
-
-/// A `parameters.NAME` path must name a parameter the scenario defines: `[parameters]` says
-/// which names the expressions use, and a new one would change nothing.
-fn undefined_parameter(tree: &toml::Table, parts: &[&str], key: &str) -> Result<(), Problem> {
-    let defined: Vec<&str> = match tree.get("parameters") {
-        Some(toml::Value::Table(t)) => t.keys().map(String::as_str).collect(),
-        _ => Vec::new(),
-    };
-    let Some(name) = parts.get(1) else {
-        return Ok(());
-    };
-    if defined.contains(name) {
-        return Ok(());
-    }
-    let hint = nearest(name, defined.iter().copied())
-        .map(|n| format!("did you mean `parameters.{n}`? "))
-        .unwrap_or_default();
-    Err(Problem {
-        key: key.to_string(),
-        value: "(not defined)".into(),
-        message: if defined.is_empty() {
-            "the scenario has no [parameters]: a parameter must be defined in the file, where the expressions that use it are"
-                .into()
-        } else {
-            format!(
-                "the scenario defines no parameter `{name}`; {hint}(defined: {})",
-                defined.join(", ")
-            )
-        },
-    })
 }
 
 /// A table or an array the path walks through.
@@ -299,15 +265,6 @@ mod tests {
             Some(toml::Value::Float(0.5)),
         )
         .unwrap();
-        let p = set_value(&mut t, "parameters.a", Some(toml::Value::Float(1e300))).unwrap_err();
-        assert!(p.message.contains("has no [parameters]"), "{}", p.message);
-        t.insert(
-            "parameters".into(),
-            toml::Value::Table(toml::Table::from_iter([(
-                "a".to_string(),
-                toml::Value::Float(1.0),
-            )])),
-        );
         set_value(&mut t, "parameters.a", Some(toml::Value::Float(1e300))).unwrap();
         let s = Scenario::from_tree(t, "test.toml").unwrap();
         assert_eq!(s.spec.plant.initial_state, [5.0, 0.5]);
