@@ -248,3 +248,16 @@ fn the_controller_keeps_the_nominal_slope_when_the_plant_is_drawn() {
         );
     }
 }
+
+/// An axis over a parameter no expression reads is refused before any run: it would vary
+/// nothing.
+#[test]
+fn an_axis_over_a_parameter_nothing_reads_is_refused() {
+    let text = "scenario = \"one-link-expression.toml\"\n[study]\nruns = 2\n[study.vary]\n\"parameters.muu\" = { uniform = [1.0, 2.0] }\n";
+    let err = Study::parse(text, "s.toml", scenarios(), &[]).unwrap_err();
+    let p = problems(err);
+    assert!(
+        p.iter().any(|(k, m)| k == "parameters.muu" && m.contains("read by no expression")),
+        "{p:?}"
+    );
+}
