@@ -257,7 +257,8 @@ fn an_axis_over_a_parameter_nothing_reads_is_refused() {
     let err = Study::parse(text, "s.toml", scenarios(), &[]).unwrap_err();
     let p = problems(err);
     assert!(
-        p.iter().any(|(k, m)| k == "parameters.muu" && m.contains("read by no expression")),
+        p.iter().any(|(k, m)| k.contains("parameters.muu")
+            && m.contains("parameters.muu = 1.5: is read by no expression")),
         "{p:?}"
     );
 }
