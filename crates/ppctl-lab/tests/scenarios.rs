@@ -195,3 +195,48 @@ fn an_indexed_set_changes_one_element() {
         "{err}"
     );
 }
+
+/// Without `dt` or `record_interval`, a sampled run takes ones that fit its period; one noise
+/// level stands for every state; the hint in `third-order-sampled.toml` works as written.
+#[test]
+fn sampling_chooses_the_steps_it_can() {
+    let sim = |sets: &[&str]| load("paper-proposed.toml", sets).spec.simulation;
+    let unset = ["simulation.dt=", "simulation.record_interval="];
+    // 50 Hz: the record interval becomes the period, the step stays.
+    let s = sim(&[unset[0], unset[1], "sampled.rate=50"]);
+    assert_eq!((s.dt, s.record_interval), (1e-4, 0.02));
+    // 300 Hz: the step becomes the largest up to 1e-4 that divides 1/300; 0.01 fits.
+    let s = sim(&[unset[0], unset[1], "sampled.rate=300"]);
+    assert_eq!(s.dt, (1.0 / 300.0) / 34.0);
+    assert_eq!(s.record_interval, 0.01);
+    // 1 kHz: both keep their defaults exactly, so a rate that fits keeps its results.
+    let s = sim(&[unset[0], unset[1], "sampled.rate=1000"]);
+    assert_eq!((s.dt, s.record_interval), (1e-4, 0.01));
+    // Without [sampled] nothing changes.
+    let s = sim(&unset);
+    assert_eq!((s.dt, s.record_interval), (1e-4, 0.01));
+    // One noise level for every state.
+    let s = load(
+        "paper-proposed.toml",
+        &["sampled.rate=1000", "sampled.noise_std=1e-3"],
+    );
+    assert_eq!(s.spec.sampled.unwrap().noise_std, [1e-3, 1e-3]);
+    // The file's hint: the continuous design at 100 kHz.
+    let hint = load(
+        "third-order-sampled.toml",
+        &[
+            "sampled.rate=1e5",
+            "sampled.noise_std=[]",
+            "simulation.duration=0.5",
+        ],
+    );
+    assert_eq!(hint.spec.simulation.dt, 1e-5);
+    run(&hint);
+    // 30 Hz builds too (the run may leave its funnel: the filters are marginal that slow).
+    load(
+        "paper-proposed.toml",
+        &[unset[0], unset[1], "sampled.rate=30"],
+    )
+    .build()
+    .unwrap();
+}

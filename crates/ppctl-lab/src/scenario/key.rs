@@ -43,7 +43,7 @@ pub enum Len {
     Inner,
     /// Between these, inclusive.
     Between(usize, usize),
-    /// $n$, or none at all.
+    /// $n$, or none at all; one number stands for $n$ copies of it.
     OrderOrEmpty,
 }
 
@@ -66,7 +66,7 @@ impl Len {
             Len::Order => "n".into(),
             Len::Inner => "n − 1".into(),
             Len::Between(lo, hi) => format!("{lo}..={hi}"),
-            Len::OrderOrEmpty => "n or no".into(),
+            Len::OrderOrEmpty => "n, one or no".into(),
         }
     }
 }
@@ -610,6 +610,15 @@ fn checked(c: &mut Checker, path: &str, key: &Key, v: Value, n: usize) -> Option
         }
         Type::Choice(names) => choice(c, path, v, names),
         Type::NumbersOrInitial(_) if v.as_str() == Some("initial") => Some(v),
+        // One number for every state.
+        Type::Numbers(Len::OrderOrEmpty) if as_number(&v).is_some() => numbers(
+            c,
+            path,
+            key,
+            &Value::Array(vec![v; n]),
+            Len::OrderOrEmpty,
+            n,
+        ),
         Type::Numbers(len) | Type::NumbersOrInitial(len) => numbers(c, path, key, &v, len, n),
     };
     (c.problems.len() == problems).then_some(out).flatten()

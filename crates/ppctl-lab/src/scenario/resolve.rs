@@ -63,6 +63,29 @@ pub fn resolve_tree(tree: &toml::Table) -> Result<toml::Table, Vec<Problem>> {
             );
         }
     }
+    let plant_table = section(&mut c, &input, "plant", true);
+    let n = plant(&mut c, plant_table, &mut ctx);
+    // [sampled] before [simulation]: the step and the record interval default to ones that fit
+    // its period. Its noise has one entry per state, so it needs the order.
+    let sampled = input
+        .contains_key("sampled")
+        .then(|| section(&mut c, &input, "sampled", false));
+    let sampled_read = match (sampled, n) {
+        (Some(s), Some(n)) => {
+            ctx.n = n;
+            read_section(
+                &mut c,
+                "sampled",
+                s,
+                &[sections::SAMPLED],
+                &[],
+                "",
+                &mut ctx,
+            );
+            true
+        }
+        _ => false,
+    };
     let simulation = section(&mut c, &input, "simulation", false);
     read_section(
         &mut c,
@@ -74,9 +97,10 @@ pub fn resolve_tree(tree: &toml::Table) -> Result<toml::Table, Vec<Problem>> {
         &mut ctx,
     );
     check_simulation(&mut c, &ctx);
+    if sampled_read {
+        check_sampling(&mut c, &ctx);
+    }
 
-    let plant_table = section(&mut c, &input, "plant", true);
-    let n = plant(&mut c, plant_table, &mut ctx);
     let parameters = section(&mut c, &input, "parameters", false);
     check_parameters(&mut c, &parameters, n);
     if !parameters.is_empty() {
@@ -106,24 +130,9 @@ pub fn resolve_tree(tree: &toml::Table) -> Result<toml::Table, Vec<Problem>> {
     let actuator_table = section(&mut c, &input, "actuator", false);
     actuator(&mut c, actuator_table, &mut ctx);
     let controller = section(&mut c, &input, "controller", true);
-    let sampled = input
-        .contains_key("sampled")
-        .then(|| section(&mut c, &input, "sampled", false));
     if let Some(n) = n {
         ctx.n = n;
         self::controller(&mut c, controller, &mut ctx);
-        if let Some(s) = sampled {
-            read_section(
-                &mut c,
-                "sampled",
-                s,
-                &[sections::SAMPLED],
-                &[],
-                "",
-                &mut ctx,
-            );
-            check_sampling(&mut c, &ctx);
-        }
     }
     match input.get("compare") {
         None => {}

@@ -17,14 +17,24 @@ pub const SIMULATION: &[Key] = &[
     Key::new("integrator", Type::Choice(&["rk4", "euler", "dopri5"]),
         "`rk4` (classical Runge–Kutta), `euler` (explicit Euler), `dopri5` (Dormand–Prince 5(4), adaptive, dense output)")
         .default(Lit::Str("rk4")),
-    Key::number("dt", 1e-4, Range::Positive, "step of `rk4` and `euler` (s)"),
+    Key::new("dt", Type::Number, "step of `rk4` and `euler` (s)")
+        .rule(
+            "`1e-4`; with `[sampled]`, the largest step up to `1e-4` that divides $T_s$",
+            sampled_step,
+        )
+        .range(Range::Positive),
     Key::number("rtol", 1e-8, Range::Positive, "relative tolerance of `dopri5`"),
     Key::number("atol", 1e-10, Range::Positive, "absolute tolerance of `dopri5`"),
     Key::number("h_min", 1e-12, Range::NonNegative, "smallest step of `dopri5` (s), below `duration`; below it the run stops with `StepSizeTooSmall`"),
     Key::new("max_steps", Type::Integer, "step limit of `dopri5`; beyond it the run stops with `TooManySteps`")
         .default(Lit::Int(10_000_000))
         .range(Range::Integers(1, u64::MAX)),
-    Key::number("record_interval", 0.01, Range::Positive, "interval between recorded samples (s), at most `duration`; a whole number of `dt` for fixed-step methods"),
+    Key::new("record_interval", Type::Number, "interval between recorded samples (s), at most `duration`; a whole number of `dt` for fixed-step methods")
+        .rule(
+            "`0.01`; with `[sampled]`, the smallest multiple of $T_s$ from `0.01`",
+            sampled_record_interval,
+        )
+        .range(Range::Positive),
 ];
 
 /// `[plant]` keys every kind reads, before its own; `initial_state` is read after them, once
@@ -240,13 +250,45 @@ pub const FUZZY: &[Key] = &[
 pub const SAMPLED: &[Key] = &[
     Key::new("rate", Type::Number, "controller rate (Hz), $T_s = 1/\\text{rate}$: at most `duration`, a whole number of `simulation.dt` (fixed-step methods), dividing `record_interval`")
         .range(Range::Positive),
-    Key::new("noise_std", Type::Numbers(Len::OrderOrEmpty), "standard deviation of white Gaussian noise on each measured state")
+    Key::new("noise_std", Type::Numbers(Len::OrderOrEmpty), "standard deviation of white Gaussian noise on each measured state; one number for every state")
         .default(Lit::Nums(&[]))
         .range(Range::NonNegative),
     Key::new("seed", Type::Integer, "noise seed: the same seed gives identical results")
         .default(Lit::Int(0))
         .range(Range::Integers(0, i64::MAX as u64)),
 ];
+
+/// The sampling interval $T_s = 1/\text{rate}$ of a valid `[sampled]`, if there is one.
+fn sampling_interval(c: &Context) -> Option<f64> {
+    let rate = c.num("sampled.rate");
+    (rate.is_finite() && rate > 0.0).then(|| 1.0 / rate)
+}
+
+/// Whether `x` is a whole number (at least one) of `unit`, within $10^{-9}$ relative.
+fn divides(unit: f64, x: f64) -> bool {
+    let m = (x / unit).round();
+    m >= 1.0 && (x - m * unit).abs() <= 1e-9 * x
+}
+
+/// `simulation.dt`: `1e-4`, or with `[sampled]` the largest step up to it that divides $T_s$
+/// (`1e-4` itself where it does, so that a rate that fits keeps its results).
+fn sampled_step(c: &Context) -> Value {
+    const STEP: f64 = 1e-4;
+    Value::Float(match sampling_interval(c) {
+        Some(ts) if !divides(STEP, ts) => ts / (ts / STEP).ceil(),
+        _ => STEP,
+    })
+}
+
+/// `simulation.record_interval`: `0.01`, or with `[sampled]` the smallest multiple of $T_s$
+/// from it (`0.01` itself where $T_s$ divides it).
+fn sampled_record_interval(c: &Context) -> Value {
+    const RECORD: f64 = 0.01;
+    Value::Float(match sampling_interval(c) {
+        Some(ts) if !divides(ts, RECORD) => ts * (RECORD / ts).ceil(),
+        _ => RECORD,
+    })
+}
 
 /// The default slope a controller divides by: the dead-zone's, else 1.
 pub fn nominal_slope(c: &Context) -> Value {
