@@ -164,3 +164,34 @@ fn bad_comparisons_exit_2_naming_the_problem() {
         let _ = std::fs::remove_dir_all(&out);
     }
 }
+
+/// A plant of the user's own with a symmetric log funnel and no `transform` written: every
+/// kind that fits runs, Qiu's law in the scenario's funnel (it used to refuse the log keys).
+#[test]
+fn compare_runs_every_kind_on_a_users_own_plant() {
+    let dir = scratch("vdp");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("vdp.toml");
+    std::fs::write(
+        &path,
+        "[simulation]\nduration = 2.0\n[plant]\nkind = \"chain\"\norder = 2\n\
+         f = \"(1 - x1^2)*x2 - x1\"\ninitial_state = [0.5, 0.0]\n[reference]\nyd = \"0\"\n\
+         [actuator]\nkind = \"dead-zone\"\nslope = 1.0\nright = 0.2\nleft = 0.2\n\
+         [controller]\nkind = \"proposed\"\nts = 3.0\n[controller.funnel]\nlower0 = -1.0\n\
+         lower_inf = -0.05\nupper0 = 1.0\nupper_inf = 0.05\npaper_ordering = false\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = ppctl(&[
+        "compare",
+        path.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let csv = std::fs::read_to_string(out.join("comparison.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 9, "{csv}");
+    let qiu = std::fs::read_to_string(out.join("qiu").join("metrics.json")).unwrap();
+    assert!(qiu.contains("\"transform\": \"log\""), "{qiu}");
+}
