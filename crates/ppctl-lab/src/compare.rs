@@ -16,7 +16,7 @@
 //! ```
 //!
 //! Entry `NAME`'s `[controller]` table is made by
-//! [`table_for`](crate::scenario::controllers::table_for), as a study's are:
+//! [`table_for`], as a study's are:
 //! 1. the scenario's `ts`, `slope` and `[controller.funnel]` as resolved with the common
 //!    overrides (so that every entry is judged by the scenario's funnel and preset time and
 //!    knows its nominal slope), with `kind` set, and the rest of the scenario's `[controller]`

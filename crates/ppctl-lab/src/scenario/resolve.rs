@@ -1,5 +1,5 @@
 //! Resolution: a scenario's TOML tree read section by section by the key declarations
-//! ([`sections`](super::sections), [`controllers`](super::controllers)), every default filled,
+//! ([`sections`], [`controllers`]), every default filled,
 //! every range and every rule across keys checked, into a typed [`Spec`].
 
 use super::controllers::{self, kind_of, COMMON};
@@ -8,6 +8,7 @@ use super::key::{read_keys, refuse_the_rest, repr, Checker, Context, Key};
 use super::sections::{self, of_kind};
 use super::spec::Spec;
 use ppctl_sim::expr;
+use serde::Deserialize;
 use toml::Value;
 
 /// The sections a scenario may have, in the order they are read.
@@ -37,8 +38,6 @@ pub fn resolve(tree: &toml::Table) -> Result<Spec, Vec<Problem>> {
     })
 }
 
-use serde::Deserialize;
-
 /// The resolved tree: `tree` with every default written in, numbers as floats.
 pub fn resolve_tree(tree: &toml::Table) -> Result<toml::Table, Vec<Problem>> {
     let mut c = Checker::default();
@@ -67,35 +66,14 @@ pub fn resolve_tree(tree: &toml::Table) -> Result<toml::Table, Vec<Problem>> {
     let n = plant(&mut c, plant_table, &mut ctx);
     // [sampled] before [simulation]: the step and the record interval default to ones that fit
     // its period. Its noise has one entry per state, so it needs the order.
-    let sampled = input
-        .contains_key("sampled")
-        .then(|| section(&mut c, &input, "sampled", false));
-    let sampled_read = match (sampled, n) {
-        (Some(s), Some(n)) => {
-            ctx.n = n;
-            read_section(
-                &mut c,
-                "sampled",
-                s,
-                &[sections::SAMPLED],
-                &[],
-                "",
-                &mut ctx,
-            );
+    let sampled_read = match (input.get("sampled"), n) {
+        (Some(_), Some(_)) => {
+            plain(&mut c, &input, "sampled", sections::SAMPLED, &mut ctx);
             true
         }
         _ => false,
     };
-    let simulation = section(&mut c, &input, "simulation", false);
-    read_section(
-        &mut c,
-        "simulation",
-        simulation,
-        &[sections::SIMULATION],
-        &[],
-        "",
-        &mut ctx,
-    );
+    plain(&mut c, &input, "simulation", sections::SIMULATION, &mut ctx);
     check_simulation(&mut c, &ctx);
     if sampled_read {
         check_sampling(&mut c, &ctx);
@@ -107,31 +85,18 @@ pub fn resolve_tree(tree: &toml::Table) -> Result<toml::Table, Vec<Problem>> {
         ctx.resolved
             .insert("parameters".into(), Value::Table(parameters));
     }
-    let reference = section(&mut c, &input, "reference", false);
-    read_section(
+    plain(&mut c, &input, "reference", sections::REFERENCE, &mut ctx);
+    plain(
         &mut c,
-        "reference",
-        reference,
-        &[sections::REFERENCE],
-        &[],
-        "",
-        &mut ctx,
-    );
-    let disturbance = section(&mut c, &input, "disturbance", false);
-    read_section(
-        &mut c,
+        &input,
         "disturbance",
-        disturbance,
-        &[sections::DISTURBANCE],
-        &[],
-        "",
+        sections::DISTURBANCE,
         &mut ctx,
     );
     let actuator_table = section(&mut c, &input, "actuator", false);
     actuator(&mut c, actuator_table, &mut ctx);
     let controller = section(&mut c, &input, "controller", true);
-    if let Some(n) = n {
-        ctx.n = n;
+    if n.is_some() {
         self::controller(&mut c, controller, &mut ctx);
     }
     match input.get("compare") {
@@ -193,7 +158,13 @@ fn read_section(
     refuse_the_rest(c, path, &input, &read, others, &what);
 }
 
-/// `[plant]`; returns the order, when it is known.
+/// A table of one kind only: its keys read from `input`'s table `name`, the rest refused.
+fn plain(c: &mut Checker, input: &toml::Table, name: &str, keys: &[Key], ctx: &mut Context) {
+    let table = section(c, input, name, false);
+    read_section(c, name, table, &[keys], &[], "", ctx);
+}
+
+/// `[plant]`; returns the order (and sets `ctx.n`), when it is known.
 fn plant(c: &mut Checker, mut input: toml::Table, ctx: &mut Context) -> Option<usize> {
     let before = c.problems.len();
     read_keys(c, "plant", &mut input, &[sections::PLANT_KIND], ctx);
