@@ -240,3 +240,25 @@ fn sampling_chooses_the_steps_it_can() {
     .build()
     .unwrap();
 }
+
+/// A sampled run warns where a bandwidth of the law's own dynamics is fast for its period.
+#[test]
+fn a_filter_too_fast_for_the_rate_is_warned_of_and_only_then() {
+    assert!(load("third-order-sampled.toml", &[]).warnings().is_empty());
+    assert!(
+        load("paper-proposed.toml", &[]).warnings().is_empty(),
+        "continuous"
+    );
+    let w = load(
+        "paper-proposed.toml",
+        &["sampled.rate=50", "simulation.record_interval="],
+    )
+    .warnings();
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].contains("controller.tau[0] = 20 at sampled.rate = 50"),
+        "{w:?}"
+    );
+    let w = load("paper-proposed.toml", &["sampled.rate=200"]).warnings();
+    assert!(w.is_empty(), "20 × 1/200 = 0.1: {w:?}");
+}

@@ -23,6 +23,9 @@ pub fn default_out(scenario: &Path) -> PathBuf {
 pub fn check(path: &Path, sets: &[String]) -> Result<()> {
     let scenario = Scenario::load(path, sets)?;
     scenario.build()?;
+    for w in scenario.warnings() {
+        eprintln!("warning: {w}");
+    }
     println!("# {}: valid; every key with its value:", scenario.origin);
     print!("{}", scenario.to_toml());
     Ok(())
@@ -122,6 +125,9 @@ pub fn run(
     verify_threshold: Option<f64>,
 ) -> Result<()> {
     let scenario = Scenario::load(path, sets)?;
+    for w in scenario.warnings() {
+        eprintln!("warning: {w}");
+    }
     let mut built = scenario.build()?;
     let out = out.map_or_else(|| default_out(path), Path::to_path_buf);
     // An output folder that cannot be made is bad input, found before the run.

@@ -189,6 +189,29 @@ const RUNS: &[RunCase] = &[
         ..RunCase::NONE
     },
     RunCase {
+        name: "a_filter_too_fast_for_its_sampling_rate_is_warned_of",
+        args: &[&[
+            "check",
+            "{scenarios}/paper-proposed.toml",
+            "--set",
+            "sampled.rate=50",
+            "--set",
+            "simulation.record_interval=",
+        ]],
+        stderr: &[
+            "warning:",
+            "controller.tau[0] = 20 at sampled.rate = 50 gives controller.tau[0]·Ts = 0.400 > 0.2",
+        ],
+        stdout: &["record_interval = 0.02"],
+        ..RunCase::NONE
+    },
+    RunCase {
+        name: "a_rate_that_fits_its_filters_gives_no_warning",
+        args: &[&["check", "{scenarios}/third-order-sampled.toml"]],
+        stdout: &["dt = 0.0001", "record_interval = 0.01"],
+        ..RunCase::NONE
+    },
+    RunCase {
         name: "a_typo_in_a_parameter_is_refused",
         args: &[&[
             "run",

@@ -60,6 +60,42 @@ impl Scenario {
         })
     }
 
+    /// What is valid but likely not meant, one sentence each: in a sampled run, a bandwidth
+    /// of the law's internal dynamics $\omega$ with $\omega T_s > 0.2$, where forward Euler
+    /// over a period turns marginal (it is unstable from 2).
+    pub fn warnings(&self) -> Vec<String> {
+        let Some(sampled) = &self.spec.sampled else {
+            return Vec::new();
+        };
+        let ts = 1.0 / sampled.rate;
+        let c = &self.spec.controller;
+        let mut out = Vec::new();
+        for key in c.kind.law().bandwidths {
+            let values = c
+                .numbers(key)
+                .or_else(|| c.number(key).map(|v| vec![v]))
+                .unwrap_or_default();
+            for (i, w) in values.iter().enumerate() {
+                if w * ts > 0.2 {
+                    let name = if c.get(key).is_some_and(toml::Value::is_array) {
+                        format!("controller.{key}[{i}]")
+                    } else {
+                        format!("controller.{key}")
+                    };
+                    out.push(format!(
+                        "{}: {name} = {w} at sampled.rate = {} gives {name}·Ts = {:.3} > 0.2: \
+                         its forward-Euler discretisation is marginal; raise the rate or lower \
+                         the bandwidth",
+                        self.origin,
+                        sampled.rate,
+                        w * ts
+                    ));
+                }
+            }
+        }
+        out
+    }
+
     /// The resolved scenario as a TOML tree, every default written out.
     pub fn resolved_tree(&self) -> toml::Table {
         match toml::Value::try_from(&self.spec) {

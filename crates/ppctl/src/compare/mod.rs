@@ -53,6 +53,11 @@ pub fn compare(o: &Options) -> Result<()> {
     let comparison = Comparison::load(o.path, o.controllers, o.sets)?;
     // Every entry is built (and so checked) before anything runs or is written.
     let scenarios = comparison.scenarios()?;
+    for (s, _) in &scenarios {
+        for w in s.warnings() {
+            eprintln!("warning: {w}");
+        }
+    }
     create_dir(o.out).map_err(|e| BadInput(format!("{e:#}")))?;
     check_writable(o.out, FILES).map_err(|e| BadInput(format!("{e:#}")))?;
     for name in ["comparison.md", "comparison.csv", "comparison.json"] {

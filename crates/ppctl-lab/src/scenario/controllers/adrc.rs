@@ -14,6 +14,7 @@ pub static KIND: LawKind = LawKind {
     summary: "Gao 2003: linear ADRC with an extended state observer",
     orders: (2, MAX_ORDER),
     ts: 15.0,
+    bandwidths: &["omega_o"],
     funnel: ("polynomial", "log"),
     keys: &[KEYS],
     check: no_checks,

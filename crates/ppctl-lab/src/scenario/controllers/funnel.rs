@@ -15,6 +15,7 @@ pub static KIND: LawKind = LawKind {
     summary: "Berger, Lê & Reis 2018: funnel control with derivative feedback",
     orders: (2, MAX_ORDER),
     ts: 15.0,
+    bandwidths: &[],
     funnel: ("polynomial", "log"),
     keys: &[KEYS],
     check: no_checks,

@@ -101,6 +101,10 @@ pub struct LawKind {
     pub ts: f64,
     /// The default `[controller.funnel]` kind and transform.
     pub funnel: (&'static str, &'static str),
+    /// Its keys that are bandwidths of dynamics it integrates (command filters, observers):
+    /// in a sampled run, forward Euler over a period $T_s$ turns marginal as
+    /// bandwidth $\cdot T_s$ grows, so each is checked against the period.
+    pub bandwidths: &'static [&'static str],
     /// Its own keys of `[controller]` (besides `kind`, `ts`, `slope` and the funnel), in the
     /// order they are read: a rule may read the keys before it.
     pub keys: &'static [&'static [Key]],

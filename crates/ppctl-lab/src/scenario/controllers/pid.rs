@@ -16,6 +16,7 @@ pub static KIND: LawKind = LawKind {
     summary: "Åström & Hägglund 2006: PID, filtered derivative, back-calculation anti-windup",
     orders: (2, MAX_ORDER),
     ts: 15.0,
+    bandwidths: &[],
     funnel: ("polynomial", "log"),
     keys: &[KEYS],
     check,

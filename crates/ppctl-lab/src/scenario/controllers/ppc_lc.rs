@@ -15,6 +15,7 @@ pub static KIND: LawKind = LawKind {
     summary: "Bechlioulis & Rovithakis 2014: approximation-free, low-complexity PPC",
     orders: (2, MAX_ORDER),
     ts: 15.0,
+    bandwidths: &[],
     funnel: ("polynomial", "log"),
     keys: &[KEYS],
     check: no_checks,

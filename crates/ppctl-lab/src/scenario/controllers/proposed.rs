@@ -14,6 +14,7 @@ pub static KIND: LawKind = LawKind {
     summary: "(3.1)–(3.7): backstepping, log funnel, fixed-time observer with a fuzzy approximator",
     orders: (2, MAX_ORDER),
     ts: 15.0,
+    bandwidths: &["tau"],
     funnel: ("polynomial", "log"),
     keys: &[KEYS, OBSERVER, FUZZY],
     check: check_fuzzy,

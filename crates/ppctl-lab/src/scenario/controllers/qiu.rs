@@ -14,6 +14,7 @@ pub static KIND: LawKind = LawKind {
     summary: "(4.3): Qiu et al.'s tan funnel, nonlinear observer and fuzzy approximator",
     orders: (2, 2),
     ts: 10.0,
+    bandwidths: &["tau1"],
     funnel: ("fractional", "tan"),
     keys: &[KEYS, OBSERVER, FUZZY],
     check: check_fuzzy,
