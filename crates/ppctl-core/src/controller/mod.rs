@@ -535,6 +535,20 @@ impl<F: Real> Controller<F> for AnyController<F> {
     }
 }
 
+impl<F: Real> AnyController<F> {
+    /// The inner widths fitted to the initial state, for the laws that have them
+    /// ([`LowComplexityController::with_initial_widths`]'s $\rho_{i,0}$,
+    /// [`FunnelController::with_initial_widths`]'s $\psi_{j,0}$: twice each stage's error at
+    /// $t_0$); every other law as it is.
+    pub fn with_initial_widths(self, t0: F, x0: &[F], r0: Reference<F>) -> Result<Self, CoreError> {
+        Ok(match self {
+            AnyController::PpcLc(c) => c.with_initial_widths(t0, x0, r0)?.into(),
+            AnyController::Funnel(c) => c.with_initial_widths(t0, x0, r0)?.into(),
+            other => other,
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

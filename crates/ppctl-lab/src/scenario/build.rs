@@ -343,8 +343,18 @@ pub fn build(s: &Spec) -> Result<Built, Vec<Problem>> {
     }
     };
     let r0 = reference.reference(0.0, ctrl.reference_order());
-    let fit = s.controller.kind.law().fit;
-    let ctrl = match fit(ctrl, &s.controller.params, 0.0, &x0, r0) {
+    let fit = s
+        .controller
+        .kind
+        .law()
+        .initial_widths
+        .is_some_and(|key| super::controllers::fitted(&s.controller.params, key));
+    let fitted = if fit {
+        ctrl.with_initial_widths(0.0, &x0, r0)
+    } else {
+        Ok(ctrl)
+    };
+    let ctrl = match fitted {
         Ok(ctrl) => ctrl,
         Err(e) => {
             c.fail("plant.initial_state", format!("{x0:?}"), initial_error(e));

@@ -3,7 +3,7 @@
 //!
 //! The defaults were chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, no_checks, params, unchanged, LawInput, LawKind};
+use super::{core, no_checks, params, LawInput, LawKind};
 use crate::scenario::key::{Key, Range, Type};
 use ppctl_core::controller::{AdrcController, AnyController, MAX_ORDER};
 
@@ -19,7 +19,7 @@ pub static KIND: LawKind = LawKind {
     keys: &[KEYS],
     check: no_checks,
     build,
-    fit: unchanged,
+    initial_widths: None,
 };
 
 const KEYS: &[Key] = &[

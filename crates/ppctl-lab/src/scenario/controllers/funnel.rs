@@ -3,10 +3,9 @@
 //!
 //! The defaults were chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, fitted, no_checks, params, widths, LawInput, LawKind};
+use super::{core, no_checks, params, widths, LawInput, LawKind};
 use crate::scenario::key::{Key, Len, Lit, Range, Type};
-use ppctl_core::controller::{AnyController, FunnelController, Reference, MAX_ORDER};
-use ppctl_core::CoreError;
+use ppctl_core::controller::{AnyController, FunnelController, MAX_ORDER};
 
 /// The kind.
 pub static KIND: LawKind = LawKind {
@@ -20,7 +19,7 @@ pub static KIND: LawKind = LawKind {
     keys: &[KEYS],
     check: no_checks,
     build,
-    fit,
+    initial_widths: Some("psi0"),
 };
 
 const KEYS: &[Key] = &[
@@ -48,19 +47,4 @@ fn build(i: &LawInput) -> Result<AnyController<f64>, super::LawError> {
             .map_err(core("controller"))?
             .into(),
     )
-}
-
-fn fit(
-    c: AnyController<f64>,
-    table: &toml::Table,
-    t0: f64,
-    x0: &[f64],
-    r0: Reference<f64>,
-) -> Result<AnyController<f64>, CoreError> {
-    match c {
-        AnyController::Funnel(c) if fitted(table, "psi0") => {
-            Ok(c.with_initial_widths(t0, x0, r0)?.into())
-        }
-        other => Ok(other),
-    }
 }

@@ -13,7 +13,7 @@ mod sliding;
 
 use super::error::Problem;
 use super::key::{Checker, Context, Key, Range};
-use ppctl_core::controller::{AnyController, Reference};
+use ppctl_core::controller::AnyController;
 use ppctl_core::funnel::Funnel;
 use ppctl_core::fuzzy::{GaussianBasis, RuleBase};
 use ppctl_core::CoreError;
@@ -77,16 +77,6 @@ fn core(section: &'static str) -> impl Fn(CoreError) -> Problem {
     move |e| core_problem(section, e)
 }
 
-/// A law's fit to the initial state: the law, its resolved table, $t_0$, $\xi(t_0)$ and the
-/// reference at $t_0$.
-pub type Fit = fn(
-    AnyController<f64>,
-    &toml::Table,
-    f64,
-    &[f64],
-    Reference<f64>,
-) -> Result<AnyController<f64>, CoreError>;
-
 /// A kind of controller, as a scenario names it.
 pub struct LawKind {
     /// The name a scenario writes: `proposed`, `ppc-lc`, ….
@@ -112,8 +102,9 @@ pub struct LawKind {
     pub check: fn(&mut Checker, &Context),
     /// Builds the law.
     pub build: fn(&LawInput) -> Result<AnyController<f64>, LawError>,
-    /// Fits what depends on the initial state (inner funnels of `"initial"` width).
-    pub fit: Fit,
+    /// Its key of inner widths that `"initial"` fits to the initial state (ppc-lc's `rho0`,
+    /// funnel control's `psi0`), if it has one.
+    pub initial_widths: Option<&'static str>,
 }
 
 impl LawKind {
@@ -241,8 +232,8 @@ fn params<P: DeserializeOwned>(table: &toml::Table) -> Result<P, LawError> {
     })
 }
 
-/// Inner widths given as numbers, or (for `"initial"`) a placeholder of 1 each that the law's
-/// fit replaces by twice each stage's initial error.
+/// Inner widths given as numbers, or (for `"initial"`) a placeholder of 1 each that
+/// [`AnyController::with_initial_widths`] replaces by twice each stage's initial error.
 fn widths(v: &toml::Value, n: usize) -> Vec<f64> {
     match v.as_array() {
         Some(a) => a.iter().filter_map(super::key::as_number).collect(),
@@ -251,19 +242,8 @@ fn widths(v: &toml::Value, n: usize) -> Vec<f64> {
 }
 
 /// Whether the widths at `key` of a resolved table are to be fitted to the initial state.
-fn fitted(table: &toml::Table, key: &str) -> bool {
+pub fn fitted(table: &toml::Table, key: &str) -> bool {
     table.get(key).and_then(toml::Value::as_str) == Some("initial")
-}
-
-/// The laws' fit when nothing depends on the initial state.
-fn unchanged(
-    c: AnyController<f64>,
-    _: &toml::Table,
-    _: f64,
-    _: &[f64],
-    _: Reference<f64>,
-) -> Result<AnyController<f64>, CoreError> {
-    Ok(c)
 }
 
 /// No checks across keys.

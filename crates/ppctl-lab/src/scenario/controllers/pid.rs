@@ -4,7 +4,7 @@
 //! The default gains place the closed loop of a PID on $\ddot y = b_0\mu$ at $(s + \omega)^3$,
 //! $\omega = 1.8$, chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, params, unchanged, LawInput, LawKind};
+use super::{core, params, LawInput, LawKind};
 use crate::scenario::key::{Checker, Context, Key, Range, Type};
 use ppctl_core::controller::{AnyController, PidController, MAX_ORDER};
 use toml::Value;
@@ -21,7 +21,7 @@ pub static KIND: LawKind = LawKind {
     keys: &[KEYS],
     check,
     build,
-    fit: unchanged,
+    initial_widths: None,
 };
 
 /// The bandwidth $\omega$ of the default gains.

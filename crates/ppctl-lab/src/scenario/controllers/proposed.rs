@@ -1,7 +1,7 @@
 //! `proposed`: the paper's law (3.1)–(3.7), backstepping through a log funnel with command
 //! filters and the fixed-time disturbance observer (2.17)–(2.19).
 
-use super::{check_fuzzy, core, params, unchanged, Fuzzy, LawInput, LawKind};
+use super::{check_fuzzy, core, params, Fuzzy, LawInput, LawKind};
 use crate::scenario::key::{Key, Len, Lit, Range, Type};
 use crate::scenario::sections::FUZZY;
 use ppctl_core::controller::{AnyController, ProposedController, MAX_ORDER};
@@ -19,7 +19,7 @@ pub static KIND: LawKind = LawKind {
     keys: &[KEYS, OBSERVER, FUZZY],
     check: check_fuzzy,
     build,
-    fit: unchanged,
+    initial_widths: None,
 };
 
 const KEYS: &[Key] = &[

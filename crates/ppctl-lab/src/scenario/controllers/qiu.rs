@@ -1,7 +1,7 @@
 //! `qiu`: Qiu et al.'s law (4.3), the paper's baseline: a tan funnel, a nonlinear observer and
 //! a fuzzy approximator, for $n = 2$.
 
-use super::{check_fuzzy, core, params, unchanged, Fuzzy, LawInput, LawKind};
+use super::{check_fuzzy, core, params, Fuzzy, LawInput, LawKind};
 use crate::scenario::key::{Key, Range};
 use crate::scenario::sections::FUZZY;
 use ppctl_core::controller::{AnyController, QiuController};
@@ -19,7 +19,7 @@ pub static KIND: LawKind = LawKind {
     keys: &[KEYS, OBSERVER, FUZZY],
     check: check_fuzzy,
     build,
-    fit: unchanged,
+    initial_widths: None,
 };
 
 const KEYS: &[Key] = &[

@@ -3,7 +3,7 @@
 //!
 //! The defaults were chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, no_checks, params, unchanged, LawInput, LawKind};
+use super::{core, no_checks, params, LawInput, LawKind};
 use crate::scenario::key::{Key, Range, Type};
 use ppctl_core::controller::{
     AnyController, SlidingModeController, SuperTwistingController, MAX_ORDER,
@@ -21,7 +21,7 @@ pub static SMC: LawKind = LawKind {
     keys: &[SURFACE, SMC_KEYS],
     check: no_checks,
     build: build_smc,
-    fit: unchanged,
+    initial_widths: None,
 };
 
 /// The super-twisting algorithm.
@@ -36,7 +36,7 @@ pub static STA: LawKind = LawKind {
     keys: &[SURFACE, STA_KEYS],
     check: no_checks,
     build: build_sta,
-    fit: unchanged,
+    initial_widths: None,
 };
 
 const SURFACE: &[Key] = &[Key::number(
