@@ -124,9 +124,7 @@ impl Comparison {
             Some(toml::Value::Table(t)) => t.clone(),
             _ => toml::Table::new(),
         };
-        let mut with_sets = tree.clone();
-        apply_sets(&mut with_sets, &common).map_err(invalid)?;
-        let resolved = nominal(&with_sets).map_err(invalid)?;
+        let resolved = nominal(&tree, &common).map_err(invalid)?;
         let mut entries = Vec::new();
         let mut problems = Vec::new();
         for name in &names {

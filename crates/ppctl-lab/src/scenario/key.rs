@@ -341,12 +341,7 @@ pub struct Context {
 impl Context {
     /// The resolved value at the dotted path `path`.
     pub fn get(&self, path: &str) -> Option<&Value> {
-        let mut parts = path.split('.');
-        let mut node = self.resolved.get(parts.next()?)?;
-        for part in parts {
-            node = node.get(part)?;
-        }
-        Some(node)
+        at(&self.resolved, path)
     }
 
     /// The resolved number at `path` (NaN if there is none: a rule over a key that failed).
@@ -357,6 +352,25 @@ impl Context {
     /// The resolved string at `path` (empty if there is none).
     pub fn text(&self, path: &str) -> &str {
         self.get(path).and_then(Value::as_str).unwrap_or("")
+    }
+}
+
+/// The value at the dotted path `path` of `table` (`controller.observer.c1`).
+pub fn at<'a>(table: &'a toml::Table, path: &str) -> Option<&'a Value> {
+    let mut parts = path.split('.');
+    let mut node = table.get(parts.next()?)?;
+    for part in parts {
+        node = node.get(part)?;
+    }
+    Some(node)
+}
+
+/// The dotted path of key `name` in the table at `section` (`""` for the top level).
+pub fn join(section: &str, name: &str) -> String {
+    if section.is_empty() {
+        name.to_string()
+    } else {
+        format!("{section}.{name}")
     }
 }
 
@@ -465,11 +479,7 @@ pub fn read_keys(
     ctx: &mut Context,
 ) {
     for key in keys {
-        let path = if section.is_empty() {
-            key.name.to_string()
-        } else {
-            format!("{section}.{}", key.name)
-        };
+        let path = join(section, key.name);
         let value = match take(input, key.name) {
             Some(v) => checked(c, &path, key, v, ctx.n),
             None => match key.default {
@@ -503,11 +513,7 @@ pub fn refuse_the_rest(
     leaves(input, "", &mut rest);
     let names: Vec<&str> = keys.iter().map(|k| k.name).collect();
     for (name, value) in rest {
-        let path = if section.is_empty() {
-            name.clone()
-        } else {
-            format!("{section}.{name}")
-        };
+        let path = join(section, &name);
         let owner: Vec<&str> = others
             .iter()
             .filter(|(_, ks)| ks.iter().any(|k| k.name == name))

@@ -4,7 +4,7 @@
 //! tuner's or a page's bounds), and the key tables of `docs/scenarios.md` are its Markdown.
 
 use super::controllers::{self, COMMON, KINDS};
-use super::key::{Key, Range};
+use super::key::{at, join, Key, Range};
 use super::sections;
 use serde::Serialize;
 
@@ -33,6 +33,9 @@ pub struct KeyRow {
     pub meaning: String,
     /// The paper's equations it enters, or its source.
     pub equation: String,
+    /// Its name within its table (`observer.c1`), as the Markdown tables name it.
+    #[serde(skip)]
+    name: String,
 }
 
 impl KeyRow {
@@ -43,11 +46,8 @@ impl KeyRow {
             r => r.text(),
         };
         Self {
-            key: if path.is_empty() {
-                key.name.to_string()
-            } else {
-                format!("{path}.{}", key.name)
-            },
+            key: join(path, key.name),
+            name: key.name.to_string(),
             table: table.to_string(),
             ty: key.type_text(),
             default: key.default_text(),
@@ -174,16 +174,6 @@ pub fn every_key() -> Vec<KeyRow> {
         .collect()
 }
 
-/// The value at the dotted `path` of `tree`.
-fn at<'a>(tree: &'a toml::Table, path: &str) -> Option<&'a toml::Value> {
-    let mut parts = path.split('.');
-    let mut node = tree.get(parts.next()?)?;
-    for part in parts {
-        node = node.get(part)?;
-    }
-    Some(node)
-}
-
 /// The keys the resolved scenario `resolved` reads, with their values: the groups of its
 /// kinds, and its `[parameters]` after `[plant]`.
 pub fn of_scenario(resolved: &toml::Table) -> Vec<KeyRow> {
@@ -208,6 +198,7 @@ pub fn of_scenario(resolved: &toml::Table) -> Vec<KeyRow> {
                     max: None,
                     meaning: "a parameter of the expressions".into(),
                     equation: String::new(),
+                    name: name.clone(),
                 }));
             }
         }
@@ -249,10 +240,7 @@ pub fn markdown(rows: &[KeyRow]) -> String {
                 );
             }
         }
-        let name = r
-            .key
-            .rsplit_once(&format!("{}.", table_path(&r.key, &r.table)))
-            .map_or(r.key.as_str(), |(_, n)| n);
+        let name = &r.name;
         let meaning = format!("{} | {}", cell(&r.meaning), cell(&r.equation));
         let value = r
             .value
@@ -267,20 +255,6 @@ pub fn markdown(rows: &[KeyRow]) -> String {
         ));
     }
     out
-}
-
-/// The dotted path of the table a row's key is in (`controller.funnel`), from its title.
-fn table_path<'a>(key: &'a str, table: &str) -> &'a str {
-    let inner = table
-        .trim_start_matches('[')
-        .split(']')
-        .next()
-        .unwrap_or("");
-    if table.starts_with('[') && key.starts_with(inner) {
-        &key[..inner.len()]
-    } else {
-        ""
-    }
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 use super::controllers::{self, kind_of, COMMON};
 use super::error::Problem;
 use super::key::{read_keys, refuse_the_rest, repr, Checker, Context, Key};
-use super::sections::{self, of_kind};
+use super::sections::{self, of_kind, whole_multiple};
 use super::spec::Spec;
 use ppctl_sim::expr;
 use serde::Deserialize;
@@ -164,6 +164,27 @@ fn plain(c: &mut Checker, input: &toml::Table, name: &str, keys: &[Key], ctx: &m
     read_section(c, name, table, &[keys], &[], "", ctx);
 }
 
+/// Refuses what is left of the table `path` of kind `kind` (one of `kinds`), which reads the
+/// keys `read`: a key of another kind names it.
+fn refuse_for_kind(
+    c: &mut Checker,
+    path: &str,
+    input: &toml::Table,
+    read: &[&Key],
+    kinds: &[(&str, &[Key])],
+    kind: &str,
+) {
+    let others: Vec<(&str, &[Key])> = kinds.iter().filter(|(k, _)| *k != kind).copied().collect();
+    refuse_the_rest(
+        c,
+        path,
+        input,
+        read,
+        &others,
+        &format!("for kind = \"{kind}\""),
+    );
+}
+
 /// `[plant]`; returns the order (and sets `ctx.n`), when it is known.
 fn plant(c: &mut Checker, mut input: toml::Table, ctx: &mut Context) -> Option<usize> {
     let before = c.problems.len();
@@ -188,19 +209,7 @@ fn plant(c: &mut Checker, mut input: toml::Table, ctx: &mut Context) -> Option<u
     let mut read: Vec<&Key> = vec![&sections::PLANT_KIND];
     read.extend(own.iter());
     read.push(&sections::INITIAL_STATE);
-    let others: Vec<(&str, &[Key])> = sections::PLANTS
-        .iter()
-        .filter(|(k, _)| *k != kind)
-        .copied()
-        .collect();
-    refuse_the_rest(
-        c,
-        "plant",
-        &input,
-        &read,
-        &others,
-        &format!("for kind = \"{kind}\""),
-    );
+    refuse_for_kind(c, "plant", &input, &read, sections::PLANTS, &kind);
     Some(n)
 }
 
@@ -212,22 +221,10 @@ fn actuator(c: &mut Checker, mut input: toml::Table, ctx: &mut Context) {
     }
     let kind = ctx.text("actuator.kind").to_string();
     let own = of_kind(sections::ACTUATORS, &kind);
-    let others: Vec<(&str, &[Key])> = sections::ACTUATORS
-        .iter()
-        .filter(|(k, _)| *k != kind)
-        .copied()
-        .collect();
     read_keys(c, "actuator", &mut input, own, ctx);
     let mut read: Vec<&Key> = vec![&sections::ACTUATOR_KIND];
     read.extend(own.iter());
-    refuse_the_rest(
-        c,
-        "actuator",
-        &input,
-        &read,
-        &others,
-        &format!("for kind = \"{kind}\""),
-    );
+    refuse_for_kind(c, "actuator", &input, &read, sections::ACTUATORS, &kind);
     if kind == "saturation" {
         let (lo, hi) = (ctx.num("actuator.min"), ctx.num("actuator.max"));
         if lo.is_finite() && hi.is_finite() && !(lo < hi) {
@@ -319,23 +316,18 @@ fn funnel(c: &mut Checker, mut input: toml::Table, ctx: &mut Context) {
     read_keys(c, path, &mut input, shape, ctx);
     let mut read: Vec<&Key> = vec![&sections::FUNNEL_KIND, &sections::FUNNEL_TRANSFORM];
     read.extend(bounds.iter().chain(shape.iter()));
-    let names: Vec<String> = sections::FUNNEL_BOUNDS
+    let others: Vec<(String, &[Key])> = sections::FUNNEL_BOUNDS
         .iter()
         .filter(|(t, _)| *t != transform)
-        .map(|(t, _)| format!("transform = \"{t}\""))
+        .map(|(t, keys)| (format!("transform = \"{t}\""), *keys))
         .chain(
             sections::FUNNEL_SHAPES
                 .iter()
                 .filter(|(k, _)| *k != kind)
-                .map(|(k, _)| format!("kind = \"{k}\"")),
+                .map(|(k, keys)| (format!("kind = \"{k}\""), *keys)),
         )
         .collect();
-    let lists = sections::FUNNEL_BOUNDS
-        .iter()
-        .filter(|(t, _)| *t != transform)
-        .chain(sections::FUNNEL_SHAPES.iter().filter(|(k, _)| *k != kind))
-        .map(|(_, keys)| *keys);
-    let others: Vec<(&str, &[Key])> = names.iter().map(String::as_str).zip(lists).collect();
+    let others: Vec<(&str, &[Key])> = others.iter().map(|(n, k)| (n.as_str(), *k)).collect();
     let what = format!("with transform = \"{transform}\" and kind = \"{kind}\"");
     refuse_the_rest(c, path, &input, &read, &others, &what);
     if c.problems.len() > before {
@@ -384,13 +376,6 @@ fn funnel(c: &mut Checker, mut input: toml::Table, ctx: &mut Context) {
             );
         }
     }
-}
-
-/// Whether `x` is $m \ge 1$ times `unit`, within $10^{-9}$ relative: the test the integrators
-/// and the sampled-data runner apply, so that what passes here also passes there.
-fn whole_multiple(x: f64, unit: f64) -> bool {
-    let m = (x / unit).round();
-    m >= 1.0 && (x - m * unit).abs() <= 1e-9 * x
 }
 
 fn check_simulation(c: &mut Checker, ctx: &Context) {

@@ -264,8 +264,9 @@ fn sampling_interval(c: &Context) -> Option<f64> {
     (rate.is_finite() && rate > 0.0).then(|| 1.0 / rate)
 }
 
-/// Whether `x` is a whole number (at least one) of `unit`, within $10^{-9}$ relative.
-fn divides(unit: f64, x: f64) -> bool {
+/// Whether `x` is $m \ge 1$ times `unit`, within $10^{-9}$ relative: the test the integrators
+/// and the sampled-data runner apply, so that what passes here also passes there.
+pub fn whole_multiple(x: f64, unit: f64) -> bool {
     let m = (x / unit).round();
     m >= 1.0 && (x - m * unit).abs() <= 1e-9 * x
 }
@@ -275,7 +276,7 @@ fn divides(unit: f64, x: f64) -> bool {
 fn sampled_step(c: &Context) -> Value {
     const STEP: f64 = 1e-4;
     Value::Float(match sampling_interval(c) {
-        Some(ts) if !divides(STEP, ts) => ts / (ts / STEP).ceil(),
+        Some(ts) if !whole_multiple(ts, STEP) => ts / (ts / STEP).ceil(),
         _ => STEP,
     })
 }
@@ -285,7 +286,7 @@ fn sampled_step(c: &Context) -> Value {
 fn sampled_record_interval(c: &Context) -> Value {
     const RECORD: f64 = 0.01;
     Value::Float(match sampling_interval(c) {
-        Some(ts) if !divides(ts, RECORD) => ts * (RECORD / ts).ceil(),
+        Some(ts) if !whole_multiple(RECORD, ts) => ts * (RECORD / ts).ceil(),
         _ => RECORD,
     })
 }

@@ -260,12 +260,7 @@ pub struct ControllerSpec {
 impl ControllerSpec {
     /// The kind's key at the dotted path `key` (`k`, `observer.c1`).
     pub fn get(&self, key: &str) -> Option<&toml::Value> {
-        let mut parts = key.split('.');
-        let mut node = self.params.get(parts.next()?)?;
-        for part in parts {
-            node = node.get(part)?;
-        }
-        Some(node)
+        super::key::at(&self.params, key)
     }
 
     /// The kind's number at `key`.

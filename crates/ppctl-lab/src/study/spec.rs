@@ -201,13 +201,10 @@ impl Study {
             }]));
         }
         let sets: Vec<String> = s.set.iter().cloned().chain(scenario_sets).collect();
-        let mut with_sets = base.clone();
-        let scenario_invalid = |problems: Vec<Problem>| ScenarioError::Invalid {
+        let nominal = nominal(&base, &sets).map_err(|problems| ScenarioError::Invalid {
             file: scenario_origin.clone(),
             problems,
-        };
-        apply_sets(&mut with_sets, &sets).map_err(scenario_invalid)?;
-        let nominal = nominal(&with_sets).map_err(scenario_invalid)?;
+        })?;
         let study = Self {
             origin: origin.to_string(),
             scenario_origin,

@@ -196,12 +196,13 @@ pub fn table_for(
     table
 }
 
-/// The resolved `ts`, `slope` and `[controller.funnel]` of the scenario `tree`: what
-/// [`table_for`] carries over to every kind. The tree's controller keys of its own kind are
-/// left out, so that an override meant for the kinds compared (`controller.kp=3` for PID)
-/// does not stop the scenario's own kind from resolving.
-pub fn nominal(tree: &toml::Table) -> Result<toml::Table, Vec<Problem>> {
+/// The resolved `ts`, `slope` and `[controller.funnel]` of the scenario `tree` with the
+/// overrides `sets`: what [`table_for`] carries over to every kind. The tree's controller keys
+/// of its own kind are left out, so that an override meant for the kinds compared
+/// (`controller.kp=3` for PID) does not stop the scenario's own kind from resolving.
+pub fn nominal(tree: &toml::Table, sets: &[String]) -> Result<toml::Table, Vec<Problem>> {
     let mut skeleton = tree.clone();
+    super::apply_sets(&mut skeleton, sets)?;
     if let Some(toml::Value::Table(c)) = skeleton.get_mut("controller") {
         c.retain(|k, _| ["kind", "ts", "slope", "funnel"].contains(&k));
     }
@@ -314,14 +315,19 @@ mod tests {
     }
 
     #[test]
-    fn names_are_unique_and_every_kind_fits_some_order() {
+    fn names_are_unique_and_orders_are_ones_a_plant_can_have() {
         for (i, a) in KINDS.iter().enumerate() {
             assert!(
                 KINDS[i + 1..].iter().all(|b| b.name != a.name),
                 "{}",
                 a.name
             );
-            assert!(a.fits(a.orders.0));
+            let (lo, hi) = a.orders;
+            assert!(
+                2 <= lo && lo <= hi && hi <= ppctl_core::controller::MAX_ORDER,
+                "{}",
+                a.name
+            );
             let mut names: Vec<&str> = a.own_keys().map(|k| k.name).collect();
             names.sort_unstable();
             names.dedup();
