@@ -42,7 +42,7 @@ def main() -> None:
     ax.legend(loc="upper right")
     fig.tight_layout()
     fig.savefig(args.out, dpi=150)
-    print(f"{run.status}: wrote {args.out}")
+    print(f"{run.outcome}: wrote {args.out}")
 
 
 if __name__ == "__main__":

@@ -20,8 +20,8 @@ def main() -> None:
     runs, summary = ppctl.study(
         ROOT / "studies" / "paper-ts-gain.toml", set={"simulation.duration": 10.0}
     )
-    kept = runs["status"] == "complete"
-    print(f"{len(runs)} runs, {int(kept.sum())} complete; funnel kept in "
+    complete = runs["outcome"].isin(["kept", "left"])
+    print(f"{len(runs)} runs, {int(complete.sum())} complete; funnel kept in "
           f"{summary['all']['funnel_kept']['count']} of {summary['all']['funnel_kept']['of']}")
     table = runs.groupby("controller.k")["min_funnel_margin"].min()
     print("smallest funnel margin by k:")
@@ -31,7 +31,7 @@ def main() -> None:
         ROOT / "scenarios" / "paper-proposed.toml",
         controllers=["proposed", "qiu", "pid", "smc"],
     )
-    print(df[["controller", "status", "funnel_kept", "max_abs_error_after_ts",
+    print(df[["rank", "controller", "outcome", "max_abs_error_after_ts",
               "control_total_variation", "peak_abs_u"]].to_string(index=False))
 
 

@@ -69,11 +69,14 @@ pub enum CoreError {
         /// The size given.
         found: usize,
     },
-    /// The tracking error left (or touched) its funnel: the transformation is undefined.
+    /// A funnel the law needs was left (or touched): the tracking error's, or one of a
+    /// stage's; the law is undefined there.
     FunnelViolated {
         /// Time of the violation.
         t: f64,
-        /// The tracking error $e = \xi_1 - \xi_d$.
+        /// Whose funnel: the tracking error's or a stage's.
+        stage: Stage,
+        /// The quantity the funnel holds: $e = \xi_1 - \xi_d$ for [`Stage::Tracking`].
         error: f64,
         /// Lower bound at `t`.
         lower: f64,
@@ -89,6 +92,43 @@ pub enum CoreError {
         /// Its index within that quantity.
         index: usize,
     },
+}
+
+/// Whose funnel a [`CoreError::FunnelViolated`] is about. A stage is numbered as the law's
+/// paper numbers it; [`number`](Self::number) counts the tracking error as stage 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Stage {
+    /// The tracking error $e$ against the scenario's funnel $(h_{low}, h_{up})$.
+    Tracking,
+    /// Stage $i \ge 2$ of the low-complexity law: $\xi_i - \alpha_{i-1}$ against $\pm\rho_i$.
+    Virtual(usize),
+    /// Stage $j \ge 1$ of funnel control: $e_j$ against $\pm\psi_j$.
+    Derivative(usize),
+}
+
+impl Stage {
+    /// The stage counted from 1 = the tracking error: $i$ for [`Virtual`](Self::Virtual)$(i)$,
+    /// $j + 1$ for [`Derivative`](Self::Derivative)$(j)$.
+    pub fn number(self) -> usize {
+        match self {
+            Stage::Tracking => 1,
+            Stage::Virtual(i) => i,
+            Stage::Derivative(j) => j + 1,
+        }
+    }
+}
+
+impl fmt::Display for Stage {
+    /// The quantity the stage's funnel holds and the name of its bound: `e`,
+    /// `ξ3 − α2 … ±ρ3`, `e1 … ±ψ1`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Stage::Tracking => f.write_str("e"),
+            Stage::Virtual(i) => write!(f, "ξ{i} − α{}", i - 1),
+            Stage::Derivative(j) => write!(f, "e{j}"),
+        }
+    }
 }
 
 /// Which quantity a [`CoreError::NonFinite`] is about.
@@ -135,13 +175,27 @@ impl fmt::Display for CoreError {
             } => write!(f, "{what}: expected {expected}, found {found}"),
             CoreError::FunnelViolated {
                 t,
+                stage,
                 error,
                 lower,
                 upper,
-            } => write!(
-                f,
-                "funnel violated at t = {t}: e = {error} is not inside ({lower}, {upper})"
-            ),
+            } => match stage {
+                Stage::Tracking => write!(
+                    f,
+                    "funnel violated at t = {t}: e = {error} is not inside ({lower}, {upper})"
+                ),
+                Stage::Virtual(i) => write!(
+                    f,
+                    "stage {i}'s funnel violated at t = {t}: {stage} = {error} is not inside \
+                     ±ρ{i} = ({lower}, {upper})"
+                ),
+                Stage::Derivative(j) => write!(
+                    f,
+                    "stage {}'s funnel violated at t = {t}: {stage} = {error} is not inside \
+                     ±ψ{j} = ({lower}, {upper})",
+                    stage.number()
+                ),
+            },
             CoreError::NonFinite { t, quantity, index } => {
                 write!(f, "non-finite {quantity} at t = {t}, index {index}")
             }

@@ -26,11 +26,12 @@
 //!
 //! Without a list, every kind that fits the plant's order is compared (Qiu's is for n = 2).
 
-use crate::report::{self, CouldNotStart, Outcome};
+use crate::report::{self, CouldNotStart, Measured};
 use crate::scenario::controllers::{nominal, table_for};
 use crate::scenario::{
     apply_sets, parse_tree, Built, ControllerKind, Problem, Scenario, ScenarioError,
 };
+use ppctl_sim::closed_loop::Outcome;
 use ppctl_sim::metrics::Metrics;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -59,6 +60,9 @@ pub struct Comparison {
     pub tree: toml::Table,
     /// The controllers, in the order given.
     pub entries: Vec<Entry>,
+    /// The metric that ranks the controllers that ran to the end (see [`rank`]):
+    /// `[compare] rank_by`, [`DEFAULT_RANK_BY`] if not given.
+    pub rank_by: String,
 }
 
 impl Comparison {
@@ -164,8 +168,22 @@ impl Comparison {
                 Err(p) => problems.push(p),
             }
         }
+        let rank_by = match section.get("rank_by") {
+            None => DEFAULT_RANK_BY.to_string(),
+            Some(v) => match v.as_str().map(check_rank_by) {
+                Some(Ok(m)) => m,
+                Some(Err(message)) => {
+                    problems.push(problem("compare.rank_by", v, &message));
+                    String::new()
+                }
+                None => {
+                    problems.push(problem("compare.rank_by", v, "must be a metric's name"));
+                    String::new()
+                }
+            },
+        };
         for key in section.keys() {
-            if key != "controllers" && !names.contains(key) {
+            if key != "controllers" && key != "rank_by" && !names.contains(key) {
                 problems.push(Problem {
                     key: format!("compare.{key}"),
                     value: "(a table)".into(),
@@ -190,7 +208,22 @@ impl Comparison {
             origin: origin.to_string(),
             tree,
             entries,
+            rank_by,
         })
+    }
+
+    /// The comparison ranked by `metric` instead (`--rank-by`); an error names the metrics
+    /// allowed.
+    pub fn with_rank_by(mut self, metric: &str) -> Result<Self, ScenarioError> {
+        self.rank_by = check_rank_by(metric).map_err(|message| ScenarioError::Invalid {
+            file: self.origin.clone(),
+            problems: vec![Problem {
+                key: "--rank-by".into(),
+                value: format!("{metric:?}"),
+                message,
+            }],
+        })?;
+        Ok(self)
     }
 
     /// Entry `i`'s scenario: the tree with its `[controller]` table and overrides.
@@ -203,7 +236,7 @@ impl Comparison {
             file: origin.clone(),
             problems,
         })?;
-        Scenario::from_tree(tree, &origin)
+        Ok(Scenario::from_tree(tree, &origin)?.with_overrides(&entry.sets))
     }
 
     /// Every entry's scenario, built: all problems of every entry at once, before any run.
@@ -238,7 +271,7 @@ impl Comparison {
 }
 
 /// Runs every entry of [`Comparison::scenarios`], in parallel, and measures each.
-pub fn run(scenarios: Vec<(Scenario, Built)>) -> Result<Vec<Outcome>, CouldNotStart> {
+pub fn run(scenarios: Vec<(Scenario, Built)>) -> Result<Vec<Measured>, CouldNotStart> {
     scenarios
         .into_par_iter()
         .map(|(s, mut built)| report::run(&s, &mut built))
@@ -258,20 +291,33 @@ pub const COLUMNS: [&str; 9] = [
     "min_funnel_margin",
 ];
 
+/// The metric a comparison ranks by unless `[compare] rank_by` names another.
+pub const DEFAULT_RANK_BY: &str = "iae";
+
+/// Whether a larger value of `metric` is better (the funnel's distance and margin) rather
+/// than a smaller one (errors, times, effort).
+pub fn larger_is_better(metric: &str) -> bool {
+    matches!(metric, "min_funnel_margin" | "min_funnel_distance")
+}
+
 /// One controller's line of the comparison.
 #[derive(Debug, Clone, Serialize)]
 pub struct Row {
+    /// Its place, 1 = best (see [`rank`]); equal places for ties.
+    pub rank: usize,
     /// The entry's name.
     pub controller: String,
     /// Its kind.
     pub kind: &'static str,
-    /// `complete`, or `incomplete` if the run stopped early.
-    pub status: &'static str,
-    /// Reached the end with $e$ inside the funnel throughout.
-    pub funnel_kept: bool,
+    /// `kept`, `left`, `stopped` or `failed`.
+    pub outcome: Outcome,
     /// When $e$ first left the funnel.
     pub funnel_left_at: Option<f64>,
-    /// The metrics of what was recorded.
+    /// When a run that did not reach its end stopped.
+    pub ended_at: Option<f64>,
+    /// For `stopped`: the stage whose funnel was left (1 = the tracking error).
+    pub stage: Option<usize>,
+    /// The metrics, judged by the outcome (`partial` for a run that ended early).
     #[serde(flatten)]
     pub metrics: Option<Metrics>,
     /// Why the run stopped early.
@@ -281,34 +327,162 @@ pub struct Row {
 }
 
 impl Row {
-    /// The line of entry `name` of kind `kind`, run as `o`.
-    pub fn new(name: &str, kind: &'static str, o: &Outcome) -> Self {
-        let funnel_left_at = o.run.funnel_left_at();
+    /// The line of entry `name` of kind `kind`, run as `o`, not yet ranked.
+    pub fn new(name: &str, kind: &'static str, o: &Measured) -> Self {
         let parameters = match toml::Value::try_from(&o.report.parameters.controller) {
             Ok(toml::Value::Table(t)) => t,
             _ => toml::Table::new(),
         };
+        let r = &o.report;
         Self {
+            rank: 0,
             controller: name.to_string(),
             kind,
-            status: o.report.status,
-            funnel_kept: o.report.status == "complete" && funnel_left_at.is_none(),
-            funnel_left_at,
-            metrics: o.report.metrics,
-            reason: o.report.reason.clone(),
+            outcome: r.outcome,
+            funnel_left_at: r.funnel_left_at,
+            ended_at: r.ended_at,
+            stage: r.stage,
+            metrics: r.metrics,
+            reason: r.reason.clone(),
             parameters,
         }
     }
+
+    /// Its value of `metric`, if it has one.
+    pub fn metric(&self, metric: &str) -> Option<f64> {
+        self.metrics.as_ref().and_then(|m| m.get(metric))
+    }
+}
+
+/// Ranks `rows` in place and sorts them best first, by these rules in turn:
+/// 1. the outcome: `kept`, then `left` (complete, but outside the funnel at some time),
+///    then `stopped` and `failed` together;
+/// 2. among complete runs (`kept`, `left`), by `metric` (smaller is better, except for the
+///    funnel's margin and distance); a run without a value of it (a never-settling run's
+///    `settling_time`) comes after those with one;
+/// 3. among runs that ended early, whose metrics are partial and not compared, by how long
+///    they ran (later is better).
+///
+/// Rows equal under these rules share a place (1, 2, 2, 4, …); the order given breaks the tie
+/// in the listing only.
+pub fn rank(rows: &mut [Row], metric: &str) {
+    let key = |r: &Row| -> (u8, f64) {
+        let group = match r.outcome {
+            Outcome::Kept => 0,
+            Outcome::Left => 1,
+            Outcome::Stopped | Outcome::Failed => 2,
+        };
+        let value = if group < 2 {
+            match r.metric(metric) {
+                Some(v) if larger_is_better(metric) => -v,
+                Some(v) => v,
+                None => f64::INFINITY,
+            }
+        } else {
+            -r.ended_at.unwrap_or(f64::NEG_INFINITY)
+        };
+        (group, value)
+    };
+    rows.sort_by(|a, b| {
+        let (ka, kb) = (key(a), key(b));
+        ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
+    });
+    let keys: Vec<(u8, f64)> = rows.iter().map(key).collect();
+    for i in 0..rows.len() {
+        rows[i].rank = if i > 0 && keys[i] == keys[i - 1] {
+            rows[i - 1].rank
+        } else {
+            i + 1
+        };
+    }
+}
+
+/// The comparison's verdict in a few sentences, from the ranked `rows` (see [`rank`]).
+pub fn verdict(rows: &[Row], metric: &str) -> String {
+    let of = |o: Outcome| -> Vec<&Row> { rows.iter().filter(|r| r.outcome == o).collect() };
+    let (kept, left) = (of(Outcome::Kept), of(Outcome::Left));
+    let ended: Vec<&Row> = rows.iter().filter(|r| !r.outcome.is_complete()).collect();
+    let mut s = format!(
+        "{} of {} controllers kept the funnel.",
+        kept.len(),
+        rows.len()
+    );
+    let direction = if larger_is_better(metric) {
+        "largest"
+    } else {
+        "smallest"
+    };
+    let value = |r: &Row| r.metric(metric).map_or("n/a".into(), |v| format!("{v:.4}"));
+    if let Some(best) = kept.first() {
+        let ties: Vec<&str> = kept
+            .iter()
+            .filter(|r| r.rank == best.rank)
+            .map(|r| r.controller.as_str())
+            .collect();
+        let _ = write!(
+            s,
+            " Best of those by {metric} ({direction} first): {} ({metric} = {})",
+            ties.join(" and "),
+            value(best)
+        );
+        if let Some(next) = kept.iter().find(|r| r.rank > best.rank) {
+            let _ = write!(s, ", then {} ({})", next.controller, value(next));
+        }
+        s.push('.');
+    } else {
+        s.push_str(" None is ranked as a success.");
+    }
+    if !left.is_empty() {
+        let names: Vec<String> = left
+            .iter()
+            .map(|r| {
+                format!(
+                    "{} (at t = {})",
+                    r.controller,
+                    r.funnel_left_at.map_or("?".into(), |t| format!("{t:.3} s"))
+                )
+            })
+            .collect();
+        let _ = write!(
+            s,
+            " Left the funnel and ran on to the end: {}; ranked after every law that kept it.",
+            names.join(", ")
+        );
+    }
+    if !ended.is_empty() {
+        let names: Vec<String> = ended
+            .iter()
+            .map(|r| {
+                format!(
+                    "{} ({} at t = {})",
+                    r.controller,
+                    r.outcome,
+                    r.ended_at.map_or("?".into(), |t| format!("{t:.3} s"))
+                )
+            })
+            .collect();
+        let _ = write!(
+            s,
+            " Ended early: {}; their metrics cover only the seconds they ran (partial), so they \
+             are ranked last, by how long they ran, and not by {metric}.",
+            names.join(", ")
+        );
+    }
+    s
 }
 
 impl Comparison {
-    /// The lines of the comparison, one an entry, from the entries' outcomes in order.
-    pub fn rows(&self, outcomes: &[Outcome]) -> Vec<Row> {
-        self.entries
+    /// The lines of the comparison, from the entries' outcomes in order, ranked by
+    /// [`rank_by`](Self::rank_by) and sorted best first.
+    pub fn rows(&self, outcomes: &[Measured]) -> Vec<Row> {
+        let mut rows: Vec<Row> = self
+            .entries
             .iter()
             .zip(outcomes)
             .map(|(e, o)| Row::new(&e.name, e.kind.name(), o))
-            .collect()
+            .collect();
+        rank(&mut rows, &self.rank_by);
+        rows
     }
 }
 
@@ -316,9 +490,10 @@ fn cell(v: Option<f64>) -> String {
     v.map_or(String::new(), |v| v.to_string())
 }
 
-/// `comparison.csv`'s text: a row a controller, numbers in Rust's shortest round-trip form.
+/// `comparison.csv`'s text: a row a controller, best first, numbers in Rust's shortest
+/// round-trip form; an empty cell where a value is undefined.
 pub fn csv(rows: &[Row]) -> String {
-    let mut s = String::from("controller,kind,status,funnel_kept,funnel_left_at");
+    let mut s = String::from("rank,controller,kind,outcome,funnel_left_at,ended_at,stage,partial");
     for c in COLUMNS {
         let _ = write!(s, ",{c}");
     }
@@ -326,20 +501,36 @@ pub fn csv(rows: &[Row]) -> String {
     for r in rows {
         let _ = write!(
             s,
-            "{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{}",
+            r.rank,
             r.controller,
             r.kind,
-            r.status,
-            r.funnel_kept,
-            cell(r.funnel_left_at)
+            r.outcome,
+            cell(r.funnel_left_at),
+            cell(r.ended_at),
+            r.stage.map_or(String::new(), |s| s.to_string()),
+            r.metrics.as_ref().is_some_and(|m| m.partial),
         );
         for c in COLUMNS {
-            let _ = write!(s, ",{}", cell(r.metrics.as_ref().and_then(|m| m.get(c))));
+            let _ = write!(s, ",{}", cell(r.metric(c)));
         }
         let reason = r.reason.as_deref().unwrap_or("").replace('"', "\"\"");
         let _ = writeln!(s, ",\"{reason}\"");
     }
     s
+}
+
+/// `metric` if it is one of [`Metrics::NAMES`]; otherwise the message, with the nearest name.
+fn check_rank_by(metric: &str) -> Result<String, String> {
+    if Metrics::NAMES.contains(&metric) {
+        return Ok(metric.to_string());
+    }
+    let hint = crate::scenario::nearest(metric, Metrics::NAMES)
+        .map_or(String::new(), |n| format!(" (did you mean `{n}`?)"));
+    Err(format!(
+        "is not a metric{hint}; one of: {}",
+        Metrics::NAMES.join(", ")
+    ))
 }
 
 fn problem(key: &str, value: &toml::Value, message: &str) -> Problem {

@@ -1,8 +1,8 @@
 //! A run measured: the report every front end shows of it (`metrics.json` on the command line,
 //! the `Run` of the Python package), made once here.
 
-use crate::scenario::{Built, Scenario};
-use ppctl_sim::closed_loop::Run;
+use crate::scenario::{Built, Provenance, Scenario};
+use ppctl_sim::closed_loop::{Outcome, Run};
 use ppctl_sim::metrics::{self, Metrics};
 use ppctl_sim::SimError;
 use serde::Serialize;
@@ -14,25 +14,56 @@ pub struct RunReport {
     pub scenario: String,
     /// Its `name`, if any.
     pub name: Option<String>,
-    /// `complete` or `incomplete`.
-    pub status: &'static str,
+    /// `kept`, `left`, `stopped` or `failed` (see [`Outcome`]); only `kept` is a success.
+    pub outcome: Outcome,
+    /// When $e$ first left the scenario's funnel, if it did.
+    pub funnel_left_at: Option<f64>,
+    /// When a run that did not reach its end stopped.
+    pub ended_at: Option<f64>,
+    /// For `stopped`: the stage whose funnel was left, 1 = the tracking error.
+    pub stage: Option<usize>,
     /// Why the run stopped early, if it did.
     pub reason: Option<String>,
     /// Preset time $t_s$ of the funnel, if finite.
     pub ts: Option<f64>,
     /// Final band of the funnel.
     pub final_band: [f64; 2],
-    /// The metrics, flattened into this object; `null` if fewer than two samples were recorded.
+    /// The metrics (judged by the outcome: see [`metrics::judged`]), flattened into this
+    /// object; `null` if fewer than two samples were recorded.
     #[serde(flatten)]
     pub metrics: Option<Metrics>,
-    /// Accepted integrator steps.
+    /// Accepted integrator steps (of the plant's integrator, in a sampled run), up to where
+    /// the run ended.
     pub steps: usize,
+    /// The overrides, integrator, sampling and noise.
+    pub provenance: Provenance,
     /// Every parameter of the scenario, defaults filled in.
     pub parameters: crate::scenario::Spec,
 }
 
+impl RunReport {
+    /// The outcome in a sentence: `kept the funnel`, `left the funnel at t = 2.31 s`,
+    /// `stopped at t = 14.56 s: …`, `failed at t = …: …`.
+    pub fn verdict_line(&self) -> String {
+        match self.outcome {
+            Outcome::Kept => "kept the funnel".into(),
+            Outcome::Left => format!(
+                "left the funnel at t = {}",
+                self.funnel_left_at
+                    .map_or("?".into(), |t| format!("{t:.4} s"))
+            ),
+            Outcome::Stopped | Outcome::Failed => format!(
+                "{} at t = {}: {}",
+                self.outcome,
+                self.ended_at.map_or("?".into(), |t| format!("{t:.4} s")),
+                self.reason.as_deref().unwrap_or("")
+            ),
+        }
+    }
+}
+
 /// A scenario run and measured.
-pub struct Outcome {
+pub struct Measured {
     /// The run.
     pub run: Run,
     /// Its report.
@@ -51,28 +82,29 @@ pub struct CouldNotStart {
 }
 
 /// Runs a built scenario and computes its metrics.
-pub fn run(scenario: &Scenario, built: &mut Built) -> Result<Outcome, CouldNotStart> {
+pub fn run(scenario: &Scenario, built: &mut Built) -> Result<Measured, CouldNotStart> {
     let run = built.run().map_err(|source| CouldNotStart {
         origin: scenario.origin.clone(),
         source,
     })?;
     let (lo, up) = built.final_band();
     let ts = built.settling_time();
-    let metrics = metrics::compute(&run.trajectory, ts, (lo, up)).ok();
+    let verdict = run.verdict();
+    let metrics = metrics::judged(&run, &verdict, ts, (lo, up)).ok();
     let report = RunReport {
         scenario: scenario.origin.clone(),
         name: scenario.spec.name.clone(),
-        status: if run.is_complete() {
-            "complete"
-        } else {
-            "incomplete"
-        },
+        outcome: verdict.outcome,
+        funnel_left_at: verdict.funnel_left_at,
+        ended_at: verdict.ended_at,
+        stage: verdict.stage,
         reason: run.outcome.as_ref().err().map(ToString::to_string),
         ts,
         final_band: [lo, up],
         metrics,
         steps: run.stats.steps,
+        provenance: scenario.provenance(),
         parameters: scenario.spec.clone(),
     };
-    Ok(Outcome { run, report })
+    Ok(Measured { run, report })
 }

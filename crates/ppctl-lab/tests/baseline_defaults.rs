@@ -17,7 +17,11 @@ fn each_baseline_spends_the_proposed_methods_peak_effort() {
         let run = built.run().unwrap();
         let m =
             metrics::compute(&run.trajectory, built.settling_time(), built.final_band()).unwrap();
-        peaks.push((entry.name.clone(), m.peak_abs_u, run.funnel_left_at()));
+        peaks.push((
+            entry.name.clone(),
+            m.peak_abs_u,
+            run.verdict().funnel_left_at,
+        ));
     }
     let proposed = peaks[0].1;
     assert_eq!(peaks[0].0, "proposed");

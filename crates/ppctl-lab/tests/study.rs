@@ -2,7 +2,8 @@
 //! each run, and a run reduced to its record.
 
 use ppctl_lab::scenario::ScenarioError;
-use ppctl_lab::study::{run_point, Envelope, Status, Study};
+use ppctl_lab::study::{run_point, Envelope, Study};
+use ppctl_sim::closed_loop::Outcome;
 use std::path::Path;
 
 fn scenarios() -> &'static Path {
@@ -52,7 +53,7 @@ fn every_run_gets_its_values_and_runs_to_a_record() {
         assert_eq!(scenario.spec.controller.ts, ts);
         assert!((0.9..1.1).contains(&mass));
         let r = run_point(&s, &point, &grid);
-        assert_eq!(r.status, Status::Complete, "{:?}", r.reason);
+        assert_eq!(r.outcome, Some(Outcome::Kept), "{:?}", r.reason);
         assert!(r.metrics.is_some() && r.steps == 2000);
         assert_eq!(r.e_on_grid.len(), 21);
         assert!(r.e_on_grid.iter().all(|e| e.is_finite()));
@@ -89,7 +90,11 @@ fn a_controller_axis_swaps_whole_tables() {
         assert_eq!(replay[1], "controller.ts=12.0");
     }
     let r = run_point(&s, &s.design.point(3), &Envelope::new(0.0, 2.0, 5));
-    assert_eq!(r.status, Status::Complete, "{:?}", r.reason);
+    assert!(
+        r.outcome.is_some_and(Outcome::is_complete),
+        "{:?}",
+        r.reason
+    );
 }
 
 /// A baseline that does not need the funnel runs on after leaving it: its run is complete but
@@ -105,7 +110,7 @@ fn a_baseline_that_leaves_the_funnel_is_complete_but_not_kept() {
     let proposed = run_point(&s, &s.design.point(0), &grid);
     let smc = run_point(&s, &s.design.point(3), &grid);
     assert!(proposed.funnel_kept(), "{:?}", proposed.reason);
-    assert_eq!(smc.status, Status::Complete, "{:?}", smc.reason);
+    assert_eq!(smc.outcome, Some(Outcome::Left), "{:?}", smc.reason);
     let left = smc
         .funnel_left_at
         .expect("sliding mode converges below the lower bound");
@@ -169,14 +174,14 @@ fn a_value_that_breaks_one_run_is_a_row_not_a_failed_study() {
     // study is accepted; runs drawing t_s <= 0 are error rows.
     let s = study("\"controller.ts\" = { normal = [0.5, 2.0] }", "").unwrap();
     let grid = Envelope::new(0.0, 2.0, 5);
-    let statuses: Vec<Status> = (0..3)
-        .map(|i| run_point(&s, &s.design.point(i), &grid).status)
+    let statuses: Vec<Option<Outcome>> = (0..3)
+        .map(|i| run_point(&s, &s.design.point(i), &grid).outcome)
         .collect();
     let negative = (0..3)
         .filter(|&i| s.design.point(i).values[0].as_float().unwrap() <= 0.0)
         .count();
     assert_eq!(
-        statuses.iter().filter(|&&st| st == Status::Error).count(),
+        statuses.iter().filter(|st| st.is_none()).count(),
         negative,
         "{statuses:?}"
     );

@@ -261,6 +261,7 @@ fn scenario_dict<'py>(py: Python<'py>, scenario: &Scenario) -> PyResult<Bound<'p
 fn violation_kwargs<'py>(py: Python<'py>, e: &SimError) -> PyResult<Option<Bound<'py, PyDict>>> {
     if let SimError::Core(CoreError::FunnelViolated {
         t,
+        stage,
         error,
         lower,
         upper,
@@ -268,6 +269,7 @@ fn violation_kwargs<'py>(py: Python<'py>, e: &SimError) -> PyResult<Option<Bound
     {
         let kw = PyDict::new(py);
         kw.set_item("t", t)?;
+        kw.set_item("stage", stage.number())?;
         kw.set_item("error", error)?;
         kw.set_item("lower", lower)?;
         kw.set_item("upper", upper)?;
@@ -289,9 +291,9 @@ fn start_error(py: Python<'_>, e: &ppctl_lab::report::CouldNotStart) -> PyErr {
 }
 
 /// Runs a scenario. `kind` says what `source` is: `"path"`, `"text"` (TOML) or `"dict"`;
-/// `set` overrides keys. Returns a dict: `names`, `columns` (float64 arrays), `status`,
-/// `reason`, `violation`, `funnel_left_at`, `metrics`, `scenario`, `ts`, `final_band`,
-/// `steps`, `origin`. `extra` is applied after `set`.
+/// `set` overrides keys. Returns a dict: `names`, `columns` (float64 arrays), `outcome`,
+/// `reason`, `violation`, `funnel_left_at`, `ended_at`, `stage`, `metrics` (with `partial`),
+/// `scenario`, `ts`, `final_band`, `steps`, `provenance`, `origin`. `extra` is applied after `set`.
 #[pyfunction]
 #[pyo3(signature = (kind, source, set=None, extra=None))]
 fn run<'py>(
@@ -309,7 +311,7 @@ fn run<'py>(
         .map_err(|e| start_error(py, &e))?;
     let (run, report) = (outcome.run, outcome.report);
     let out = PyDict::new(py);
-    out.set_item("status", report.status)?;
+    out.set_item("outcome", report.outcome.name())?;
     out.set_item("reason", &report.reason)?;
     out.set_item(
         "violation",
@@ -318,8 +320,16 @@ fn run<'py>(
             Ok(()) => None,
         },
     )?;
-    out.set_item("funnel_left_at", run.funnel_left_at())?;
+    out.set_item("funnel_left_at", report.funnel_left_at)?;
+    out.set_item("ended_at", report.ended_at)?;
+    out.set_item("stage", report.stage)?;
     out.set_item("steps", report.steps)?;
+    let p = PyDict::new(py);
+    p.set_item("overrides", &report.provenance.overrides)?;
+    p.set_item("integrator", &report.provenance.integrator)?;
+    p.set_item("sampling", &report.provenance.sampling)?;
+    p.set_item("noise", &report.provenance.noise)?;
+    out.set_item("provenance", p)?;
     let metrics = match &report.metrics {
         Some(m) => {
             // In the order of metrics.json, None where undefined.
@@ -327,6 +337,7 @@ fn run<'py>(
             for (name, value) in metrics::Metrics::NAMES.iter().zip(m.values()) {
                 d.set_item(name, value)?;
             }
+            d.set_item("partial", m.partial)?;
             d.into_any()
         }
         None => py.None().into_bound(py),
@@ -464,6 +475,7 @@ fn compare(
             path: &path,
             controllers: controllers.as_deref(),
             sets: &sets,
+            rank_by: None,
             out: &out,
             plots,
         })

@@ -18,12 +18,15 @@ def test_compare_returns_the_cli_comparison_table(tmp_path):
                str(tmp_path / "cli"), "--no-plots")
     assert done.returncode == 0, done.stderr
     df = ppctl.compare(path, controllers=controllers, out=tmp_path / "py")
-    assert list(df["controller"]) == controllers
+    assert sorted(df["controller"]) == sorted(controllers)
+    assert list(df["rank"]) == sorted(df["rank"]), "best first"
     want = ppctl._read_csv(tmp_path / "cli" / "comparison.csv")
     assert list(df.columns) == list(want.columns)
     pd.testing.assert_frame_equal(df, want, check_exact=True)
-    assert bool(df.set_index("controller").loc["proposed", "funnel_kept"])
-    assert not bool(df.set_index("controller").loc["pid", "funnel_kept"])
+    by = df.set_index("controller")
+    assert by.loc["proposed", "outcome"] == "kept"
+    assert by.loc["pid", "outcome"] == "left"
+    assert by.loc["proposed", "rank"] < by.loc["pid", "rank"], "a law that kept ranks first"
     # the folder of a controller holds its run, the numbers of ppctl.run
     header, columns = read_csv(tmp_path / "py" / "proposed" / "trajectory.csv")
     run = ppctl.run(path)
@@ -36,8 +39,8 @@ def test_compare_a_dict_with_a_per_controller_override(paper):
     tree = tomllib.load(open(paper, "rb"))
     df = ppctl.compare(tree, controllers=["proposed", "pid"],
                        set={"simulation.duration": 3.0, "pid:controller.kp": 8.0})
-    assert list(df["controller"]) == ["proposed", "pid"]
-    assert (df["status"] == "complete").all()
+    assert sorted(df["controller"]) == ["pid", "proposed"]
+    assert df["outcome"].isin(["kept", "left"]).all(), "both ran to the end"
 
 
 def test_compare_bad_controller_is_a_scenario_error(paper):

@@ -1,5 +1,5 @@
 """Bad input raises ScenarioError naming the key, the value and what is allowed; a funnel left
-is a status or FunnelViolated; no input crashes the interpreter."""
+is an outcome or FunnelViolated; no input crashes the interpreter."""
 
 import numpy as np
 import pytest
@@ -87,9 +87,11 @@ def test_e0_outside_the_funnel_is_bad_input(paper):
 LEAVES = {"controller.k": [0.1, 0.1], "actuator.slope": 0.2}
 
 
-def test_a_violation_is_a_status_by_default(paper):
+def test_a_violation_is_an_outcome_by_default(paper):
     run = ppctl.run(paper, set=LEAVES)
-    assert run.status == "incomplete" and run.funnel_left_at is not None
+    assert run.outcome == "stopped" and run.funnel_left_at is not None
+    assert run.stage == 1 and run.ended_at == run.funnel_left_at
+    assert run.metrics["partial"] and run.metrics["min_funnel_distance"] <= 0.0
 
 
 def test_raise_on_violation_raises_with_the_fields(paper):
@@ -110,7 +112,8 @@ def test_raise_on_violation_for_a_law_that_runs_on_outside_the_funnel(paper):
     tree = tomllib.load(open(paper, "rb"))
     tree["controller"] = {"kind": "pid", "ts": 15.0, "funnel": tree["controller"]["funnel"]}
     run = ppctl.run(tree, set={"simulation.duration": 3.0})
-    assert run.status == "complete" and run.funnel_left_at is not None
+    assert run.outcome == "left" and run.funnel_left_at is not None
+    assert run.complete and not run.kept
     with pytest.raises(ppctl.FunnelViolated) as info:
         ppctl.run(tree, set={"simulation.duration": 3.0}, raise_on_violation=True)
     v = info.value
@@ -186,7 +189,7 @@ def no_crash(call):
         assert str(e)
     else:
         # Whatever ran, ran to a status, and every recorded value is finite.
-        assert run.status in ("complete", "incomplete")
+        assert run.outcome in ("kept", "left", "stopped", "failed")
         assert all(np.isfinite(run[c]).all() for c in run.columns)
 
 

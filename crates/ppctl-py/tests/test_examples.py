@@ -19,7 +19,7 @@ def test_fig4b_writes_its_png(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "complete: wrote" in done.stdout
+    assert "kept: wrote" in done.stdout
 
 
 def test_the_study_example_prints_its_tables(tmp_path):

@@ -29,15 +29,16 @@ def test_run_equals_the_cli_trajectory_to_the_last_digit(tmp_path, name, sets):
     for name_ in header:
         assert np.array_equal(run[name_], columns[name_]), name_
     report = read_json(tmp_path / "metrics.json")
-    assert run.status == report["status"] == "complete"
-    assert run.metrics == {k: report[k] for k in ppctl.METRICS}
+    assert run.outcome == report["outcome"] == "kept"
+    assert run.metrics == {k: report[k] for k in ppctl.METRICS + ("partial",)}
+    assert run.provenance == report["provenance"]
     assert run.steps == report["steps"]
     assert run.ts == report["ts"]
     assert list(run.final_band) == report["final_band"]
     assert run.scenario == report["parameters"]
 
 
-def test_a_run_that_leaves_the_funnel_equals_the_cli_and_is_a_status(tmp_path, paper):
+def test_a_run_that_leaves_the_funnel_equals_the_cli_and_is_an_outcome(tmp_path, paper):
     sets = ["controller.k=[0.1, 0.1]", "actuator.slope=0.2"]
     args = ["run", paper, "--out", str(tmp_path), "--no-plots"]
     for s in sets:
@@ -47,7 +48,8 @@ def test_a_run_that_leaves_the_funnel_equals_the_cli_and_is_a_status(tmp_path, p
     header, columns = read_csv(tmp_path / "trajectory.csv")
     report = read_json(tmp_path / "metrics.json")
     run = ppctl.run(paper, set=sets)
-    assert run.status == report["status"] == "incomplete"
+    assert run.outcome == report["outcome"] == "stopped"
+    assert run.funnel_left_at == report["funnel_left_at"]
     assert run.reason == report["reason"]
     assert "funnel violated" in run.reason
     assert run.funnel_left_at is not None and run.funnel_left_at < 30.0
@@ -136,7 +138,7 @@ def test_a_law_without_an_observer_has_no_fhat(paper):
     run = ppctl.run(tree, set={"simulation.duration": 3.0})
     assert run.fhat is None and "fhat" not in run.columns
     assert run.metrics["disturbance_rms_error"] is None
-    assert run.status == "complete"
+    assert run.outcome == "left", "PID runs on outside the funnel"
 
 
 def test_a_third_order_run_has_three_states():

@@ -34,7 +34,7 @@ def test_another_thread_runs_while_a_simulation_runs(paper):
         stop.set()
         sys.setswitchinterval(old)
         worker.join()
-    assert run.status == "complete"
+    assert run.outcome == "kept"
     assert during >= 1000, f"the counter advanced {during} times during the run"
 
 

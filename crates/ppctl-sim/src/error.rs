@@ -48,3 +48,17 @@ pub enum SimError {
         reason: &'static str,
     },
 }
+
+impl SimError {
+    /// The time the error happened at, if it has one (a setting's error has none).
+    pub fn time(&self) -> Option<f64> {
+        match *self {
+            SimError::Core(CoreError::FunnelViolated { t, .. })
+            | SimError::Core(CoreError::NonFinite { t, .. })
+            | SimError::NonFiniteState { t, .. }
+            | SimError::StepSizeTooSmall { t, .. }
+            | SimError::TooManySteps { t, .. } => Some(t),
+            _ => None,
+        }
+    }
+}

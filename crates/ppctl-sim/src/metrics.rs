@@ -11,8 +11,14 @@
 //! | `control_energy` | $\int u_\mu^2$ |
 //! | `peak_abs_u` | $\max \lvert u_\mu\rvert$ |
 //! | `disturbance_rms_error` | RMS of $\hat f - \bar f$, for a law that estimates $\bar f$ |
+//!
+//! [`judged`] computes them for a run as every front end reports them: a run that did not keep
+//! its funnel ([`Verdict`]) never shows a positive distance or margin, and the metrics of a run
+//! that ended early are `partial` (they cover only its seconds).
 
+use crate::closed_loop::{Outcome, Run, Verdict};
 use crate::record::Trajectory;
+use ppctl_core::Stage;
 use serde::Serialize;
 
 /// The metrics of one run. `None` (JSON `null`) where a metric is undefined: no finite
@@ -41,6 +47,10 @@ pub struct Metrics {
     pub peak_abs_u: f64,
     /// $\sqrt{\mathrm{mean}(\hat f - \bar f)^2}$, if the law estimates $\bar f$ (a `fhat` column).
     pub disturbance_rms_error: Option<f64>,
+    /// The run ended before `t_end`: the integrals, peaks and counts cover only what was
+    /// recorded, and must not be ranked against a complete run's.
+    #[serde(default)]
+    pub partial: bool,
 }
 
 impl Metrics {
@@ -82,6 +92,30 @@ impl Metrics {
         let i = Self::NAMES.iter().position(|&n| n == name)?;
         self.values()[i]
     }
+}
+
+/// The metrics of `run` as reported: [`compute`] over its trajectory; then, unless `verdict`
+/// is `kept`, `min_funnel_distance` and `min_funnel_margin` are at most 0 and at most those of
+/// the error that stopped the law on the tracking funnel (a run that did not keep its funnel
+/// is never credited with a margin); `partial` if it ended early.
+pub fn judged(
+    run: &Run,
+    verdict: &Verdict,
+    ts: Option<f64>,
+    band: (f64, f64),
+) -> Result<Metrics, MetricsError> {
+    let mut m = compute(&run.trajectory, ts, band)?;
+    if verdict.outcome != Outcome::Kept {
+        let (mut distance, mut margin) = (0.0, 0.0);
+        if let Some(v) = verdict.violation.filter(|v| v.stage == Stage::Tracking) {
+            distance = v.distance().min(0.0);
+            margin = v.margin().min(0.0);
+        }
+        m.min_funnel_distance = m.min_funnel_distance.min(distance);
+        m.min_funnel_margin = m.min_funnel_margin.min(margin);
+    }
+    m.partial = !verdict.outcome.is_complete();
+    Ok(m)
 }
 
 /// Why metrics could not be computed.
@@ -149,6 +183,7 @@ pub fn compute(
         control_energy: trapezoid(t, |k| u[k] * u[k]),
         peak_abs_u: u.iter().fold(0.0, |m, v| m.max(v.abs())),
         disturbance_rms_error,
+        partial: false,
     })
 }
 
@@ -169,6 +204,7 @@ mod tests {
             control_energy: 9.0,
             peak_abs_u: 10.0,
             disturbance_rms_error: Some(11.0),
+            partial: false,
         };
         let json = serde_json::to_value(m).unwrap();
         let keys: Vec<&str> = json
@@ -176,6 +212,7 @@ mod tests {
             .unwrap()
             .keys()
             .map(String::as_str)
+            .filter(|&k| k != "partial")
             .collect();
         let mut names = Metrics::NAMES.to_vec();
         let mut sorted_keys = keys.clone();

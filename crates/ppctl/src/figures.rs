@@ -150,6 +150,7 @@ pub fn trajectory_figure(
     tr: &Trajectory,
     t_s: Option<f64>,
     title: &str,
+    end: Option<(f64, &str)>,
     stem: &Path,
 ) -> anyhow::Result<Vec<PathBuf>> {
     let name = title.to_owned();
@@ -183,9 +184,16 @@ pub fn trajectory_figure(
             Style::dashed(palette::RED),
         ));
     }
+    let mut panels = vec![error, tracking, input, run.mark_ts(disturbance)];
+    if let Some((at, label)) = end {
+        // Where the run left its funnel or stopped, in every panel.
+        for p in &mut panels {
+            *p = p.clone().with_vline(at, label, Style::dotted(palette::RED));
+        }
+    }
     let fig = Figure {
         title: Some(name),
-        panels: vec![error, tracking, input, run.mark_ts(disturbance)],
+        panels,
         layout: (2, 2),
     };
     plot::save(&fig, stem)?;
@@ -644,9 +652,17 @@ mod tests {
     fn overview_figure_needs_only_the_core_columns() {
         let dir = scratch_dir("overview");
         let tr = without(&without(&synthetic(TS_PROPOSED, false), "fhat"), "lower");
-        let paths = trajectory_figure(&tr, Some(TS_PROPOSED), "run", &dir.join("run")).unwrap();
+        let paths = trajectory_figure(
+            &tr,
+            Some(TS_PROPOSED),
+            "run",
+            Some((12.0, "stopped")),
+            &dir.join("run"),
+        )
+        .unwrap();
         assert_eq!(paths, [dir.join("run.svg"), dir.join("run.png")]);
-        let err = trajectory_figure(&without(&tr, "u"), None, "bad", &dir.join("bad")).unwrap_err();
+        let err =
+            trajectory_figure(&without(&tr, "u"), None, "bad", None, &dir.join("bad")).unwrap_err();
         assert!(format!("{err:#}").contains("`u`"));
         std::fs::remove_dir_all(&dir).unwrap();
     }

@@ -101,6 +101,10 @@ enum Command {
         /// e.g. --set pid:controller.kp=8 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         sets: Vec<String>,
+        /// The metric that ranks the controllers that ran to the end (default: the
+        /// scenario's `[compare] rank_by`, else `iae`); see docs/comparison.md.
+        #[arg(long, value_name = "METRIC")]
+        rank_by: Option<String>,
         /// Write no figures.
         #[arg(long)]
         no_plots: bool,
@@ -184,8 +188,10 @@ fn main() -> ExitCode {
             controllers,
             out,
             sets,
+            rank_by,
             no_plots,
         } => compare::compare(&compare::Options {
+            rank_by: rank_by.as_deref(),
             path: scenario,
             controllers: controllers.as_deref(),
             sets,

@@ -3,10 +3,11 @@
 use crate::figures;
 use crate::output::{create_dir, trajectory_csv, write_atomic};
 use anyhow::{Context, Result};
+use ppctl_sim::closed_loop::Outcome;
 use serde::Serialize;
 use std::path::Path;
 
-pub use ppctl_lab::report::{run, Outcome, RunReport};
+pub use ppctl_lab::report::{run, Measured, RunReport};
 
 /// What `metrics.json` holds: the run's report, and what `--verify` found if asked.
 #[derive(Debug, Serialize)]
@@ -37,11 +38,10 @@ pub fn remove_stale(dir: &Path, name: &str) -> Result<()> {
 }
 
 /// Writes `trajectory.csv`, `metrics.json` and (with `plots`) `overview.svg/png` into `dir`.
-/// `metrics.json` is written last: its presence with `"status": "complete"` means the rest
-/// is complete.
+/// `metrics.json` is written last: its presence means the rest is complete.
 pub fn write(
     dir: &Path,
-    o: &Outcome,
+    o: &Measured,
     verification: Option<&crate::run::Verification>,
     title: &str,
     plots: bool,
@@ -53,7 +53,29 @@ pub fn write(
         trajectory_csv(&o.run.trajectory).as_bytes(),
     )?;
     if plots && o.run.trajectory.len() >= 2 {
-        figures::trajectory_figure(&o.run.trajectory, o.report.ts, title, &dir.join("overview"))?;
+        let r = &o.report;
+        let end = match r.outcome {
+            Outcome::Kept => None,
+            Outcome::Left => r
+                .funnel_left_at
+                .map(|t| (t, format!("left the funnel, t = {t:.3} s"))),
+            Outcome::Stopped | Outcome::Failed => r
+                .ended_at
+                .map(|t| (t, format!("{}, t = {t:.3} s", r.outcome))),
+        };
+        let title = format!(
+            "{title} ({}): {}\n{}",
+            r.parameters.controller.kind.name(),
+            r.outcome,
+            r.provenance.line()
+        );
+        figures::trajectory_figure(
+            &o.run.trajectory,
+            r.ts,
+            &title,
+            end.as_ref().map(|(t, l)| (*t, l.as_str())),
+            &dir.join("overview"),
+        )?;
     }
     let file = MetricsFile {
         report: &o.report,

@@ -3,9 +3,10 @@
 
 use crate::figures;
 use crate::output::{check_writable, create_dir, write_atomic};
-use crate::report::{self, Outcome, RunReport};
+use crate::report::{self, Measured, RunReport};
 use anyhow::{bail, Context, Result};
 use ppctl_lab::scenario::Scenario;
+use ppctl_sim::closed_loop::Outcome;
 use ppctl_sim::metrics::Metrics;
 use rayon::prelude::*;
 use std::fmt::Write as _;
@@ -36,7 +37,7 @@ pub struct CaseResult {
     /// Output folder name.
     pub case: &'static str,
     /// Run and report.
-    pub outcome: Outcome,
+    pub outcome: Measured,
 }
 
 impl CaseResult {
@@ -87,9 +88,9 @@ pub fn checks(results: &[CaseResult]) -> Vec<Check> {
                 claim: format!("{name}: e(t) never leaves its funnel"),
                 measured: format!(
                     "{}; min distance to a bound {:.5}",
-                    r.status, m.min_funnel_distance
+                    r.outcome, m.min_funnel_distance
                 ),
-                holds: r.status == "complete" && m.min_funnel_distance > 0.0,
+                holds: r.outcome == Outcome::Kept && m.min_funnel_distance > 0.0,
             });
             let band = r.final_band[1];
             out.push(Check {
@@ -143,7 +144,7 @@ pub fn summary(results: &[CaseResult], checks: &[Check]) -> String {
     s.push('\n');
     type Row = (&'static str, fn(&RunReport, &Metrics) -> String);
     let rows: [Row; 12] = [
-        ("status", |r, _| r.status.to_string()),
+        ("outcome", |r, _| r.outcome.to_string()),
         ("max_abs_error_after_ts", |_, m| {
             fmt_opt(m.max_abs_error_after_ts)
         }),
@@ -236,12 +237,8 @@ pub fn reproduce(out: &Path) -> Result<()> {
     print!("{text}");
     println!("\nwrote {}", out.display());
     println!("{METHOD}");
-    if let Some(r) = results.iter().find(|r| !r.outcome.run.is_complete()) {
-        bail!(
-            "case {} stopped early: {}",
-            r.case,
-            r.report().reason.as_deref().unwrap_or("unknown")
-        );
+    if let Some(r) = results.iter().find(|r| r.report().outcome != Outcome::Kept) {
+        bail!("case {}: {}", r.case, r.report().verdict_line());
     }
     if let Some(c) = checks.iter().find(|c| !c.holds) {
         bail!(

@@ -6,7 +6,7 @@ use crate::BadInput;
 use anyhow::Context;
 use anyhow::{bail, Result};
 use ppctl_lab::scenario::{Built, Scenario};
-use ppctl_sim::closed_loop::Run;
+use ppctl_sim::closed_loop::{Outcome, Run};
 use ppctl_sim::integrate::Method;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -163,18 +163,24 @@ pub fn run(
         .unwrap_or_else(|| scenario.origin.clone());
     report::write(&out, &outcome, verification.as_ref(), &title, plots)?;
     let r = &outcome.report;
-    println!("{}: {} -> {}", scenario.origin, r.status, out.display());
+    println!(
+        "{}: {} -> {}",
+        scenario.origin,
+        r.verdict_line(),
+        out.display()
+    );
     if let Some(m) = &r.metrics {
         println!(
-            "  max |e| after t_s = {}, settling time = {}, min funnel margin = {:.4}, peak |u| = {:.3}",
+            "  max |e| after t_s = {}, settling time = {}, min funnel margin = {:.4}, peak |u| = {:.3}{}",
             m.max_abs_error_after_ts.map_or("-".into(), |v| format!("{v:.5}")),
             m.settling_time.map_or("-".into(), |v| format!("{v:.3}")),
             m.min_funnel_margin,
-            m.peak_abs_u
+            m.peak_abs_u,
+            if m.partial { " (partial: the run ended early)" } else { "" }
         );
     }
-    if let Err(e) = &outcome.run.outcome {
-        bail!("{}: the run stopped early: {e}", scenario.origin);
+    if r.outcome != Outcome::Kept {
+        bail!("{}: {}", scenario.origin, r.verdict_line());
     }
     Ok(())
 }

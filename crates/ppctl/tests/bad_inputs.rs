@@ -218,7 +218,7 @@ fn the_base_scenario_is_valid_and_runs() {
     let o = ppctl(&dir, &args);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let m = std::fs::read_to_string(out.join("metrics.json")).unwrap();
-    assert!(m.contains("\"status\": \"complete\""), "{m}");
+    assert!(m.contains("\"outcome\": \"kept\""), "{m}");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -101,8 +101,11 @@ const RUNS: &[RunCase] = &[
             "overview.svg",
         ],
         metrics: &[
-            ("/status", Is(r#""complete""#)),
+            ("/outcome", Is(r#""kept""#)),
             ("/max_abs_error_after_ts", Below(0.05)),
+            ("/partial", Is("false")),
+            ("/provenance/integrator", Is(r#""rk4, dt = 0.0001""#)),
+            ("/provenance/overrides/0", Is(r#""simulation.duration=6""#)),
             ("/parameters/controller/k", Is("[2.0, 2.0, 2.0]")),
             ("/parameters/simulation/duration", Is("6.0")),
         ],
@@ -110,7 +113,7 @@ const RUNS: &[RunCase] = &[
         ..RunCase::NONE
     },
     RunCase {
-        name: "a_run_that_leaves_the_funnel_exits_1_and_says_incomplete",
+        name: "a_run_that_leaves_the_funnel_exits_1_and_says_stopped",
         args: &[
             &[
                 "run",
@@ -124,7 +127,11 @@ const RUNS: &[RunCase] = &[
         exit: 1,
         stderr: &["funnel violated at t = "],
         metrics: &[
-            ("/status", Is(r#""incomplete""#)),
+            ("/outcome", Is(r#""stopped""#)),
+            ("/stage", Is("1")),
+            ("/partial", Is("true")),
+            ("/min_funnel_distance", Below(1e-300)),
+            ("/min_funnel_margin", Below(1e-300)),
             ("/reason", Mentions("funnel violated")),
         ],
         csv: Some(("t,", 3..=usize::MAX)),
@@ -134,7 +141,7 @@ const RUNS: &[RunCase] = &[
         name: "reproduce_writes_the_paper_and_points_to_the_method",
         args: &[&["reproduce", "--out", "{out}"]],
         stdout: &[
-            "| proposed: e(t) never leaves its funnel | complete",
+            "| proposed: e(t) never leaves its funnel | kept",
             "Reference values of an independent implementation (docs/method.md",
             "the method and its block diagram: docs/method.md",
         ],
@@ -414,13 +421,13 @@ fn a_failed_rerun_leaves_no_stale_claim_of_success() {
         &["--no-plots", "--set", "simulation.duration=1"],
     );
     assert!(ok.status.success());
-    assert_eq!(json(&out.join("metrics.json"))["status"], "complete");
-    // The same folder, a run that leaves the funnel: the old "complete" must not survive.
+    assert_eq!(json(&out.join("metrics.json"))["outcome"], "kept");
+    // The same folder, a run that leaves the funnel: the old "kept" must not survive.
     let fail = run(
         "one-link-expression.toml",
         &out,
         &[&["--no-plots"], SATURATED].concat(),
     );
     assert_eq!(fail.status.code(), Some(1));
-    assert_eq!(json(&out.join("metrics.json"))["status"], "incomplete");
+    assert_eq!(json(&out.join("metrics.json"))["outcome"], "stopped");
 }

@@ -49,12 +49,26 @@ fn every_controller_runs_on_the_paper_case_and_each_gets_its_folder() {
         "proposed", "qiu", "ppc-lc", "funnel", "adrc", "smc", "sta", "pid",
     ];
     let rows = rows(&out);
-    assert_eq!(
-        rows.iter()
-            .map(|r| r["controller"].as_str())
-            .collect::<Vec<_>>(),
-        names
+    let mut listed: Vec<&str> = rows.iter().map(|r| r["controller"].as_str()).collect();
+    listed.sort_unstable();
+    let mut sorted = names;
+    sorted.sort_unstable();
+    assert_eq!(listed, sorted);
+    // Best first: ranks ascend, every law that kept the funnel before any other, and those
+    // by IAE, the default criterion.
+    let ranks: Vec<usize> = rows.iter().map(|r| r["rank"].parse().unwrap()).collect();
+    assert!(
+        ranks.windows(2).all(|w| w[0] <= w[1]) && ranks[0] == 1,
+        "{ranks:?}"
     );
+    let kept: Vec<bool> = rows.iter().map(|r| r["outcome"] == "kept").collect();
+    assert!(kept.windows(2).all(|w| w[0] || !w[1]), "{kept:?}");
+    let iae: Vec<f64> = rows
+        .iter()
+        .filter(|r| r["outcome"] == "kept")
+        .map(|r| r["iae"].parse().unwrap())
+        .collect();
+    assert!(iae.windows(2).all(|w| w[0] <= w[1]), "{iae:?}");
     for r in &rows {
         assert!(r["iae"].parse::<f64>().unwrap() > 0.0, "{r:?}");
         assert!(r["peak_abs_u"].parse::<f64>().unwrap() > 0.0, "{r:?}");
@@ -78,6 +92,15 @@ fn every_controller_runs_on_the_paper_case_and_each_gets_its_folder() {
     }
     let md = std::fs::read_to_string(out.join("comparison.md")).unwrap();
     assert!(md.contains("| pid |") && md.contains("kp = "), "{md}");
+    // It says what produced it and what the numbers mean.
+    assert!(
+        md.contains("**Verdict.**") && md.contains("controllers kept the funnel"),
+        "{md}"
+    );
+    assert!(
+        md.contains("Integrator: rk4, dt = 0.0005; continuous; noise none; overrides: `--set simulation.duration=4` `--set simulation.dt=5e-4`"),
+        "{md}"
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 
@@ -102,13 +125,18 @@ fn a_pid_in_a_tight_funnel_leaves_it_and_that_is_a_result() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let rows = rows(&out);
-    let pid = &rows[0];
+    // The proposed law kept the funnel: it ranks first although the PID was listed first.
+    assert_eq!(
+        (rows[0]["controller"].as_str(), rows[0]["rank"].as_str()),
+        ("proposed", "1")
+    );
+    let pid = &rows[1];
     assert_eq!(pid["controller"], "pid");
     assert_eq!(
-        pid["status"], "complete",
+        pid["outcome"], "left",
         "a PID does not need the funnel: it runs on"
     );
-    assert_eq!(pid["funnel_kept"], "false");
+    assert_eq!(pid["partial"], "false");
     let left: f64 = pid["funnel_left_at"].parse().unwrap();
     assert!(left > 0.0 && left < 3.0, "{left}");
     assert!(pid["min_funnel_margin"].parse::<f64>().unwrap() < 0.0);

@@ -83,16 +83,21 @@ fn a_study_writes_its_results_the_same_for_any_thread_count() {
         "seed",
         "controller.ts",
         "plant.mass",
-        "status",
+        "outcome",
         "reason",
         "funnel_left_at",
+        "ended_at",
+        "stage",
+        "actuator_slope",
+        "controller_slope",
+        "partial",
         "min_funnel_margin",
         "steps",
     ] {
         assert!(header.contains(&col), "no column {col}: {header:?}");
     }
     assert_eq!(lines.count(), 8);
-    assert!(csv.contains(",complete,"));
+    assert!(csv.contains(",kept,"));
     for f in [
         "summary.json",
         "envelope.png",
@@ -460,19 +465,40 @@ fn a_controller_axis_gets_figures_a_controller_and_counts_kept_runs() {
     }
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    let kept = |name: &str| {
-        let cell = summary["cells"]
+    // One summary a controller: its kept rate with the Wilson interval, its outcomes and its
+    // worst run, beside the pooled total.
+    let of = |name: &str| {
+        summary["controllers"]
             .as_array()
             .unwrap()
             .iter()
-            .find(|c| c["values"]["controller"] == name)
-            .unwrap();
-        (
-            cell["summary"]["funnel_kept"]["count"].as_u64().unwrap(),
-            cell["summary"]["status"]["complete"].as_u64().unwrap(),
-        )
+            .find(|c| c["controller"] == name)
+            .unwrap()
+            .clone()
     };
-    assert_eq!(kept("proposed"), (2, 2));
-    assert_eq!(kept("pid"), (0, 2), "complete, but out of the funnel");
+    let (proposed, pid) = (of("proposed"), of("pid"));
+    assert_eq!(proposed["summary"]["funnel_kept"]["count"], 2);
+    assert_eq!(proposed["summary"]["outcomes"]["kept"], 2);
+    assert_eq!(pid["summary"]["funnel_kept"]["count"], 0);
+    assert_eq!(
+        pid["summary"]["outcomes"]["left"], 2,
+        "complete, but out of the funnel"
+    );
+    let low = pid["summary"]["funnel_kept"]["high"].as_f64().unwrap();
+    assert!(
+        low > 0.0 && low < 1.0,
+        "0 of 2 has a Wilson interval (0, {low})"
+    );
+    assert_eq!(pid["worst"]["outcome"], "left");
+    assert!(pid["worst"]["replay"]
+        .as_str()
+        .unwrap()
+        .starts_with("ppctl run "));
+    assert_eq!(summary["all"]["funnel_kept"]["of"], 4);
+    let md = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(
+        md.contains("## By controller") && md.contains("## Total, every controller pooled"),
+        "{md}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -260,6 +260,7 @@ impl<F: Real> FunnelController<F> {
         if j == 0 {
             CoreError::FunnelViolated {
                 t: t.as_f64(),
+                stage: crate::Stage::Tracking,
                 error: err.e.as_f64(),
                 lower: err.lower.as_f64(),
                 upper: err.upper.as_f64(),
@@ -268,6 +269,7 @@ impl<F: Real> FunnelController<F> {
             let psi = self.stages[j - 1].derivative(t, 0).as_f64();
             CoreError::FunnelViolated {
                 t: t.as_f64(),
+                stage: crate::Stage::Derivative(j),
                 error: ej.as_f64(),
                 lower: -psi,
                 upper: psi,
@@ -601,6 +603,7 @@ mod tests {
             err,
             CoreError::FunnelViolated {
                 t: 0.0,
+                stage: crate::Stage::Tracking,
                 error: 6.5,
                 lower: 3.6,
                 upper: 6.4
@@ -617,11 +620,14 @@ mod tests {
         match err {
             CoreError::FunnelViolated {
                 t: te,
+                stage,
                 error,
                 lower,
                 upper,
             } => {
                 assert_eq!(te, t);
+                assert_eq!(stage, crate::Stage::Derivative(1));
+                assert_eq!(stage.number(), 2);
                 assert!((error - 3.0).abs() < 1e-12, "{error}");
                 assert!(close(upper, psi1) && lower == -upper);
             }

@@ -197,6 +197,7 @@ impl<F: Real> LowComplexityController<F> {
         if !(e_hat.abs() < F::one()) {
             return Err(CoreError::FunnelViolated {
                 t: t.as_f64(),
+                stage: crate::Stage::Virtual(i + 1),
                 error: z.as_f64(),
                 lower: -rho.as_f64(),
                 upper: rho.as_f64(),
@@ -498,15 +499,24 @@ mod tests {
         let out = c.evaluate(t, &x, r, &[], &mut []).unwrap();
         let (alpha1, alpha2) = (out.terms[3], out.terms[4]);
         let (rho2, rho3) = (rho(t, 3.0, 0.2, 0.7), rho(t, 4.0, 0.3, 0.5));
-        let violated = |err: CoreError, z: f64, rho: f64| match err {
+        let violated = |err: CoreError, z: f64, rho: f64, i: usize| match err {
             CoreError::FunnelViolated {
                 t: at,
+                stage,
                 error,
                 lower,
                 upper,
             } => {
                 assert_eq!(at, t);
+                assert_eq!(stage, crate::Stage::Virtual(i));
                 assert!(close(error, z) && close(lower, -rho) && close(upper, rho));
+                // The message names the stage's quantity and its bound, not e.
+                let text = err.to_string();
+                assert!(
+                    text.contains(&format!("ξ{i} − α{} = ", i - 1))
+                        && text.contains(&format!("±ρ{i}")),
+                    "{text}"
+                );
             }
             other => panic!("{other:?}"),
         };
@@ -515,14 +525,14 @@ mod tests {
             let err = c
                 .evaluate(t, &[x[0], alpha1 + z, x[2]], r, &[], &mut [])
                 .unwrap_err();
-            violated(err, z, rho2);
+            violated(err, z, rho2, 2);
         }
         // ê_3 past -1 with stage 2 untouched.
         let z = -1.2 * rho3;
         let err = c
             .evaluate(t, &[x[0], x[1], alpha2 + z], r, &[], &mut [])
             .unwrap_err();
-        violated(err, z, rho3);
+        violated(err, z, rho3, 3);
         // Stage 1 outside the scenario's funnel.
         let (_, up) = paper_bounds(t);
         let err = c

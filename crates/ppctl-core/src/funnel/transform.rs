@@ -63,6 +63,7 @@ pub trait ErrorTransform<F: Real> {
 fn violated<F: Real>(t: F, e: F, lower: F, upper: F) -> CoreError {
     CoreError::FunnelViolated {
         t: t.as_f64(),
+        stage: crate::Stage::Tracking,
         error: e.as_f64(),
         lower: lower.as_f64(),
         upper: upper.as_f64(),
@@ -380,6 +381,7 @@ mod tests {
             err,
             CoreError::FunnelViolated {
                 t: 0.0,
+                stage: crate::Stage::Tracking,
                 error: 6.4,
                 lower: 3.6,
                 upper: 6.4

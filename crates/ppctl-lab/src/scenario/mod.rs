@@ -33,6 +33,43 @@ pub struct Scenario {
     pub origin: String,
     /// Every key, defaults filled in.
     pub spec: Spec,
+    /// The `--set key=value` overrides it was made with, in order.
+    pub overrides: Vec<String>,
+}
+
+/// What produced a run beyond its scenario file, as every output records it: the overrides,
+/// the integrator, the sampling and the noise.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Provenance {
+    /// The `--set` overrides, in order.
+    pub overrides: Vec<String>,
+    /// `rk4, dt = 0.0001`, `dopri5, rtol = 1e-8, atol = 1e-10`, …
+    pub integrator: String,
+    /// `continuous`, or the controller's rate: `sampled at 50 Hz`.
+    pub sampling: String,
+    /// `none`, or the standard deviations on ξ₁…ξₙ and the seed.
+    pub noise: String,
+}
+
+impl Provenance {
+    /// One line for a figure's subtitle or a report: `rk4, dt = 0.0001 · continuous · noise
+    /// none · --set a=1 --set b=2`.
+    pub fn line(&self) -> String {
+        let mut s = format!(
+            "{} · {} · noise {}",
+            self.integrator, self.sampling, self.noise
+        );
+        if !self.overrides.is_empty() {
+            let sets: Vec<String> = self
+                .overrides
+                .iter()
+                .map(|o| format!("--set {o}"))
+                .collect();
+            s.push_str(" · ");
+            s.push_str(&sets.join(" "));
+        }
+        s
+    }
 }
 
 impl Scenario {
@@ -46,7 +83,44 @@ impl Scenario {
     pub fn parse(text: &str, origin: &str, sets: &[String]) -> Result<Self, ScenarioError> {
         let mut tree = parse_tree(text, origin)?;
         apply_sets(&mut tree, sets).map_err(|p| invalid(origin, p))?;
-        Self::from_tree(tree, origin)
+        Ok(Self::from_tree(tree, origin)?.with_overrides(sets))
+    }
+
+    /// The scenario, recording `sets` as the overrides it was made with (for a tree to which
+    /// the caller applied them).
+    pub fn with_overrides(mut self, sets: &[String]) -> Self {
+        self.overrides = sets.to_vec();
+        self
+    }
+
+    /// What produced its runs beyond the file (see [`Provenance`]).
+    pub fn provenance(&self) -> Provenance {
+        let sim = &self.spec.simulation;
+        let integrator = match sim.integrator {
+            spec::IntegratorKind::Rk4 => format!("rk4, dt = {}", sim.dt),
+            spec::IntegratorKind::Euler => format!("euler, dt = {}", sim.dt),
+            spec::IntegratorKind::Dopri5 => {
+                format!("dopri5, rtol = {:e}, atol = {:e}", sim.rtol, sim.atol)
+            }
+        };
+        let (sampling, noise) = match &self.spec.sampled {
+            None => ("continuous".to_string(), "none".to_string()),
+            Some(z) => (
+                format!("sampled at {} Hz", z.rate),
+                if z.noise_std.iter().all(|&s| s == 0.0) {
+                    "none".to_string()
+                } else {
+                    let sd: Vec<String> = z.noise_std.iter().map(f64::to_string).collect();
+                    format!("σ = [{}], seed {}", sd.join(", "), z.seed)
+                },
+            ),
+        };
+        Provenance {
+            overrides: self.overrides.clone(),
+            integrator,
+            sampling,
+            noise,
+        }
     }
 
     /// Reads, resolves and validates a tree (from [`parse_tree`], with overrides applied by
@@ -57,6 +131,7 @@ impl Scenario {
         Ok(Self {
             origin: origin.to_string(),
             spec,
+            overrides: Vec::new(),
         })
     }
 

@@ -168,6 +168,16 @@ pub enum Actuator {
     },
 }
 
+impl Actuator {
+    /// The dead-zone's slope $m$, if it is a dead-zone.
+    pub fn slope(&self) -> Option<f64> {
+        match *self {
+            Actuator::DeadZone { slope, .. } => Some(slope),
+            _ => None,
+        }
+    }
+}
+
 /// A controller kind: an entry of [`KINDS`](controllers::KINDS), named as a scenario names it.
 #[derive(Clone, Copy)]
 pub struct ControllerKind(&'static LawKind);

@@ -22,5 +22,5 @@ pub mod summary;
 
 pub use design::{Design, RunPoint, Sampling};
 pub use envelope::{Envelope, EnvelopeQuantiles};
-pub use run::{envelope_grid, run_all, run_point, RunRecord, Status};
+pub use run::{envelope_grid, outcome_name, run_all, run_point, RunRecord};
 pub use spec::{Study, StudyFile};

@@ -2,9 +2,11 @@
 //! worst run and how to replay it). `ppctl study` writes them as `runs.csv`, `runs.parquet`,
 //! `summary.json` and `summary.md`; the Python package returns them.
 
+use super::spec::CONTROLLER_AXIS;
 use super::summary::{quantiles, wilson, Quantiles, Rate};
-use super::{RunRecord, Status, Study};
+use super::{RunRecord, Study};
 use crate::table::{Column, Table, TableError};
+use ppctl_sim::closed_loop::Outcome;
 use ppctl_sim::metrics::Metrics;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -12,15 +14,28 @@ use std::collections::BTreeMap;
 /// The metrics of every run, in `runs.csv`'s order.
 const METRICS: [&str; 11] = Metrics::NAMES;
 
-/// The summary of a group of runs (the whole study, or one grid cell).
+/// The summary of a group of runs (one controller's, one grid cell's, or the total).
 #[derive(Debug, Clone, Serialize)]
 pub struct GroupSummary {
-    /// Runs by status.
-    pub status: BTreeMap<&'static str, u64>,
-    /// Runs that kept the funnel to the end.
+    /// Runs by outcome: `kept`, `left`, `stopped`, `failed`, `error` (could not start).
+    pub outcomes: BTreeMap<&'static str, u64>,
+    /// Runs that kept the funnel to the end, with the 95% Wilson interval.
     pub funnel_kept: Rate,
-    /// Quantiles of every metric.
+    /// Quantiles of every metric: the funnel's margin and distance over every run that
+    /// started (a run that did not keep the funnel counts with its value, at most 0); the other
+    /// metrics over the runs that reached the end (a partial run's integrals would flatter it).
     pub metrics: BTreeMap<&'static str, Quantiles>,
+}
+
+/// One controller's runs, when the study varies `controller`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ControllerSummary {
+    /// The `[controllers.NAME]` table's name.
+    pub controller: String,
+    /// Its runs.
+    pub summary: GroupSummary,
+    /// Its worst run.
+    pub worst: Option<Worst>,
 }
 
 /// `summary.json`.
@@ -34,11 +49,17 @@ pub struct Summary {
     pub runs: u64,
     /// The keys it varies.
     pub axes: Vec<String>,
+    /// The nominal scenario's integrator, sampling and noise, and the study's `set` and
+    /// command-line overrides (each run adds its axes' values).
+    pub provenance: Option<crate::scenario::Provenance>,
     /// Every run.
     pub all: GroupSummary,
+    /// One per controller, when the study varies `controller`: the figures to compare laws
+    /// by (the total mixes them).
+    pub controllers: Vec<ControllerSummary>,
     /// One per grid cell, when the study has grid axes.
     pub cells: Vec<CellSummary>,
-    /// The worst run, if any ran.
+    /// The worst run of all, if any ran.
     pub worst: Option<Worst>,
     /// Seconds this invocation took (none for a merge); kept out of the runs files so that
     /// they compare byte for byte.
@@ -54,20 +75,21 @@ pub struct CellSummary {
     pub summary: GroupSummary,
 }
 
-/// The run with the smallest funnel margin (or the first to leave the funnel), and how to
-/// replay it.
+/// The worst run by [`worst_first`], and how to replay it.
 #[derive(Debug, Clone, Serialize)]
 pub struct Worst {
     /// Its index.
     pub run: u64,
-    /// `complete`, `incomplete` or `error`.
-    pub status: &'static str,
+    /// `kept`, `left`, `stopped`, `failed` or `error`.
+    pub outcome: &'static str,
     /// Why it stopped, if it did.
     pub reason: Option<String>,
     /// Its values of the axes, by key.
     pub values: BTreeMap<String, toml::Value>,
     /// Its smallest funnel margin.
     pub min_funnel_margin: Option<f64>,
+    /// Its largest $|e|$ after $t_s$, which breaks ties of the margin.
+    pub max_abs_error_after_ts: Option<f64>,
     /// The command line that runs it again.
     pub replay: String,
 }
@@ -79,17 +101,25 @@ pub fn metric(r: &RunRecord, name: &str) -> Option<f64> {
 
 /// The summary of `records`.
 pub fn group(records: &[&RunRecord]) -> GroupSummary {
-    let mut status = BTreeMap::new();
+    let mut outcomes = BTreeMap::new();
     for r in records {
-        *status.entry(r.status.as_str()).or_insert(0) += 1;
+        *outcomes.entry(r.outcome_name()).or_insert(0) += 1;
     }
     let kept = records.iter().filter(|r| r.funnel_kept()).count() as u64;
+    let complete = |r: &&&RunRecord| r.outcome.is_some_and(Outcome::is_complete);
     GroupSummary {
-        status,
+        outcomes,
         funnel_kept: wilson(kept, records.len() as u64),
         metrics: METRICS
             .iter()
-            .map(|&m| (m, quantiles(records.iter().map(|r| metric(r, m)))))
+            .map(|&m| {
+                let q = if matches!(m, "min_funnel_margin" | "min_funnel_distance") {
+                    quantiles(records.iter().map(|r| metric(r, m)))
+                } else {
+                    quantiles(records.iter().filter(complete).map(|r| metric(r, m)))
+                };
+                (m, q)
+            })
             .collect(),
     }
 }
@@ -121,32 +151,71 @@ pub fn summary(study: &Study, records: &[RunRecord], wall_seconds: Option<f64>) 
     } else {
         Vec::new()
     };
-    let worst = worst_first(records).into_iter().next().map(|r| {
-        let point = study.design.point(r.run);
-        let sets: Vec<String> = study
-            .replay_sets(&point)
-            .iter()
-            .map(|s| format!("--set '{s}'"))
-            .collect();
-        Worst {
-            run: r.run,
-            status: r.status.as_str(),
-            reason: r.reason.clone(),
-            values: values_of(r),
-            min_funnel_margin: metric(r, "min_funnel_margin"),
-            replay: format!("ppctl run {} {}", study.scenario_origin, sets.join(" ")),
-        }
-    });
+    let worst_of = |rs: &[&RunRecord]| {
+        worst_first(rs).into_iter().next().map(|r| {
+            let point = study.design.point(r.run);
+            let sets: Vec<String> = study
+                .replay_sets(&point)
+                .iter()
+                .map(|s| format!("--set '{s}'"))
+                .collect();
+            Worst {
+                run: r.run,
+                outcome: r.outcome_name(),
+                reason: r.reason.clone(),
+                values: values_of(r),
+                min_funnel_margin: metric(r, "min_funnel_margin"),
+                max_abs_error_after_ts: metric(r, "max_abs_error_after_ts"),
+                replay: format!("ppctl run {} {}", study.scenario_origin, sets.join(" ")),
+            }
+        })
+    };
+    let controllers = by_controller(&keys, records)
+        .into_iter()
+        .map(|(controller, rs)| ControllerSummary {
+            controller,
+            summary: group(&rs),
+            worst: worst_of(&rs),
+        })
+        .collect();
+    let worst = worst_of(&all);
     Summary {
         study: study.origin.clone(),
         scenario: study.scenario_origin.clone(),
         runs: records.len() as u64,
         axes: keys.clone(),
+        provenance: study
+            .nominal()
+            .ok()
+            .map(|(scenario, _)| scenario.with_overrides(&study.sets).provenance()),
         all: group(&all),
+        controllers,
         cells,
         worst,
         wall_seconds,
     }
+}
+
+/// The runs of each controller, in the order of the `controller` axis's values; nothing if
+/// the study does not vary `controller`.
+pub fn by_controller<'a>(
+    keys: &[String],
+    records: &'a [RunRecord],
+) -> Vec<(String, Vec<&'a RunRecord>)> {
+    let Some(a) = keys.iter().position(|k| k == CONTROLLER_AXIS) else {
+        return Vec::new();
+    };
+    let mut groups: Vec<(String, Vec<&RunRecord>)> = Vec::new();
+    for r in records {
+        let name = r.values[a]
+            .as_str()
+            .map_or_else(|| r.values[a].to_string(), str::to_string);
+        match groups.iter_mut().find(|(n, _)| *n == name) {
+            Some((_, rs)) => rs.push(r),
+            None => groups.push((name, vec![r])),
+        }
+    }
+    groups
 }
 
 /// Whether `key` is a grid axis of `study`.
@@ -158,8 +227,9 @@ pub fn is_grid(study: &Study, key: &str) -> bool {
         .any(|(k, a)| k == key && matches!(a, super::axis::Axis::Grid(_)))
 }
 
-/// The runs table: `run`, `seed`, one column per axis, `status`, `reason`, `funnel_left_at`,
-/// the metrics, `steps`.
+/// The runs table: `run`, `seed`, one column per axis, `outcome`, `reason`, `funnel_left_at`,
+/// `ended_at`, `stage`, `actuator_slope` and `controller_slope` (the plant's and the one the
+/// controller assumed), `partial`, the metrics, `steps`.
 pub fn runs_table(keys: &[String], records: &[RunRecord]) -> Result<Table, TableError> {
     let mut t = Table::new();
     t.push_column("run", Column::U64(records.iter().map(|r| r.run).collect()))?;
@@ -190,8 +260,8 @@ pub fn runs_table(keys: &[String], records: &[RunRecord]) -> Result<Table, Table
         t.push_column(key, column)?;
     }
     t.push_column(
-        "status",
-        Column::Str(records.iter().map(|r| r.status.as_str().into()).collect()),
+        "outcome",
+        Column::Str(records.iter().map(|r| r.outcome_name().into()).collect()),
     )?;
     t.push_column(
         "reason",
@@ -206,6 +276,36 @@ pub fn runs_table(keys: &[String], records: &[RunRecord]) -> Result<Table, Table
         "funnel_left_at",
         Column::F64(records.iter().map(|r| r.funnel_left_at).collect()),
     )?;
+    t.push_column(
+        "ended_at",
+        Column::F64(records.iter().map(|r| r.ended_at).collect()),
+    )?;
+    t.push_column(
+        "stage",
+        Column::F64(records.iter().map(|r| r.stage.map(|s| s as f64)).collect()),
+    )?;
+    t.push_column(
+        "actuator_slope",
+        Column::F64(records.iter().map(|r| r.plant_slope).collect()),
+    )?;
+    t.push_column(
+        "controller_slope",
+        Column::F64(records.iter().map(|r| r.controller_slope).collect()),
+    )?;
+    t.push_column(
+        "partial",
+        Column::Str(
+            records
+                .iter()
+                .map(|r| {
+                    r.metrics
+                        .as_ref()
+                        .map_or("", |m| if m.partial { "true" } else { "false" })
+                        .into()
+                })
+                .collect(),
+        ),
+    )?;
     for m in METRICS {
         t.push_column(
             m,
@@ -219,22 +319,33 @@ pub fn runs_table(keys: &[String], records: &[RunRecord]) -> Result<Table, Table
     Ok(t)
 }
 
-/// The runs from worst to best: an error first, then the earliest to leave the funnel, then
-/// the smallest funnel margin; ties by run index.
-pub fn worst_first(records: &[RunRecord]) -> Vec<&RunRecord> {
+/// The runs from worst to best: an error (could not start) first; then the runs that did not
+/// keep the funnel, the earliest to leave it (or to end) first; then the smallest funnel
+/// margin; a tie of the margin (it is often fixed by $e(0)$) is broken by the largest
+/// $|e|$ after $t_s$, then by run index.
+pub fn worst_first<'a>(records: &[&'a RunRecord]) -> Vec<&'a RunRecord> {
     let key = |r: &RunRecord| {
+        let kept = r.funnel_kept();
         (
-            r.status != Status::Error,
-            r.funnel_left_at.unwrap_or(f64::INFINITY),
+            r.outcome.is_some(),
+            kept,
+            if kept {
+                f64::INFINITY
+            } else {
+                r.funnel_left_at.or(r.ended_at).unwrap_or(f64::INFINITY)
+            },
             metric(r, "min_funnel_margin").unwrap_or(f64::NEG_INFINITY),
+            -metric(r, "max_abs_error_after_ts").unwrap_or(f64::INFINITY),
         )
     };
-    let mut order: Vec<&RunRecord> = records.iter().collect();
+    let mut order: Vec<&RunRecord> = records.to_vec();
     order.sort_by(|a, b| {
         let (ka, kb) = (key(a), key(b));
         ka.0.cmp(&kb.0)
-            .then(ka.1.total_cmp(&kb.1))
+            .then(ka.1.cmp(&kb.1))
             .then(ka.2.total_cmp(&kb.2))
+            .then(ka.3.total_cmp(&kb.3))
+            .then(ka.4.total_cmp(&kb.4))
             .then(a.run.cmp(&b.run))
     });
     order

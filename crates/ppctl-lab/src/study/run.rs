@@ -1,34 +1,18 @@
-//! One run of a study, reduced to a row as soon as it finishes: its status, the time it left
+//! One run of a study, reduced to a row as soon as it finishes: its outcome, the time it left
 //! the funnel, its metrics and its error on the envelope's grid. The trajectory is dropped.
 
 use super::design::RunPoint;
 use super::envelope::Envelope;
 use super::spec::Study;
 use crate::scenario::ScenarioError;
+use ppctl_sim::closed_loop::Outcome;
 use ppctl_sim::metrics::{self, Metrics};
 use serde::{Deserialize, Serialize};
 
-/// How a run ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Status {
-    /// Reached the end.
-    Complete,
-    /// Stopped early: the funnel was left, or the state went non-finite.
-    Incomplete,
-    /// Could not start: its values make the scenario invalid.
-    Error,
-}
-
-impl Status {
-    /// `complete`, `incomplete` or `error`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Status::Complete => "complete",
-            Status::Incomplete => "incomplete",
-            Status::Error => "error",
-        }
-    }
+/// How a run of a study ended: the run's [`Outcome`], or `error` for a run that could not
+/// start (its values make the scenario invalid, or $e(0)$ lies outside the funnel).
+pub fn outcome_name(outcome: Option<Outcome>) -> &'static str {
+    outcome.map_or("error", Outcome::name)
 }
 
 /// What is kept of a run.
@@ -40,12 +24,21 @@ pub struct RunRecord {
     pub seed: u64,
     /// The axes' values, in the design's key order.
     pub values: Vec<toml::Value>,
-    /// How it ended.
-    pub status: Status,
+    /// How it ended; `None` if it could not start.
+    pub outcome: Option<Outcome>,
     /// Why it stopped early or could not start.
     pub reason: Option<String>,
     /// When the funnel was left, if it was.
     pub funnel_left_at: Option<f64>,
+    /// When a run that did not reach its end stopped.
+    pub ended_at: Option<f64>,
+    /// For `stopped`: the stage whose funnel was left (1 = the tracking error).
+    pub stage: Option<usize>,
+    /// The dead-zone slope the plant has (`actuator.slope`), if its actuator has one.
+    pub plant_slope: Option<f64>,
+    /// The slope the controller assumes (`controller.slope`): the nominal scenario's, unless
+    /// an axis names it.
+    pub controller_slope: Option<f64>,
     /// The metrics of what was recorded (none for fewer than two samples).
     pub metrics: Option<Metrics>,
     /// Accepted integrator steps.
@@ -59,7 +52,12 @@ impl RunRecord {
     /// Whether the run reached its end with $e$ inside the funnel throughout (a law that does
     /// not need the funnel runs on after leaving it: complete, yet not kept).
     pub fn funnel_kept(&self) -> bool {
-        self.status == Status::Complete && self.funnel_left_at.is_none()
+        self.outcome == Some(Outcome::Kept)
+    }
+
+    /// `kept`, `left`, `stopped`, `failed` or `error`.
+    pub fn outcome_name(&self) -> &'static str {
+        outcome_name(self.outcome)
     }
 }
 
@@ -69,20 +67,26 @@ pub fn run_point(study: &Study, point: &RunPoint, grid: &Envelope) -> RunRecord 
         run: point.index,
         seed: point.noise_seed,
         values: point.values.clone(),
-        status: Status::Error,
+        outcome: None,
         reason: None,
         funnel_left_at: None,
+        ended_at: None,
+        stage: None,
+        plant_slope: None,
+        controller_slope: None,
         metrics: None,
         steps: 0,
         e_on_grid: vec![f64::NAN; grid.t.len()],
     };
-    let (_, mut built) = match study.scenario(point) {
+    let (scenario, mut built) = match study.scenario(point) {
         Ok(b) => b,
         Err(e) => {
             record.reason = Some(e.to_string());
             return record;
         }
     };
+    record.plant_slope = scenario.spec.actuator.slope();
+    record.controller_slope = Some(scenario.spec.controller.slope);
     let run = match built.run() {
         Ok(r) => r,
         Err(e) => {
@@ -91,17 +95,16 @@ pub fn run_point(study: &Study, point: &RunPoint, grid: &Envelope) -> RunRecord 
         }
     };
     let (band, ts) = (built.final_band(), built.settling_time());
-    record.metrics = metrics::compute(&run.trajectory, ts, band).ok();
+    let verdict = run.verdict();
+    record.metrics = metrics::judged(&run, &verdict, ts, band).ok();
     record.steps = run.stats.steps as u64;
-    record.status = if run.is_complete() {
-        Status::Complete
-    } else {
-        Status::Incomplete
-    };
+    record.outcome = Some(verdict.outcome);
+    record.funnel_left_at = verdict.funnel_left_at;
+    record.ended_at = verdict.ended_at;
+    record.stage = verdict.stage;
     if let Err(e) = &run.outcome {
         record.reason = Some(e.to_string());
     }
-    record.funnel_left_at = run.funnel_left_at();
     if let Some(e) = run.trajectory.column("e") {
         record.e_on_grid = grid.on_grid(run.trajectory.t(), e);
     }

@@ -9,8 +9,9 @@ back as a :class:`Run` of float64 numpy arrays::
     run.t, run.e, run.lower, run.upper, run.u
     run.metrics["max_abs_error_after_ts"]
 
-Bad input raises :class:`ScenarioError`; a run that leaves its funnel is a ``status``
-(``"incomplete"``), or raises :class:`FunnelViolated` with ``raise_on_violation=True``.
+Bad input raises :class:`ScenarioError`; a run that leaves its funnel has an ``outcome`` other
+than ``"kept"`` (``"left"``, ``"stopped"``, ``"failed"``, as in ``metrics.json``), or raises
+:class:`FunnelViolated` with ``raise_on_violation=True``.
 """
 
 from __future__ import annotations
@@ -85,9 +86,12 @@ class Run:
         "_x",
         "columns",
         "metrics",
-        "status",
+        "outcome",
         "reason",
         "funnel_left_at",
+        "ended_at",
+        "stage",
+        "provenance",
         "scenario",
         "ts",
         "final_band",
@@ -105,13 +109,21 @@ class Run:
         #: The metrics of ``metrics.json`` by name (None where undefined); None if fewer
         #: than two samples were recorded.
         self.metrics: Optional[Dict[str, Optional[float]]] = result["metrics"]
-        #: ``"complete"`` or ``"incomplete"`` (stopped early: the funnel was left, a
-        #: non-finite state, a step limit).
-        self.status: str = result["status"]
+        #: ``"kept"`` (complete, inside the funnel throughout: the only success),
+        #: ``"left"`` (complete, outside the funnel at some sample), ``"stopped"`` (a law that
+        #: needs the funnel could not go on) or ``"failed"`` (a non-finite value, a step
+        #: limit), as ``metrics.json`` says.
+        self.outcome: str = result["outcome"]
         #: Why the run stopped early, if it did.
         self.reason: Optional[str] = result["reason"]
         #: When $e$ first left its funnel, or None.
         self.funnel_left_at: Optional[float] = result["funnel_left_at"]
+        #: When a run that did not reach its end stopped, or None.
+        self.ended_at: Optional[float] = result["ended_at"]
+        #: For ``"stopped"``: the stage whose funnel was left (1 = the tracking error).
+        self.stage: Optional[int] = result["stage"]
+        #: The overrides, integrator, sampling and noise that produced the run.
+        self.provenance: Dict[str, Any] = result["provenance"]
         #: The resolved scenario, every default filled in.
         self.scenario: Dict[str, Any] = result["scenario"]
         #: The funnel's preset time $t_s$ (None if not finite).
@@ -145,7 +157,7 @@ class Run:
 
     def __repr__(self) -> str:
         return (
-            f"<ppctl.Run {self.origin}: {self.status}, {len(self)} samples, "
+            f"<ppctl.Run {self.origin}: {self.outcome}, {len(self)} samples, "
             f"t in [{self.t[0] if len(self) else float('nan')}, "
             f"{self.t[-1] if len(self) else float('nan')}]>"
         )
@@ -157,8 +169,13 @@ class Run:
 
     @property
     def complete(self) -> bool:
-        """Whether the run reached its end time."""
-        return self.status == "complete"
+        """Whether the run reached its end time (``"kept"`` or ``"left"``)."""
+        return self.outcome in ("kept", "left")
+
+    @property
+    def kept(self) -> bool:
+        """Whether the run kept its funnel: complete and inside it throughout."""
+        return self.outcome == "kept"
 
     @property
     def t(self) -> np.ndarray:
@@ -250,7 +267,7 @@ class Run:
         ax_u.set_xlabel("t (s)")
         ax_u.legend(loc="upper right")
         title = self.scenario.get("name") or self.origin
-        fig.suptitle(f"{title}: {self.status}")
+        fig.suptitle(f"{title}: {self.outcome}")
         fig.tight_layout()
         if path is not None:
             fig.savefig(os.fspath(path), dpi=120)
@@ -262,7 +279,8 @@ class Run:
         if v is None and t is not None:
             # A law judged by the funnel ran on: the first sample outside it.
             k = int(np.searchsorted(self.t, t))
-            v = {"t": t, "error": self.e[k], "lower": self.lower[k], "upper": self.upper[k]}
+            v = {"t": t, "stage": 1, "error": self.e[k], "lower": self.lower[k],
+                 "upper": self.upper[k]}
         v = v or {"t": t}
         text = self.reason or (
             f"{self.origin}: funnel left at t = {t}: e = {v.get('error')} is not inside "
@@ -293,8 +311,8 @@ def run(
         ``"dopri5"``; applied after ``set``.
     raise_on_violation:
         Raise :class:`FunnelViolated` if $e$ left its funnel, instead of returning a run
-        with ``status == "incomplete"`` (or, for a law that runs on outside it,
-        ``funnel_left_at`` set).
+        whose ``outcome`` is ``"stopped"`` (or, for a law that runs on outside it,
+        ``"left"``).
 
     Raises
     ------
@@ -308,7 +326,7 @@ def run(
     kind, source = _source(scenario)
     result = _ppctl.run(kind, source, set, _integrator(integrator))
     r = Run(result)
-    if raise_on_violation and r.funnel_left_at is not None:
+    if raise_on_violation and (r.funnel_left_at is not None or r.outcome == "stopped"):
         raise r._violated()
     return r
 
@@ -397,7 +415,7 @@ def study(
     """Runs a study file, as ``ppctl study`` does (``docs/studies.md``): the scenario over grids
     of its keys and random draws, on ``threads`` worker threads (None: every core), with the
     GIL released. Returns ``(runs, summary)``: ``runs.csv`` as a pandas DataFrame (a row a
-    run: the varied keys, status, the metrics) and ``summary.json`` as a dict (needs pandas).
+    run: the varied keys, outcome, the metrics) and ``summary.json`` as a dict (needs pandas).
 
     ``set`` overrides keys: ``study.…`` keys change the study, others every run's scenario.
     With ``out`` the study's files go there as ``ppctl study`` writes them (``plots`` draws the

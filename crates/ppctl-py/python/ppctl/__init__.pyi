@@ -29,6 +29,7 @@ class ScenarioError(ValueError):
 
 class FunnelViolated(Exception):
     t: Optional[float]
+    stage: Optional[int]
     error: Optional[float]
     lower: Optional[float]
     upper: Optional[float]
@@ -39,9 +40,12 @@ class SimulationError(RuntimeError): ...
 class Run:
     columns: List[str]
     metrics: Optional[Dict[str, Optional[float]]]
-    status: str
+    outcome: str
     reason: Optional[str]
     funnel_left_at: Optional[float]
+    ended_at: Optional[float]
+    stage: Optional[int]
+    provenance: Dict[str, Any]
     scenario: Dict[str, Any]
     ts: Optional[float]
     final_band: Tuple[float, float]
@@ -55,6 +59,8 @@ class Run:
     def n(self) -> int: ...
     @property
     def complete(self) -> bool: ...
+    @property
+    def kept(self) -> bool: ...
     @property
     def t(self) -> FloatArray: ...
     @property

@@ -50,8 +50,10 @@ class FunnelViolated(Exception):
     """The tracking error left its funnel (raised with ``raise_on_violation=True``, and when
     $e(0)$ is outside the funnel so that no run can start).
 
-    ``t`` is when; ``error``, ``lower`` and ``upper`` are $e$ and the bounds then (None where
-    not known); ``run`` is the run up to then (None if it could not start).
+    ``t`` is when; ``stage`` whose funnel (1 = the tracking error's, $i \\ge 2$ an inner
+    stage's of ppc-lc or funnel control); ``error``, ``lower`` and ``upper`` are the quantity that
+    funnel holds and its bounds then (None where not known); ``run`` is the run up to then (None
+    if it could not start).
     """
 
     def __init__(
@@ -59,6 +61,7 @@ class FunnelViolated(Exception):
         text: str,
         *,
         t: Optional[float] = None,
+        stage: Optional[int] = None,
         error: Optional[float] = None,
         lower: Optional[float] = None,
         upper: Optional[float] = None,
@@ -66,6 +69,7 @@ class FunnelViolated(Exception):
     ) -> None:
         super().__init__(text)
         self.t = t
+        self.stage = stage
         self.error = error
         self.lower = lower
         self.upper = upper

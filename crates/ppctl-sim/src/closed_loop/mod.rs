@@ -15,7 +15,9 @@ use ppctl_core::controller::{ControlOutput, Controller, Reference};
 use ppctl_core::CoreError;
 
 mod last_time;
+mod verdict;
 use last_time::LastTime;
+pub use verdict::{Outcome, Verdict, Violation};
 
 /// Everything one evaluation of the loop produces, for recording.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -245,11 +247,13 @@ pub struct RunSettings {
 /// A finished (or stopped) simulation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
-    /// Everything recorded, up to the end or to the last sample before a failure.
+    /// Everything recorded: every `record_interval` up to the end, or, for a run that
+    /// stopped, up to the instant it stopped (sampled) or the last accepted step before it
+    /// (continuous), recorded as a last row off the grid.
     pub trajectory: Trajectory,
     /// `Ok` if the run reached `t_end`; the error that stopped it otherwise.
     pub outcome: Result<(), SimError>,
-    /// Integrator counts (zero if it stopped early).
+    /// Integrator counts, up to where it stopped for a run that stopped early.
     pub stats: IntegrationStats,
 }
 
@@ -257,20 +261,6 @@ impl Run {
     /// Whether the run reached its end time.
     pub fn is_complete(&self) -> bool {
         self.outcome.is_ok()
-    }
-
-    /// When $e$ first left its funnel: where a law that needs the funnel stopped the run, or
-    /// the first recorded sample outside it for a law that only is judged by it. `None` if
-    /// it stayed inside.
-    pub fn funnel_left_at(&self) -> Option<f64> {
-        if let Err(SimError::Core(CoreError::FunnelViolated { t, .. })) = &self.outcome {
-            return Some(*t);
-        }
-        let tr = &self.trajectory;
-        let (e, lo, up) = (tr.column("e")?, tr.column("lower")?, tr.column("upper")?);
-        (0..e.len())
-            .find(|&k| !(e[k] > lo[k] && e[k] < up[k]))
-            .map(|k| tr.t()[k])
     }
 }
 
@@ -393,11 +383,20 @@ where
     );
     let (outcome, stats) = match result {
         Ok(stats) => (Ok(()), stats),
-        // The integrator names entries y[i]; give them the loop's own names.
-        Err(e) => (
-            Err(rename_state(e, |i| cl.state_name(i))),
-            IntegrationStats::default(),
-        ),
+        Err(stopped) => {
+            // The state the run got to, if it is past the last sample and the law can still
+            // be evaluated there: a run that stops is recorded as near its end as it got.
+            let last = trajectory.t().last().copied();
+            if last.is_some_and(|t| stopped.t > t) {
+                if let Ok(s) = cl.signals(stopped.t, &stopped.y) {
+                    row(n, terms, &stopped.y, &s, &mut buf);
+                    let _ = push_finite(&mut trajectory, stopped.t, &buf);
+                }
+            }
+            // The integrator names entries y[i]; give them the loop's own names.
+            let error = rename_state(stopped.error, |i| cl.state_name(i));
+            (Err(error), stopped.stats)
+        }
     };
     Ok(Run {
         trajectory,
@@ -476,6 +475,7 @@ mod tests {
             error,
             lower,
             upper,
+            ..
         }) = err
         else {
             panic!("expected a funnel violation, got {err:?}");
@@ -484,7 +484,25 @@ mod tests {
         assert!(!(error > lower && error < upper));
         let tr = &run.trajectory;
         assert!(tr.len() > 1);
-        assert!(*tr.t().last().unwrap() <= t);
+        // The last row is the last accepted step, within one step (RK4, dt = 1e-4) of the
+        // violation, off the 0.01 s grid, with e at its bound to within that step.
+        let last = tr.len() - 1;
+        assert!(t - tr.t()[last] <= 1e-4 && tr.t()[last] > tr.t()[last - 1] + 1e-3);
+        let (e, lo, up) = (
+            tr.column("e").unwrap(),
+            tr.column("lower").unwrap(),
+            tr.column("upper").unwrap(),
+        );
+        let d = (e[last] - lo[last]).min(up[last] - e[last]);
+        assert!(d.abs() < 1e-4, "distance at the last row {d}");
+        assert!(run.stats.steps > 0, "the work done is counted");
+        let v = run.verdict();
+        assert_eq!(v.outcome, Outcome::Stopped);
+        assert_eq!(
+            (v.stage, v.funnel_left_at, v.ended_at),
+            (Some(1), Some(t), Some(t))
+        );
+        assert!(v.violation.unwrap().distance() <= 0.0);
         for name in tr.names() {
             assert!(
                 tr.column(name).unwrap().iter().all(|v| v.is_finite()),

@@ -126,6 +126,27 @@ pub struct IntegrationStats {
     pub rhs_evals: usize,
 }
 
+/// An integration that ended before `t_end`: why, the work done until then, and the last
+/// accepted point (the start, if no step was accepted), as a caller needs it to record where
+/// the run got to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stopped {
+    /// What stopped it.
+    pub error: SimError,
+    /// Steps, rejections and evaluations until then.
+    pub stats: IntegrationStats,
+    /// Time of the last accepted step.
+    pub t: f64,
+    /// The state there; not finite if a step produced a non-finite state.
+    pub y: Vec<f64>,
+}
+
+impl From<Stopped> for SimError {
+    fn from(s: Stopped) -> Self {
+        s.error
+    }
+}
+
 /// A stepper that advances a state to a given time and lands on it exactly: the one loop that
 /// both the continuous run ([`integrate`]) and the sampled one
 /// ([`simulate_sampled`](crate::sampled::simulate_sampled)) drive.
@@ -173,7 +194,7 @@ pub trait Advance {
 /// - After every accepted step each component of $y$ must be finite, else
 ///   [`SimError::NonFiniteState`] named `y[i]` (the caller renames it); so must $y_0$.
 /// - Errors of the right-hand side (fixed-step methods) and of `on_sample` abort and are
-///   returned.
+///   returned, in a [`Stopped`] with the counts and the last accepted point.
 ///
 /// `on_sample` gets the system so it can evaluate it to record terms; it must not change the
 /// dynamics (Dormand–Prince reuses $F(t_{n+1}, y_{n+1})$ from the step that reached it).
@@ -186,46 +207,54 @@ pub fn integrate<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), SimEr
     t_end: f64,
     sample_interval: f64,
     on_sample: O,
-) -> Result<IntegrationStats, SimError> {
-    if !t0.is_finite() {
-        return Err(invalid("t0", t0, "must be finite"));
-    }
-    if !(t_end.is_finite() && t_end > t0) {
-        return Err(invalid("t_end", t_end, "must be finite and > t0"));
-    }
-    positive("sample_interval", sample_interval)?;
-    if y0.len() != sys.dim() {
-        return Err(invalid(
-            "y0",
-            y0.len() as f64,
-            "length must equal the system's dimension",
-        ));
-    }
-    let span = Span {
-        t0,
-        t_end,
-        sample_interval,
-    };
+) -> Result<IntegrationStats, Stopped> {
     let mut y = y0.to_vec();
-    match method {
-        Method::Euler { dt } => {
-            let per_sample = span.steps_per_sample(dt)?;
-            check_finite(t0, y0)?;
-            let grid = FixedGrid::new(Euler::new(y0.len()), dt);
-            sample_fixed(grid, per_sample, sys, span, &mut y, on_sample)
+    let mut reached = Reached {
+        t: t0,
+        stats: IntegrationStats::default(),
+    };
+    let result = (|| {
+        let span = Span::new(t0, t_end, sample_interval)?;
+        if y0.len() != sys.dim() {
+            return Err(invalid(
+                "y0",
+                y0.len() as f64,
+                "length must equal the system's dimension",
+            ));
         }
-        Method::Rk4 { dt } => {
-            let per_sample = span.steps_per_sample(dt)?;
-            check_finite(t0, y0)?;
-            let grid = FixedGrid::new(Rk4::new(y0.len()), dt);
-            sample_fixed(grid, per_sample, sys, span, &mut y, on_sample)
+        match method {
+            Method::Euler { dt } => {
+                let per_sample = span.steps_per_sample(dt)?;
+                check_finite(t0, y0)?;
+                let grid = FixedGrid::new(Euler::new(y0.len()), dt);
+                sample_fixed(grid, per_sample, sys, span, &mut y, &mut reached, on_sample)
+            }
+            Method::Rk4 { dt } => {
+                let per_sample = span.steps_per_sample(dt)?;
+                check_finite(t0, y0)?;
+                let grid = FixedGrid::new(Rk4::new(y0.len()), dt);
+                sample_fixed(grid, per_sample, sys, span, &mut y, &mut reached, on_sample)
+            }
+            Method::Dopri5(settings) => {
+                let stepper = Dopri5::new(y0.len(), settings)?;
+                check_finite(t0, y0)?;
+                sample_dense(stepper, sys, span, &mut y, &mut reached, on_sample)
+            }
         }
-        Method::Dopri5(settings) => {
-            let stepper = Dopri5::new(y0.len(), settings)?;
-            check_finite(t0, y0)?;
-            sample_dense(stepper, sys, span, &mut y, on_sample)
-        }
-    }
+    })();
+    result.map_err(|error| Stopped {
+        error,
+        stats: reached.stats,
+        t: reached.t,
+        y,
+    })
+}
+
+/// Where an integration got to: the time of its last accepted step and the counts then.
+#[derive(Debug, Clone, Copy)]
+struct Reached {
+    t: f64,
+    stats: IntegrationStats,
 }
 
 /// The validated interval and sampling of one integration.
@@ -249,6 +278,22 @@ pub(crate) fn whole_multiple(x: f64, unit: f64) -> Option<u64> {
 }
 
 impl Span {
+    /// Checks the times and the sample interval.
+    fn new(t0: f64, t_end: f64, sample_interval: f64) -> Result<Self, SimError> {
+        if !t0.is_finite() {
+            return Err(invalid("t0", t0, "must be finite"));
+        }
+        if !(t_end.is_finite() && t_end > t0) {
+            return Err(invalid("t_end", t_end, "must be finite and > t0"));
+        }
+        positive("sample_interval", sample_interval)?;
+        Ok(Self {
+            t0,
+            t_end,
+            sample_interval,
+        })
+    }
+
     /// Checks `dt`, that it divides the sample interval and the whole span; returns the steps
     /// per sample.
     fn steps_per_sample(&self, dt: f64) -> Result<u64, SimError> {
@@ -283,6 +328,7 @@ fn sample_fixed<M, S, O>(
     sys: &mut S,
     span: Span,
     y: &mut [f64],
+    reached: &mut Reached,
     mut on_sample: O,
 ) -> Result<IntegrationStats, SimError>
 where
@@ -291,7 +337,11 @@ where
     O: FnMut(f64, &[f64], &mut S) -> Result<(), SimError>,
 {
     on_sample(span.t0, y, sys)?;
-    grid.advance_to(sys, span.t0, y, span.t_end, |grid, sys, _, y| {
+    grid.advance_to(sys, span.t0, y, span.t_end, |grid, sys, t, y| {
+        *reached = Reached {
+            t,
+            stats: grid.stats(),
+        };
         let done = grid.stats().steps as u64;
         if done % per_sample == 0 {
             on_sample(span.sample_time(done / per_sample), y, sys)?;
@@ -308,6 +358,7 @@ fn sample_dense<S, O>(
     sys: &mut S,
     span: Span,
     y: &mut [f64],
+    reached: &mut Reached,
     mut on_sample: O,
 ) -> Result<IntegrationStats, SimError>
 where
@@ -319,6 +370,10 @@ where
     let mut next: u64 = 1;
     on_sample(span.t0, y, sys)?;
     stepper.advance_to(sys, span.t0, y, span.t_end, |stepper, sys, t_new, y| {
+        *reached = Reached {
+            t: t_new,
+            stats: stepper.stats(),
+        };
         let last = t_new == span.t_end;
         loop {
             let tk = span.sample_time(next);
@@ -401,6 +456,50 @@ pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), SimError> {
 mod tests {
     use super::test_problems::{self, methods_with_bounds, solve, Fault};
     use super::*;
+
+    /// [`integrate`] with its error alone.
+    fn integrate_to_error<S: OdeSystem, O: FnMut(f64, &[f64], &mut S) -> Result<(), SimError>>(
+        method: Method,
+        sys: &mut S,
+        t0: f64,
+        y0: &[f64],
+        t_end: f64,
+        sample_interval: f64,
+        on_sample: O,
+    ) -> Result<IntegrationStats, SimError> {
+        integrate(method, sys, t0, y0, t_end, sample_interval, on_sample).map_err(SimError::from)
+    }
+
+    #[test]
+    fn a_stopped_integration_returns_its_work_and_last_accepted_point() {
+        for method in methods() {
+            let mut p = test_problems::exponential_decay().with_fault(Fault::ErrorAfter(0.5));
+            let (t0, y0) = (p.t0, p.y0.clone());
+            let mut last_sample = 0.0;
+            let stopped = integrate(method, &mut p, t0, &y0, 2.0, 0.1, |t, _, _| {
+                last_sample = t;
+                Ok(())
+            })
+            .unwrap_err();
+            assert!(stopped.stats.steps > 0, "{method:?}: {:?}", stopped.stats);
+            assert!(stopped.stats.rhs_evals >= stopped.stats.steps, "{method:?}");
+            // The last accepted step ends at or before the failure and after the last sample.
+            let t_fail = stopped.error.time().unwrap();
+            assert!(
+                stopped.t >= last_sample && stopped.t <= t_fail,
+                "{method:?}: {} {t_fail}",
+                stopped.t
+            );
+            assert!(stopped.t > 0.49, "{method:?}: {}", stopped.t);
+            // It is the solution there: y = e^{-t} for this problem.
+            assert!(
+                (stopped.y[0] - (-stopped.t).exp()).abs() < 1e-3,
+                "{method:?}: {:?} at {}",
+                stopped.y,
+                stopped.t
+            );
+        }
+    }
 
     /// Every method once, at a modest accuracy.
     fn methods() -> Vec<Method> {
@@ -519,7 +618,7 @@ mod tests {
             let mut p = test_problems::exponential_decay();
             let y0 = vec![1.0; len];
             let mut sampled = false;
-            let r = integrate(method, &mut p, t0, &y0, t_end, interval, |_, _, _| {
+            let r = integrate_to_error(method, &mut p, t0, &y0, t_end, interval, |_, _, _| {
                 sampled = true;
                 Ok(())
             });
@@ -537,7 +636,7 @@ mod tests {
             let fault = Fault::NanAfter { t: 0.5, index: 1 };
             let mut p = test_problems::decoupled().with_fault(fault);
             let mut samples = Vec::new();
-            let r = integrate(method, &mut p, 0.0, &[1.0, 1.0], 5.0, 0.1, |t, y, _| {
+            let r = integrate_to_error(method, &mut p, 0.0, &[1.0, 1.0], 5.0, 0.1, |t, y, _| {
                 samples.push((t, y.to_vec()));
                 Ok(())
             });
@@ -563,7 +662,7 @@ mod tests {
     fn non_finite_initial_state_is_refused() {
         for method in methods() {
             let mut p = test_problems::decoupled();
-            let r = integrate(
+            let r = integrate_to_error(
                 method,
                 &mut p,
                 0.0,
@@ -602,7 +701,7 @@ mod tests {
                 t: -1.0,
                 max_steps: 7,
             };
-            let r = integrate(method, &mut p, 0.0, &[0.1], 5.0, 0.5, |_, _, _| {
+            let r = integrate_to_error(method, &mut p, 0.0, &[0.1], 5.0, 0.5, |_, _, _| {
                 count += 1;
                 if count == 3 {
                     Err(stop.clone())
@@ -637,7 +736,7 @@ mod tests {
             };
             let mut p = test_problems::blow_up();
             let mut samples = Vec::new();
-            let r = integrate(
+            let r = integrate_to_error(
                 Method::Dopri5(settings),
                 &mut p,
                 0.0,
@@ -669,7 +768,7 @@ mod tests {
         for method in [Method::Euler { dt: 1e-3 }, Method::Rk4 { dt: 1e-3 }] {
             let mut p = test_problems::blow_up();
             let mut finite = true;
-            let r = integrate(method, &mut p, 0.0, &[1.0], 2.0, 0.01, |_, y, _| {
+            let r = integrate_to_error(method, &mut p, 0.0, &[1.0], 2.0, 0.01, |_, y, _| {
                 finite &= y[0].is_finite();
                 Ok(())
             });

@@ -157,6 +157,7 @@ impl OdeSystem for Ring {
 pub(crate) fn rhs_failure(t: f64) -> SimError {
     SimError::Core(CoreError::FunnelViolated {
         t,
+        stage: ppctl_core::Stage::Tracking,
         error: 2.0,
         lower: -1.0,
         upper: 1.0,

@@ -27,7 +27,7 @@ use crate::closed_loop::{
 };
 use crate::integrate::{
     check_finite, invalid, positive, rename_state, whole_multiple, Advance, Dopri5, Euler,
-    FixedGrid, IntegrationStats, Method, OdeSystem, Rk4, MAX_COUNT, MULTIPLE_TOL,
+    FixedGrid, Method, OdeSystem, Rk4, MAX_COUNT, MULTIPLE_TOL,
 };
 use crate::plant::Plant;
 use crate::record::Trajectory;
@@ -110,8 +110,9 @@ pub fn sampled_column_names<C: Controller<f64>>(controller: &C, first: &Signals)
 /// $e(0)$ outside the funnel, …) is `Err`. A later failure — the measured error leaving the
 /// funnel, a non-finite value, an integrator giving up (`max_steps` counts the whole run) —
 /// returns `Ok(Run)` with the error in [`Run::outcome`] and the samples recorded until
-/// then; a non-finite state is named by [`ClosedLoop::state_name`], and no recorded value is
-/// NaN or infinite. [`Run::stats`] counts the plant integrator's work (zero after a failure).
+/// then, the last of them at the instant the controller refused (its true state, the funnel
+/// there, and $\mu$, $u$ and the law's columns held from the sample before); a non-finite state is named by [`ClosedLoop::state_name`], and no recorded value is
+/// NaN or infinite. [`Run::stats`] counts the plant integrator's work, until the failure for a run that failed.
 ///
 /// All buffers are allocated before the first sample; the sample loop allocates only to
 /// record (the trajectory's columns grow) and to name an error.
@@ -395,17 +396,59 @@ where
                 .map_err(|e| rename_state(e, plant_name))?;
             k += 1;
             sensor.measure(&b.x, &mut b.x_meas);
-            signals = sample(cl, t_next, schedule.ts, &mut b)?;
+            signals = match sample(cl, t_next, schedule.ts, &mut b) {
+                Ok(s) => s,
+                Err(e) => {
+                    // The instant the controller refused is the run's last row.
+                    let _ = held(cl, t_next, &b.x, &signals)
+                        .and_then(|s| record(n, terms, &s, &mut b, &mut trajectory));
+                    return Err(e);
+                }
+            };
         }
     })();
-    let stats = match outcome {
-        Ok(()) => hold.stats(),
-        Err(_) => IntegrationStats::default(),
-    };
     Ok(Run {
         trajectory,
         outcome,
-        stats,
+        stats: hold.stats(),
+    })
+}
+
+/// The signals at a sample instant where the controller computed nothing (it refused the
+/// measurement): the true state's error, the funnel and the plant's terms at `t`; $\mu$, $u$
+/// and the law's own columns held from the sample before, as the hold leaves them.
+fn held<P, C, R, D>(
+    cl: &ClosedLoop<P, C, R, D>,
+    t: f64,
+    x: &[f64],
+    before: &Signals,
+) -> Result<Signals, SimError>
+where
+    P: Plant,
+    C: Controller<f64>,
+    R: ReferenceSignal,
+    D: Disturbance,
+{
+    use ppctl_core::funnel::ErrorTransform;
+    let reference = cl.reference_at(t);
+    let (lower, upper) = cl.controller.funnel().bounds_derivative(t, 0);
+    let e = x[0] - reference.yd;
+    let mut control = before.control;
+    control.error.e = e;
+    control.error.lower = lower;
+    control.error.upper = upper;
+    control.error.nu = (e - lower) / (upper - lower);
+    let f = cl.plant.drift(t, x);
+    let d = cl.disturbance.value(t, x);
+    check_terms(t, [("f", f), ("d", d)])?;
+    Ok(Signals {
+        t,
+        reference,
+        control,
+        u: before.u,
+        f,
+        d,
+        fbar: f + d + before.u - cl.controller.slope() * control.mu,
     })
 }
 
@@ -665,6 +708,7 @@ mod tests {
             error,
             lower,
             upper,
+            ..
         })) = run.outcome
         else {
             panic!("expected a funnel violation, got {:?}", run.outcome);
@@ -672,11 +716,21 @@ mod tests {
         assert!(t > 0.0 && t < 15.0, "{t}");
         assert!(!(error > lower && error < upper));
         let tr = &run.trajectory;
-        assert!(tr.len() > 1 && *tr.t().last().unwrap() <= t);
+        // The last row is the instant the controller refused: its measurement is the one
+        // outside, and the funnel there is the one it was judged by.
+        assert!(tr.len() > 1 && *tr.t().last().unwrap() == t);
+        let last = tr.len() - 1;
+        let measured = tr.column("x1_meas").unwrap()[last] - tr.column("yd").unwrap()[last];
+        assert!((measured - error).abs() < 1e-12, "{measured} vs {error}");
+        assert_eq!(tr.column("lower").unwrap()[last], lower);
+        assert_eq!(tr.column("upper").unwrap()[last], upper);
         for name in tr.names() {
             assert!(tr.column(name).unwrap().iter().all(|v| v.is_finite()));
         }
-        assert_eq!(run.stats, IntegrationStats::default());
+        assert!(
+            run.stats.steps > 0,
+            "the plant's steps until then are counted"
+        );
     }
 
     fn chain(f: impl Fn(f64, &[f64]) -> f64 + Send + Sync + 'static) -> impl FnMut(Method) -> Run {

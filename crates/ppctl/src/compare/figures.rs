@@ -1,12 +1,13 @@
 //! The comparison's figures: $e(t)$ of every controller in one panel with the funnel,
-//! $u_\mu(t)$ in small multiples, and the metrics side by side, each normalised by the largest.
+//! $u_\mu(t)$ in small multiples, and the metrics side by side, a bar a controller.
 //!
 //! A controller keeps its colour (its place in the list) in all three.
 
 use super::{Row, COLUMNS};
 use crate::plot::{self, palette, Band, Corner, Figure, Inset, Panel, Series, Style};
-use crate::report::Outcome;
+use crate::report::Measured;
 use anyhow::Context;
+use ppctl_sim::closed_loop::Outcome;
 use std::path::Path;
 
 fn colour(i: usize) -> usize {
@@ -17,15 +18,31 @@ fn save(dir: &Path, stem: &str, fig: &Figure) -> anyhow::Result<()> {
     plot::save(fig, &dir.join(stem)).with_context(|| format!("figure {stem}"))
 }
 
-/// `comparison-error.svg/png`: every $e(t)$ with the first run's funnel, and a zoom on the
-/// time after $t_s$ at three times the final band.
-pub fn error(dir: &Path, runs: &[(&str, &Outcome)]) -> anyhow::Result<()> {
-    let mut panel = Panel {
-        headroom: 0.25,
-        ..Panel::new("", "t [s]", "e = x1 − yd")
+/// Where run `o` left or stopped, and the words for it: `proposed stopped 5.04 s`.
+fn end_mark(name: &str, o: &Measured) -> Option<(f64, String)> {
+    let r = &o.report;
+    let at = match r.outcome {
+        Outcome::Kept => return None,
+        Outcome::Left => r.funnel_left_at?,
+        Outcome::Stopped | Outcome::Failed => r.ended_at?,
     };
-    if let Some((_, first)) = runs.first() {
-        let tr = &first.run.trajectory;
+    Some((at, format!("{name} {} {at:.2} s", r.outcome)))
+}
+
+/// `comparison-error.svg/png`: every $e(t)$ with the funnel, a dotted line where a law left
+/// or stopped, and a zoom on $[t_s, t_{end}]$ at three times the final band.
+pub fn error(dir: &Path, runs: &[(&str, &Measured)], subtitle: &str) -> anyhow::Result<()> {
+    let mut panel = Panel {
+        headroom: 0.6,
+        ..Panel::new("", "t (s)", "e = x₁ − y_d")
+    };
+    // The funnel of the longest run (all are judged by the same one).
+    let longest = runs.iter().max_by(|a, b| {
+        let end = |o: &Measured| o.run.trajectory.t().last().copied().unwrap_or(0.0);
+        end(a.1).total_cmp(&end(b.1))
+    });
+    if let Some((_, o)) = longest {
+        let tr = &o.run.trajectory;
         if let (Some(lo), Some(up)) = (tr.column("lower"), tr.column("upper")) {
             panel = panel
                 .with(Series::new(
@@ -36,19 +53,17 @@ pub fn error(dir: &Path, runs: &[(&str, &Outcome)]) -> anyhow::Result<()> {
                 ))
                 .with(Series::new("", tr.t(), up, Style::dashed(palette::GREY)));
         }
-        let report = &first.report;
-        if let Some(ts) = report.ts {
-            let t_end = tr.t().last().copied().unwrap_or(ts);
-            if t_end > ts {
-                let [lo, up] = report.final_band;
-                let pad = up - lo;
-                panel.inset = Some(Inset {
-                    title: format!("t ≥ t_s = {ts}"),
-                    x_range: (ts, t_end),
-                    y_range: Some((lo - pad, up + pad)),
-                    place: ((0.45, 0.97), (0.35, 0.75)),
-                });
-            }
+        let report = &o.report;
+        let t_end = report.parameters.simulation.duration;
+        if let Some(ts) = report.ts.filter(|&ts| ts < t_end) {
+            let [lo, up] = report.final_band;
+            let pad = up - lo;
+            panel.inset = Some(Inset {
+                title: format!("t ≥ tₛ = {ts}"),
+                x_range: (ts, t_end),
+                y_range: Some((lo - pad, up + pad)),
+                place: ((0.40, 0.97), (0.55, 0.95)),
+            });
         }
     }
     for (i, (name, o)) in runs.iter().enumerate() {
@@ -56,32 +71,40 @@ pub fn error(dir: &Path, runs: &[(&str, &Outcome)]) -> anyhow::Result<()> {
         if let Some(e) = tr.column("e") {
             panel = panel.with(Series::new(*name, tr.t(), e, Style::solid(colour(i))));
         }
+        if let Some((at, label)) = end_mark(name, o) {
+            panel = panel.with_vline(at, label, Style::dotted(colour(i)));
+        }
     }
+    panel.legend = Some(Corner::UpperLeft);
     let fig = Figure {
-        title: Some("Tracking error of each controller in the funnel".into()),
+        title: Some(format!(
+            "Tracking error of each controller in the funnel\n{subtitle}"
+        )),
         panels: vec![panel],
         layout: (1, 1),
     };
     save(dir, "comparison-error", &fig)
 }
 
-/// `comparison-control.svg/png`: $u_\mu(t)$ of each controller in its own panel, two a row.
-pub fn control(dir: &Path, runs: &[(&str, &Outcome)]) -> anyhow::Result<()> {
+/// `comparison-control.svg/png`: $u_\mu(t)$ of each controller in its own panel, two a row,
+/// titled with the controller and its outcome, with a dotted line where it left or stopped.
+pub fn control(dir: &Path, runs: &[(&str, &Measured)], subtitle: &str) -> anyhow::Result<()> {
     let panels: Vec<Panel> = runs
         .iter()
         .enumerate()
         .filter_map(|(i, (name, o))| {
             let tr = &o.run.trajectory;
             let u = tr.column("u")?;
-            Some(Panel {
+            let mut p = Panel {
                 legend: None,
-                ..Panel::new(*name, "t [s]", "u").with(Series::new(
-                    "",
-                    tr.t(),
-                    u,
-                    Style::solid(colour(i)),
-                ))
-            })
+                ..Panel::new(format!("{name}: {}", o.report.outcome), "t (s)", "u_μ")
+                    .with(Series::new("", tr.t(), u, Style::solid(colour(i))))
+            };
+            if let Some((at, label)) = end_mark(name, o) {
+                p = p.with_vline(at, label, Style::dotted(palette::BLACK));
+                p.legend = Some(Corner::UpperRight);
+            }
+            Some(p)
         })
         .collect();
     anyhow::ensure!(
@@ -90,77 +113,97 @@ pub fn control(dir: &Path, runs: &[(&str, &Outcome)]) -> anyhow::Result<()> {
     );
     let cols = panels.len().min(2);
     let fig = Figure {
-        title: Some("Actuator output u(t) of each controller".into()),
+        title: Some(format!(
+            "Actuator output u_μ(t) of each controller\n{subtitle}"
+        )),
         layout: (panels.len().div_ceil(cols), cols),
         panels,
     };
     save(dir, "comparison-control", &fig)
 }
 
-/// `comparison-metrics.svg/png`: a panel a metric, a bar a controller, each bar the value
-/// divided by the largest of all controllers (given in the panel's title), and a last panel
-/// that keys the bars' colours and numbers to the controllers. A metric a controller does
-/// not have (no estimate of $\bar f$, never settled) has no bar. The funnel margin is left
-/// to the table: negative for the runs that left the funnel, it has no common scale.
-pub fn metrics(dir: &Path, rows: &[Row]) -> anyhow::Result<()> {
-    let x_range = Some((0.4, rows.len() as f64 + 0.6));
+/// Values spanning more than this ratio get a logarithmic axis.
+const LOG_SPAN: f64 = 30.0;
+
+/// `comparison-metrics.svg/png`: a panel a metric, a horizontal bar a controller, named on
+/// the axis in rank order. A name says `[left]`, `[stopped]` or `[failed]` for a law that did
+/// not keep the funnel, and `n/a` where the metric is undefined (never settled, no estimate of
+/// $\bar f$), which draws no bar; a partial run's bar (it ended early) is pale. The axis is
+/// logarithmic where the values span more than 30×. The funnel margin is left to the table:
+/// negative for the runs that left the funnel, it has no common scale.
+pub fn metrics(dir: &Path, rows: &[Row], subtitle: &str) -> anyhow::Result<()> {
+    let n = rows.len();
     let mut panels = Vec::new();
     for &name in COLUMNS.iter().filter(|&&c| c != "min_funnel_margin") {
         let values: Vec<Option<f64>> = rows
             .iter()
-            .map(|r| r.metrics.as_ref().and_then(|m| m.get(name)))
-            .map(|v| v.filter(|v| v.is_finite()))
+            .map(|r| r.metric(name).filter(|v| v.is_finite() && *v >= 0.0))
             .collect();
-        let largest = values.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let positive: Vec<f64> = values
+            .iter()
+            .flatten()
+            .copied()
+            .filter(|&v| v > 0.0)
+            .collect();
+        let largest = positive.iter().fold(0.0f64, |m, &v| m.max(v));
+        let smallest = positive.iter().fold(f64::INFINITY, |m, &v| m.min(v));
+        let log = largest / smallest > LOG_SPAN;
+        let base = if log { smallest / 2.0 } else { 0.0 };
         let mut panel = Panel {
-            x_range,
-            y_range: Some((0.0, 1.1)),
+            y_range: Some((0.4, n as f64 + 0.6)),
+            x_range: Some(if log {
+                (base, largest * 1.5)
+            } else {
+                (0.0, (largest * 1.1).max(f64::MIN_POSITIVE))
+            }),
+            x_log: log,
             legend: None,
             ..Panel::new(
-                format!("{name} (÷ {})", super::short(Some(largest))),
+                format!("{name}{}", if log { " (log axis)" } else { "" }),
                 "",
                 "",
             )
         };
-        for (i, v) in values.iter().enumerate() {
-            let Some(v) = v else { continue };
-            let h = if largest > 0.0 {
-                v.abs() / largest
-            } else {
-                0.0
-            };
-            panel = panel.with_band(bar(i, h, ""));
+        // The best-ranked controller on top.
+        let y = |i: usize| (n - i) as f64;
+        let mut names = vec![String::new(); n];
+        for (i, (row, v)) in rows.iter().zip(&values).enumerate() {
+            let mut label = row.controller.clone();
+            if row.outcome != Outcome::Kept {
+                label.push_str(&format!(" [{}]", row.outcome));
+            }
+            match v {
+                Some(v) => {
+                    let partial = row.metrics.as_ref().is_some_and(|m| m.partial);
+                    let opacity = if partial { 0.3 } else { 0.85 };
+                    panel = panel.with_band(bar(y(i), base, v.max(base), colour(i), opacity));
+                }
+                None => label.push_str(" n/a"),
+            }
+            names[n - 1 - i] = label;
         }
+        panel.y_names = names;
         panels.push(panel);
     }
-    let mut key = Panel {
-        x_range,
-        y_range: Some((0.0, 1.1)),
-        legend: Some(Corner::UpperLeft),
-        ..Panel::new("controllers", "", "")
-    };
-    for (i, row) in rows.iter().enumerate() {
-        key = key.with_band(bar(i, f64::NAN, &format!("{}  {}", i + 1, row.controller)));
-    }
-    panels.push(key);
-    let cols = 3;
+    let cols = 2;
     let fig = Figure {
-        title: Some("Metrics, each divided by the largest over the controllers".into()),
+        title: Some(format!(
+            "Metrics of each controller, best-ranked on top (pale: partial, the run ended early)\n{subtitle}"
+        )),
         layout: (panels.len().div_ceil(cols), cols),
         panels,
     };
     save(dir, "comparison-metrics", &fig)
 }
 
-/// Controller `i`'s bar of height `h` at abscissa `i + 1` (none drawn for a NaN height).
-fn bar(i: usize, h: f64, label: &str) -> Band<'static> {
-    let x = i as f64 + 1.0;
+/// A horizontal bar at ordinate `y` from `from` to `to`.
+fn bar(y: f64, from: f64, to: f64, color: usize, opacity: f64) -> Band<'static> {
     Band::new(
-        label,
-        vec![x - 0.35, x + 0.35],
-        vec![0.0, 0.0],
-        vec![h, h],
-        colour(i),
-        0.85,
+        "",
+        vec![from, to],
+        vec![y - 0.35, y - 0.35],
+        vec![y + 0.35, y + 0.35],
+        color,
+        opacity,
     )
 }

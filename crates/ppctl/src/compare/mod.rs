@@ -5,11 +5,12 @@
 mod figures;
 
 use crate::output::{check_writable, create_dir, write_atomic};
-use crate::report::{self, Outcome};
+use crate::report::{self, Measured};
 use crate::BadInput;
 use anyhow::{Context, Result};
-use ppctl_lab::compare::{csv, Comparison, Row, COLUMNS};
-use ppctl_lab::scenario::ControllerKind;
+use ppctl_lab::compare::{csv, larger_is_better, verdict, Comparison, Row, COLUMNS};
+use ppctl_lab::scenario::{ControllerKind, Provenance};
+use ppctl_sim::closed_loop::Outcome;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -42,6 +43,8 @@ pub struct Options<'a> {
     pub controllers: Option<&'a [String]>,
     /// `--set`, for every entry or (`NAME:key=value`) for one.
     pub sets: &'a [String],
+    /// `--rank-by`, replacing the scenario's `[compare] rank_by`.
+    pub rank_by: Option<&'a str>,
     /// Output folder.
     pub out: &'a Path,
     /// Write figures.
@@ -50,7 +53,10 @@ pub struct Options<'a> {
 
 /// Runs the comparison and writes its files.
 pub fn compare(o: &Options) -> Result<()> {
-    let comparison = Comparison::load(o.path, o.controllers, o.sets)?;
+    let mut comparison = Comparison::load(o.path, o.controllers, o.sets)?;
+    if let Some(metric) = o.rank_by {
+        comparison = comparison.with_rank_by(metric)?;
+    }
     // Every entry is built (and so checked) before anything runs or is written.
     let scenarios = comparison.scenarios()?;
     for (s, _) in &scenarios {
@@ -63,7 +69,7 @@ pub fn compare(o: &Options) -> Result<()> {
     for name in ["comparison.md", "comparison.csv", "comparison.json"] {
         report::remove_stale(o.out, name)?;
     }
-    let outcomes: Vec<Outcome> = ppctl_lab::compare::run(scenarios)?;
+    let outcomes: Vec<Measured> = ppctl_lab::compare::run(scenarios)?;
     let title = comparison
         .tree
         .get("name")
@@ -80,15 +86,19 @@ pub fn compare(o: &Options) -> Result<()> {
         )?;
     }
     if o.plots {
-        let runs: Vec<(&str, &Outcome)> = comparison
+        let runs: Vec<(&str, &Measured)> = comparison
             .entries
             .iter()
             .map(|e| e.name.as_str())
             .zip(&outcomes)
             .collect();
-        figures::error(o.out, &runs)?;
-        figures::control(o.out, &runs)?;
-        figures::metrics(o.out, &rows)?;
+        let subtitle = format!(
+            "{title} · {}",
+            common_provenance(&comparison, &outcomes).line()
+        );
+        figures::error(o.out, &runs, &subtitle)?;
+        figures::control(o.out, &runs, &subtitle)?;
+        figures::metrics(o.out, &rows, &subtitle)?;
     }
     write_atomic(&o.out.join("comparison.csv"), csv(&rows).as_bytes())?;
     let json = serde_json::to_string_pretty(&rows).context("serialising the comparison")?;
@@ -105,15 +115,9 @@ pub fn compare(o: &Options) -> Result<()> {
         o.out.display()
     );
     for r in &rows {
-        println!(
-            "  {:<10} {:<10} funnel {}{}",
-            r.controller,
-            r.status,
-            if r.funnel_kept { "kept" } else { "left" },
-            r.funnel_left_at
-                .map_or(String::new(), |t| format!(" at t = {t:.3} s")),
-        );
+        println!("  {:>2}. {:<10} {}", r.rank, r.controller, outcome_text(r));
     }
+    println!("{}", verdict(&rows, &comparison.rank_by));
     Ok(())
 }
 
@@ -153,8 +157,41 @@ fn reads(kind: &str) -> &'static str {
     ControllerKind::from_name(kind).map_or("", |k| k.law().reads)
 }
 
-/// `comparison.md`: the table, how each controller was set, and what each law reads.
-fn markdown(c: &Comparison, rows: &[Row], outcomes: &[Outcome]) -> String {
+/// What produced every run of the comparison: the first's integrator, sampling and noise
+/// (every entry shares them), with the overrides common to every entry.
+fn common_provenance(c: &Comparison, outcomes: &[Measured]) -> Provenance {
+    let mut p = outcomes
+        .first()
+        .map(|o| o.report.provenance.clone())
+        .unwrap_or_else(|| Provenance {
+            overrides: Vec::new(),
+            integrator: String::new(),
+            sampling: String::new(),
+            noise: String::new(),
+        });
+    p.overrides
+        .retain(|o| c.entries.iter().all(|e| e.sets.contains(o)));
+    p
+}
+
+/// A row's outcome in words: `kept`, `left at t = 2.310 s`, `stopped at t = 5.040 s (stage 1)`.
+fn outcome_text(r: &Row) -> String {
+    let at = |t: Option<f64>| t.map_or("?".into(), |t| format!("{t:.3} s"));
+    match r.outcome {
+        Outcome::Kept => "kept".into(),
+        Outcome::Left => format!("left at t = {}", at(r.funnel_left_at)),
+        Outcome::Stopped => format!(
+            "stopped at t = {} (stage {})",
+            at(r.ended_at),
+            r.stage.map_or("?".into(), |s| s.to_string())
+        ),
+        Outcome::Failed => format!("failed at t = {}", at(r.ended_at)),
+    }
+}
+
+/// `comparison.md`: the verdict, the ranked table, how each controller was set, and what each
+/// law reads.
+fn markdown(c: &Comparison, rows: &[Row], outcomes: &[Measured]) -> String {
     let mut s = String::from("# ppctl compare\n\n");
     let _ = writeln!(s, "Scenario: `{}`.", c.origin);
     if let Some(d) = c.tree.get("description").and_then(|v| v.as_str()) {
@@ -162,39 +199,74 @@ fn markdown(c: &Comparison, rows: &[Row], outcomes: &[Outcome]) -> String {
     }
     if let Some(first) = outcomes.first() {
         let r = &first.report;
+        let p = common_provenance(c, outcomes);
+        let common: Vec<String> = p.overrides.iter().map(|o| format!("`--set {o}`")).collect();
         let _ = writeln!(
             s,
             "\nEvery controller runs on the same plant, actuator, reference, disturbance, sampling \
              and noise, and is judged by the same funnel (t_s = {}, final band ({}, {})) unless \
-             its table below says otherwise.\n",
+             its table below says otherwise. Integrator: {}; {}; noise {}; overrides: {}.\n",
             r.ts.map_or("∞".into(), |t| t.to_string()),
             r.final_band[0],
-            r.final_band[1]
+            r.final_band[1],
+            p.integrator,
+            p.sampling,
+            p.noise,
+            if common.is_empty() { "none".into() } else { common.join(" ") }
         );
     }
-    s.push_str("| controller | funnel | left at | max \\|e\\| after t_s | settling | IAE | ITAE | ∫u² | TV(u) | peak \\|u\\| | RMS(f̂ − f̄) |\n");
-    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|\n");
+    let _ = writeln!(s, "**Verdict.** {}\n", verdict(rows, &c.rank_by));
+    let _ = writeln!(
+        s,
+        "Ranked: the runs that kept the funnel first, by `{}` ({} is better), then those that \
+         left it and ran on, by the same; then the runs that ended early, by how long they ran. \
+         Equal places are ties. A partial run's metrics (*italic*) cover only the seconds it \
+         ran.\n",
+        c.rank_by,
+        if larger_is_better(&c.rank_by) {
+            "larger"
+        } else {
+            "smaller"
+        }
+    );
+    s.push_str("| rank | controller | outcome | max \\|e\\| after t_s | settling | IAE | ITAE | ∫u² | TV(u) | peak \\|u\\| | RMS(f̂ − f̄) | min margin |\n");
+    s.push_str("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for r in rows {
-        let m = |name: &str| r.metrics.as_ref().and_then(|m| m.get(name));
+        let partial = r.metrics.as_ref().is_some_and(|m| m.partial);
+        let m = |name: &str| {
+            let v = short(r.metric(name));
+            if partial && v != "—" {
+                format!("*{v}*")
+            } else {
+                v
+            }
+        };
+        let outcome = if r.outcome == Outcome::Kept {
+            outcome_text(r)
+        } else {
+            format!("**{}**", outcome_text(r))
+        };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.rank,
             r.controller,
-            if r.funnel_kept { "kept" } else { "**left**" },
-            short(r.funnel_left_at),
-            short(m("max_abs_error_after_ts")),
-            short(m("settling_time")),
-            short(m("iae")),
-            short(m("itae")),
-            short(m("control_energy")),
-            short(m("control_total_variation")),
-            short(m("peak_abs_u")),
-            short(m("disturbance_rms_error")),
+            outcome,
+            m("max_abs_error_after_ts"),
+            m("settling_time"),
+            m("iae"),
+            m("itae"),
+            m("control_energy"),
+            m("control_total_variation"),
+            m("peak_abs_u"),
+            m("disturbance_rms_error"),
+            m("min_funnel_margin"),
         );
     }
+    s.push_str("\n— : undefined (no t_s, never settled, or no estimate of f̄).\n");
     let stopped: Vec<&Row> = rows.iter().filter(|r| r.reason.is_some()).collect();
     if !stopped.is_empty() {
-        s.push_str("\nRuns that stopped early (their metrics cover what was recorded):\n\n");
+        s.push_str("\nRuns that ended early:\n\n");
         for r in stopped {
             let _ = writeln!(
                 s,
@@ -231,8 +303,10 @@ fn markdown(c: &Comparison, rows: &[Row], outcomes: &[Outcome]) -> String {
         );
     }
     s.push_str(
-        "\nEach controller's folder holds its `trajectory.csv`, `metrics.json` (with every \
-         parameter) and `overview.png`.\n",
+        "\nA law whose “reads” names no funnel runs without one and is judged by the \
+         scenario's. ppc-lc and funnel control hold e in the scenario's funnel and their inner \
+         stages in funnels of their own (`rho…`, `psi…`).\n\nEach controller's folder holds its \
+         `trajectory.csv`, `metrics.json` (with every parameter) and `overview.png`.\n",
     );
     s
 }

@@ -35,8 +35,16 @@ impl Drawing for Figure<'_> {
 
 fn draw_figure<DB: DrawingBackend>(fig: &Figure, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
     root.fill(&WHITE)?;
-    let body = match &fig.title {
-        Some(title) => root.titled(title, font(26.0))?,
+    // A title's first line is the title; a second, smaller, is its subtitle.
+    let body = match fig
+        .title
+        .as_deref()
+        .map(|t| t.split_once('\n').unwrap_or((t, "")))
+    {
+        Some((title, "")) => root.titled(title, font(26.0))?,
+        Some((title, subtitle)) => root
+            .titled(title, font(26.0))?
+            .titled(subtitle, font(15.0))?,
         None => root.clone(),
     };
     for (panel, area) in fig.panels.iter().zip(body.split_evenly(fig.layout)) {
@@ -63,19 +71,34 @@ fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) 
         .margin_left(12)
         .margin_right(24)
         .x_label_area_size(52)
-        .y_label_area_size(78)
+        // Names of categories take more room than numbers.
+        .y_label_area_size(if panel.y_names.is_empty() { 78 } else { 150 })
         .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)?;
     let descriptions = (panel.x_label.as_str(), panel.y_label.as_str());
     let light = BLACK.mix(0.04);
     draw_mesh(
         &mut chart,
         (xr, yr),
-        MAIN_TICKS,
+        (
+            MAIN_TICKS,
+            if panel.y_names.is_empty() {
+                MAIN_TICKS
+            } else {
+                0
+            },
+        ),
         15.0,
         light,
         Some(descriptions),
         x_log.then_some(area),
     )?;
+    if !panel.y_names.is_empty() {
+        let names: Vec<(f64, String)> = (1..)
+            .map(f64::from)
+            .zip(panel.y_names.iter().cloned())
+            .collect();
+        draw_ticks(&chart, area, Side::Left, &names, 15.0, None)?;
+    }
 
     // Legend entries are attached to empty series so that a line with no visible sample
     // still appears in the legend.
@@ -152,26 +175,27 @@ pub(super) type Chart<'c, DB> = ChartContext<
 >;
 
 /// Grid lines and tick labels over the window `xr` × `yr`: at most `ticks` labels an axis in
-/// `size`-point text, minor lines in `light`, and the axis descriptions when given.
+/// `size`-point text (`(x, y)`; 0 for none, as for names the caller draws), minor lines in
+/// `light`, and the axis descriptions when given.
 ///
 /// With `log_x_area` (the area the chart was built on) the abscissae are decimal logarithms:
 /// the abscissa is labelled at decades, with the labels drawn on that area.
 fn draw_mesh<DB: DrawingBackend>(
     chart: &mut Chart<'_, DB>,
     (xr, yr): ((f64, f64), (f64, f64)),
-    ticks: usize,
+    (ticks, y_ticks): (usize, usize),
     size: f64,
     light: RGBAColor,
     descriptions: Option<(&str, &str)>,
     log_x_area: Option<&DrawingArea<DB, Shift>>,
 ) -> DrawResult<DB> {
-    let (x_fmt, y_fmt) = (tick_format(xr, ticks), tick_format(yr, ticks));
+    let (x_fmt, y_fmt) = (tick_format(xr, ticks), tick_format(yr, y_ticks));
     let mut mesh = chart.configure_mesh();
     mesh.label_style(font(size))
         .bold_line_style(BLACK.mix(0.12))
         .light_line_style(light)
         .x_labels(if log_x_area.is_some() { 0 } else { ticks })
-        .y_labels(ticks)
+        .y_labels(y_ticks)
         .x_label_formatter(&x_fmt)
         .y_label_formatter(&y_fmt);
     if let Some((x, y)) = descriptions {
@@ -317,7 +341,7 @@ fn draw_inset<DB: DrawingBackend>(
     draw_mesh(
         &mut chart,
         (xr, yr),
-        INSET_TICKS,
+        (INSET_TICKS, INSET_TICKS),
         12.0,
         TRANSPARENT,
         None,

@@ -249,6 +249,9 @@ pub struct Panel<'a> {
     /// Logarithmic abscissa, labelled at decades: every abscissa must then be positive
     /// (others are dropped like non-finite samples).
     pub x_log: bool,
+    /// Names for the ordinates $1, 2, \dots$ in place of numeric ticks (categories, such as
+    /// one bar a controller); empty for numeric ticks.
+    pub y_names: Vec<String>,
 }
 
 impl<'a> Panel<'a> {
@@ -271,6 +274,7 @@ impl<'a> Panel<'a> {
             legend: Some(Corner::UpperRight),
             inset: None,
             x_log: false,
+            y_names: Vec::new(),
         }
     }
 
@@ -350,7 +354,7 @@ impl<'a> Panel<'a> {
 /// A grid of panels under an optional title.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure<'a> {
-    /// Title above all panels.
+    /// Title above all panels; a second line, after `\n`, is drawn smaller as its subtitle.
     pub title: Option<String>,
     /// Panels, filled row by row.
     pub panels: Vec<Panel<'a>>,

@@ -1,7 +1,7 @@
 //! What a finished study writes: the runs table, the summary, the worst runs' trajectories.
 
 use super::*;
-use ppctl_lab::study::results::{runs_table, summary, worst_first, Summary};
+use ppctl_lab::study::results::{runs_table, summary, worst_first, GroupSummary, Summary};
 
 pub(super) fn write_results(
     study: &Study,
@@ -65,15 +65,60 @@ fn summary_md(s: &Summary) -> String {
             100.0 * r.high
         )
     };
-    let status: Vec<String> = s
-        .all
-        .status
-        .iter()
-        .map(|(k, v)| format!("{k} {v}"))
-        .collect();
+    if let Some(p) = &s.provenance {
+        md += &format!("Produced with: {}.\n\n", p.line());
+    }
+    let outcomes = |g: &GroupSummary| -> String {
+        g.outcomes
+            .iter()
+            .map(|(k, v)| format!("{k} {v}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let median = |g: &GroupSummary, m: &str| g.metrics.get(m).map_or("—".into(), |q| num(q.p50));
+    let p95 = |g: &GroupSummary, m: &str| g.metrics.get(m).map_or("—".into(), |q| num(q.p95));
+    if !s.controllers.is_empty() {
+        md += "## By controller\n\nThe funnel's margin over every run that started (≤ 0 for a run \
+               that did not keep the funnel); max |e| after t_s and IAE over the runs that reached \
+               the end.\n\n\
+               | controller | funnel kept | outcomes | min funnel margin, median | 5% | max \\|e\\| after t_s, median | 95% | IAE, median | worst run |\n\
+               |---|---|---|---|---|---|---|---|---|\n";
+        for c in &s.controllers {
+            let g = &c.summary;
+            let worst = c.worst.as_ref().map_or("—".into(), |w| {
+                format!(
+                    "{} ({}, margin {})",
+                    w.run,
+                    w.outcome,
+                    w.min_funnel_margin.map_or("—".into(), num)
+                )
+            });
+            md += &format!(
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                c.controller,
+                rate(&g.funnel_kept),
+                outcomes(g),
+                median(g, "min_funnel_margin"),
+                g.metrics
+                    .get("min_funnel_margin")
+                    .map_or("—".into(), |q| num(q.p05)),
+                median(g, "max_abs_error_after_ts"),
+                p95(g, "max_abs_error_after_ts"),
+                median(g, "iae"),
+                worst
+            );
+        }
+        md += "\nEach controller's worst run, to replay:\n\n";
+        for c in &s.controllers {
+            if let Some(w) = &c.worst {
+                md += &format!("- {}: `{}`\n", c.controller, w.replay);
+            }
+        }
+        md += "\n## Total, every controller pooled\n\n";
+    }
     md += &format!(
-        "Runs by status: {}. Funnel kept: {}.\n\n",
-        status.join(", "),
+        "Runs by outcome: {}. Funnel kept: {}.\n\n",
+        outcomes(&s.all),
         rate(&s.all.funnel_kept)
     );
     md += "| metric | n | min | 5% | median | 95% | max |\n|---|---|---|---|---|---|---|\n";
@@ -106,7 +151,7 @@ fn summary_md(s: &Summary) -> String {
             &format!(
             "\n## Worst run\n\nRun {} ({}{}), min funnel margin {}. Replay:\n\n```sh\n{}\n```\n",
             w.run,
-            w.status,
+            w.outcome,
             w.reason.as_ref().map(|r| format!(": {r}")).unwrap_or_default(),
             w.min_funnel_margin.map_or("—".into(), |m| format!("{m:.5}")),
             w.replay
@@ -118,7 +163,8 @@ fn summary_md(s: &Summary) -> String {
 /// `--keep-trajectories K`: the K worst runs run again (each is deterministic) and their
 /// `trajectory.csv` written to `worst/run-<i>/`, so no trajectory is held during the study.
 pub(super) fn keep_worst(study: &Study, records: &[RunRecord], k: usize, out: &Path) -> Result<()> {
-    for r in worst_first(records).into_iter().take(k) {
+    let all: Vec<&RunRecord> = records.iter().collect();
+    for r in worst_first(&all).into_iter().take(k) {
         let point = study.design.point(r.run);
         let Ok((_, mut built)) = study.scenario(&point) else {
             continue; // an error row has no trajectory

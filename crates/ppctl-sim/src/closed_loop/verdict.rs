@@ -1,0 +1,167 @@
+//! How a run ended, judged by its funnel: the one outcome every front end reports.
+//!
+//! | outcome | meaning |
+//! |---|---|
+//! | `kept` | reached `t_end` with $e$ strictly inside the funnel at every recorded sample |
+//! | `left` | reached `t_end` (a law that does not need the funnel runs on), but $e$ was outside at some sample |
+//! | `stopped` | a law that needs a funnel could not go on: the tracking error's, or a stage's ([`Stage`]) |
+//! | `failed` | ended early for another reason: a non-finite value, the integrator's step limit or minimum step |
+//!
+//! Only `kept` is a success. A `left` run is judged at its recorded samples: an excursion
+//! shorter than `record_interval` between two samples is not seen.
+
+use super::Run;
+use crate::SimError;
+use ppctl_core::{CoreError, Stage};
+use serde::{Deserialize, Serialize};
+
+/// The four outcomes of a run (see the [module docs](self)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
+    /// Complete, inside the funnel throughout.
+    Kept,
+    /// Complete, outside the funnel at some sample.
+    Left,
+    /// A funnel the law needs was left: the law is undefined there.
+    Stopped,
+    /// Ended early for another reason.
+    Failed,
+}
+
+impl Outcome {
+    /// Every outcome, best first.
+    pub const ALL: [Outcome; 4] = [
+        Outcome::Kept,
+        Outcome::Left,
+        Outcome::Stopped,
+        Outcome::Failed,
+    ];
+
+    /// `kept`, `left`, `stopped` or `failed`, as `metrics.json` writes it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Kept => "kept",
+            Outcome::Left => "left",
+            Outcome::Stopped => "stopped",
+            Outcome::Failed => "failed",
+        }
+    }
+
+    /// Whether the run reached its end time (`kept` or `left`).
+    pub fn is_complete(self) -> bool {
+        matches!(self, Outcome::Kept | Outcome::Left)
+    }
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A run's outcome with the instants and the funnel that decided it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Verdict {
+    /// The outcome.
+    pub outcome: Outcome,
+    /// When $e$ first left the scenario's funnel: the first recorded sample outside it, or the
+    /// instant the law stopped on it. `None` if it never did (also for a run stopped by a
+    /// stage's funnel with $e$ inside).
+    pub funnel_left_at: Option<f64>,
+    /// When a run that did not reach its end stopped.
+    pub ended_at: Option<f64>,
+    /// For `stopped`: the stage whose funnel was left, counted from 1 = the tracking error.
+    pub stage: Option<usize>,
+    /// For `stopped`: the signed distance $\min(q - \underline b, \overline b - q)$ of the
+    /// quantity $q$ that stopped the law to its bounds at that instant ($\le 0$).
+    #[serde(skip)]
+    pub violation: Option<Violation>,
+}
+
+/// The quantity that stopped a funnel-based law, at the instant it did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Violation {
+    /// Whose funnel.
+    pub stage: Stage,
+    /// The quantity (for the tracking error, the error the law saw: measured, in a sampled run).
+    pub value: f64,
+    /// Its lower bound.
+    pub lower: f64,
+    /// Its upper bound.
+    pub upper: f64,
+}
+
+impl Violation {
+    /// $\min(q - \underline b, \overline b - q)$: $\le 0$, since the law refused it.
+    pub fn distance(&self) -> f64 {
+        (self.value - self.lower).min(self.upper - self.value)
+    }
+
+    /// The distance as a fraction of the funnel's width.
+    pub fn margin(&self) -> f64 {
+        self.distance() / (self.upper - self.lower)
+    }
+}
+
+impl Run {
+    /// The run's [`Verdict`].
+    pub fn verdict(&self) -> Verdict {
+        let left_at_sample = self.first_sample_outside();
+        match &self.outcome {
+            Ok(()) => Verdict {
+                outcome: if left_at_sample.is_some() {
+                    Outcome::Left
+                } else {
+                    Outcome::Kept
+                },
+                funnel_left_at: left_at_sample,
+                ended_at: None,
+                stage: None,
+                violation: None,
+            },
+            Err(SimError::Core(CoreError::FunnelViolated {
+                t,
+                stage,
+                error,
+                lower,
+                upper,
+            })) => Verdict {
+                outcome: Outcome::Stopped,
+                funnel_left_at: match stage {
+                    Stage::Tracking => Some(left_at_sample.map_or(*t, |s| s.min(*t))),
+                    _ => left_at_sample,
+                },
+                ended_at: Some(*t),
+                stage: Some(stage.number()),
+                violation: Some(Violation {
+                    stage: *stage,
+                    value: *error,
+                    lower: *lower,
+                    upper: *upper,
+                }),
+            },
+            Err(e) => Verdict {
+                outcome: Outcome::Failed,
+                funnel_left_at: left_at_sample,
+                ended_at: Some(e.time().unwrap_or_else(|| self.last_time())),
+                stage: None,
+                violation: None,
+            },
+        }
+    }
+
+    /// The first recorded sample with $e$ not strictly inside its funnel.
+    fn first_sample_outside(&self) -> Option<f64> {
+        let tr = &self.trajectory;
+        let (e, lo, up) = (tr.column("e")?, tr.column("lower")?, tr.column("upper")?);
+        (0..e.len())
+            .find(|&k| !(e[k] > lo[k] && e[k] < up[k]))
+            .map(|k| tr.t()[k])
+    }
+
+    /// The last recorded time (0 for an empty trajectory).
+    fn last_time(&self) -> f64 {
+        self.trajectory.t().last().copied().unwrap_or(0.0)
+    }
+}
