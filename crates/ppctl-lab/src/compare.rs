@@ -648,6 +648,102 @@ mod tests {
         c.entries.iter().map(|e| e.name.as_str()).collect()
     }
 
+    /// A row of `outcome` with IAE `iae`, partial unless complete, ended at `ended`.
+    fn row(name: &str, outcome: Outcome, iae: f64, ended: Option<f64>) -> Row {
+        let metrics = Metrics {
+            max_abs_error_after_ts: None,
+            settling_time: None,
+            min_funnel_margin: if outcome == Outcome::Kept { 0.1 } else { -0.01 },
+            min_funnel_distance: 0.0,
+            iae,
+            ise: 0.0,
+            itae: 0.0,
+            control_total_variation: 0.0,
+            control_energy: 0.0,
+            peak_abs_u: 0.0,
+            disturbance_rms_error: None,
+            partial: !outcome.is_complete(),
+        };
+        Row {
+            rank: 0,
+            controller: name.into(),
+            kind: "pid",
+            outcome,
+            funnel_left_at: ended,
+            ended_at: if outcome.is_complete() { None } else { ended },
+            stage: None,
+            metrics: Some(metrics),
+            reason: None,
+            parameters: toml::Table::new(),
+        }
+    }
+
+    /// The Van der Pol finding at 50 Hz: the law that stopped at 5.04 s has the smallest IAE
+    /// (0.416) over its seconds, the only one that kept the funnel 1.52; the one that kept it
+    /// ranks first, the stopped ones after every complete run, by how long they ran.
+    #[test]
+    fn a_partial_run_never_outranks_a_complete_one_and_ties_share_a_place() {
+        let mut rows = vec![
+            row("proposed", Outcome::Stopped, 0.416, Some(5.04)),
+            row("ppc-lc", Outcome::Stopped, 0.2, Some(7.0)),
+            row("pid", Outcome::Left, 0.9, Some(2.0)),
+            row("sta", Outcome::Kept, 1.52, None),
+            row("smc", Outcome::Kept, 1.52, None),
+            row("adrc", Outcome::Failed, 0.1, Some(1.0)),
+        ];
+        rank(&mut rows, "iae");
+        let order: Vec<(&str, usize)> = rows
+            .iter()
+            .map(|r| (r.controller.as_str(), r.rank))
+            .collect();
+        assert_eq!(
+            order,
+            [
+                ("sta", 1),
+                ("smc", 1),
+                ("pid", 3),
+                ("ppc-lc", 4),
+                ("proposed", 5),
+                ("adrc", 6)
+            ]
+        );
+        let v = verdict(&rows, "iae");
+        assert!(v.starts_with("2 of 6 controllers kept the funnel."), "{v}");
+        assert!(v.contains("sta and smc (iae = 1.5200)"), "{v}");
+        assert!(
+            v.contains("Left the funnel and ran on to the end: pid (at t = 2.000 s)"),
+            "{v}"
+        );
+        assert!(
+            v.contains("proposed (stopped at t = 5.040 s)") && v.contains("partial"),
+            "{v}"
+        );
+        // A margin ranks the other way round: larger is better.
+        rank(&mut rows, "min_funnel_margin");
+        assert_eq!(rows[0].rank, 1);
+        assert_eq!(rows[2].controller, "pid");
+    }
+
+    #[test]
+    fn rank_by_is_a_metric_name() {
+        let text = format!("{PAPER}\n[compare]\nrank_by = \"peak_abs_u\"\n");
+        let c = Comparison::parse(&text, "t", None, &[]).unwrap();
+        assert_eq!(c.rank_by, "peak_abs_u");
+        let bad = format!("{PAPER}\n[compare]\nrank_by = \"iea\"\n");
+        let err = Comparison::parse(&bad, "t", None, &[])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("compare.rank_by") && err.contains("did you mean `iae`"),
+            "{err}"
+        );
+        let err = c.with_rank_by("peak").unwrap_err().to_string();
+        assert!(
+            err.contains("--rank-by") && err.contains("one of: "),
+            "{err}"
+        );
+    }
+
     #[test]
     fn every_kind_by_default_and_qiu_only_for_n_2() {
         let c = Comparison::parse(PAPER, "paper", None, &[]).unwrap();

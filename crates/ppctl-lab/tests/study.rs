@@ -251,6 +251,12 @@ fn the_controller_keeps_the_nominal_slope_when_the_plant_is_drawn() {
             replay.contains(&"controller.slope=5.0".to_string()),
             "{replay:?}"
         );
+        // The run's row records both: the plant's drawn slope and the controller's nominal.
+        let r = run_point(&s, &s.design.point(i), &Envelope::new(0.0, 1.0, 3));
+        assert_eq!(
+            (r.plant_slope, r.controller_slope),
+            (Some(drawn), Some(5.0))
+        );
     }
 }
 

@@ -530,6 +530,7 @@ fn study(
             shard: None,
             keep_trajectories: 0,
             sets: &sets,
+            stop: None,
         })
     })
     .map_err(|e| command_error(py, &e))

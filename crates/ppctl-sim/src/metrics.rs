@@ -265,6 +265,47 @@ mod tests {
     }
 
     #[test]
+    fn a_run_that_did_not_keep_its_funnel_is_credited_no_margin() {
+        use crate::closed_loop::Run;
+        use crate::integrate::IntegrationStats;
+        let run = |outcome| Run {
+            trajectory: sample(),
+            outcome,
+            stats: IntegrationStats::default(),
+        };
+        let band = (-0.05, 0.05);
+        let kept = run(Ok(()));
+        let m = judged(&kept, &kept.verdict(), Some(5.0), band).unwrap();
+        assert_eq!(m, compute(&kept.trajectory, Some(5.0), band).unwrap());
+        assert!(!m.partial && m.min_funnel_distance > 0.0);
+        // Ended early with e inside throughout: no margin, and partial.
+        let failed = run(Err(crate::SimError::TooManySteps {
+            t: 10.0,
+            max_steps: 1,
+        }));
+        let m = judged(&failed, &failed.verdict(), Some(5.0), band).unwrap();
+        assert!(m.partial);
+        assert_eq!((m.min_funnel_distance, m.min_funnel_margin), (0.0, 0.0));
+        // Stopped on the tracking funnel: the violation's own distance, below 0.
+        let stopped = run(Err(crate::SimError::Core(
+            ppctl_core::CoreError::FunnelViolated {
+                t: 10.0,
+                stage: Stage::Tracking,
+                error: 2.7,
+                lower: -2.5,
+                upper: 2.5,
+            },
+        )));
+        let m = judged(&stopped, &stopped.verdict(), Some(5.0), band).unwrap();
+        assert!(
+            (m.min_funnel_distance + 0.2).abs() < 1e-12,
+            "{}",
+            m.min_funnel_distance
+        );
+        assert!((m.min_funnel_margin + 0.04).abs() < 1e-12);
+    }
+
+    #[test]
     fn never_settling_and_no_ts() {
         let m = compute(&sample(), None, (-1e-9, 1e-9)).unwrap();
         assert_eq!(m.settling_time, None);

@@ -8,6 +8,23 @@ use ppctl_lab::scenario::ScenarioError;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+/// A flag Ctrl-C sets, so that a study stops taking runs and says how to resume; a second
+/// Ctrl-C ends the process at once (the journal keeps every finished run either way).
+fn stop_on_ctrl_c() -> &'static std::sync::atomic::AtomicBool {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static STOP: AtomicBool = AtomicBool::new(false);
+    let installed = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::Relaxed) {
+            std::process::exit(130);
+        }
+        eprintln!("\ninterrupted: finishing the runs in flight (Ctrl-C again to quit now)");
+    });
+    if let Err(e) = installed {
+        eprintln!("warning: Ctrl-C will end the study without a message: {e}");
+    }
+    &STOP
+}
+
 /// Prescribed-performance control of uncertain nonlinear systems.
 #[derive(Debug, Parser)]
 #[command(name = "ppctl", version, about)]
@@ -235,6 +252,7 @@ fn main() -> ExitCode {
                     shard,
                     keep_trajectories: *keep_trajectories,
                     sets,
+                    stop: Some(stop_on_ctrl_c()),
                 })
             })
         }

@@ -138,6 +138,30 @@ const RUNS: &[RunCase] = &[
         ..RunCase::NONE
     },
     RunCase {
+        name: "a_baseline_that_leaves_the_funnel_runs_on_and_exits_1",
+        args: &[&[
+            "run",
+            "{scenarios}/paper-proposed.toml",
+            "--out",
+            "{out}",
+            "--no-plots",
+            "--set",
+            "controller={kind=\"pid\", ts=15.0, funnel={lower0=4.9, upper0=5.1}}",
+            "--set",
+            "simulation.duration=3",
+        ]],
+        exit: 1,
+        stderr: &["left the funnel at t = "],
+        metrics: &[
+            ("/outcome", Is(r#""left""#)),
+            ("/funnel_left_at", Below(3.0)),
+            ("/partial", Is("false")),
+            ("/min_funnel_margin", Below(0.0)),
+        ],
+        csv: Some(("t,", 302..=302)),
+        ..RunCase::NONE
+    },
+    RunCase {
         name: "reproduce_writes_the_paper_and_points_to_the_method",
         args: &[&["reproduce", "--out", "{out}"]],
         stdout: &[
@@ -430,4 +454,48 @@ fn a_failed_rerun_leaves_no_stale_claim_of_success() {
     );
     assert_eq!(fail.status.code(), Some(1));
     assert_eq!(json(&out.join("metrics.json"))["outcome"], "stopped");
+}
+
+/// The paper's case at 50 Hz, with no record_interval given: ppctl picks one that fits the
+/// period, the run stops at 14.56 s, and its last row is that instant, outside the funnel.
+#[test]
+fn a_stopped_runs_last_row_is_the_violation_and_its_distance_is_not_positive() {
+    let out = temp_dir("fifty");
+    let o = run(
+        "paper-proposed.toml",
+        &out,
+        &["--no-plots", "--set", "sampled.rate=50"],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let m = json(&out.join("metrics.json"));
+    assert_eq!(m["outcome"], "stopped");
+    assert_eq!(m["stage"], 1);
+    assert_eq!(m["partial"], true);
+    assert!(m["min_funnel_distance"].as_f64().unwrap() <= 0.0, "{m}");
+    assert!(m["min_funnel_margin"].as_f64().unwrap() <= 0.0, "{m}");
+    assert!(m["steps"].as_u64().unwrap() > 0, "the work done is counted");
+    assert_eq!(m["provenance"]["sampling"], "sampled at 50 Hz");
+    let ended = m["ended_at"].as_f64().unwrap();
+    assert_eq!(m["funnel_left_at"].as_f64(), Some(ended));
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let col = |name: &str| last[header.iter().position(|h| *h == name).unwrap()];
+    assert_eq!(col("t"), ended);
+    assert!(
+        !(col("e") > col("lower") && col("e") < col("upper")),
+        "{last:?}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
 }

@@ -502,3 +502,90 @@ fn a_controller_axis_gets_figures_a_controller_and_counts_kept_runs() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Ctrl-C (SIGINT) stops taking runs, keeps the finished ones and says how to resume.
+#[test]
+fn ctrl_c_keeps_the_finished_runs_and_says_how_to_resume() {
+    let dir = temp_dir("sigint");
+    let study = write_study_dt(
+        &dir,
+        6.0,
+        1e-4,
+        40,
+        "\"plant.mass\" = { uniform = [0.8, 1.2] }",
+    );
+    let out = dir.join("out");
+    let child = ppctl()
+        .args([
+            "study",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "1",
+            "--no-plots",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let journal = out.join("runs.jsonl");
+    let lines = |p: &Path| std::fs::read_to_string(p).map_or(0, |t| t.lines().count());
+    let start = Instant::now();
+    while lines(&journal) < 2 && start.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let sent = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let o = child.wait_with_output().unwrap();
+    let msg = text(&o);
+    assert_eq!(o.status.code(), Some(1), "{msg}");
+    assert!(
+        msg.contains("interrupted") && msg.contains("--resume"),
+        "{msg}"
+    );
+    let kept = lines(&journal);
+    assert!((2..40).contains(&kept), "{kept} runs kept");
+    assert!(
+        !out.join("runs.csv").exists(),
+        "no results of a partial study"
+    );
+    let resumed = run(&[
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+        "--resume",
+    ]);
+    assert!(resumed.status.success(), "{}", text(&resumed));
+    assert_eq!(lines(&journal), 40);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A resume into a folder of another study names the keys in which they differ.
+#[test]
+fn a_resume_of_another_study_names_the_keys_that_differ() {
+    let dir = temp_dir("other");
+    let study = write_study(&dir, 1.0, 2, "\"plant.mass\" = { uniform = [0.8, 1.2] }");
+    let out = dir.join("out");
+    let args = [
+        "study",
+        study.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ];
+    assert!(run(&args).status.success());
+    let again = run(&[&args[..], &["--resume", "--set", "study.runs=3"]].concat());
+    let msg = text(&again);
+    assert_eq!(again.status.code(), Some(2), "{msg}");
+    assert!(
+        msg.contains("holds another study") && msg.contains("`study.runs`"),
+        "{msg}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

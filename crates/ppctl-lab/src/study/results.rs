@@ -99,6 +99,18 @@ pub fn metric(r: &RunRecord, name: &str) -> Option<f64> {
     r.metrics.as_ref()?.get(name)
 }
 
+/// Run `r`'s metric `name` as the summaries and figures count it: the funnel's margin and
+/// distance of every run that started (at most 0 for one that did not keep the funnel), any
+/// other metric only of a run that reached its end (a partial run's integrals would flatter it).
+pub fn summarised(r: &RunRecord, name: &str) -> Option<f64> {
+    let complete = r.outcome.is_some_and(Outcome::is_complete);
+    if complete || matches!(name, "min_funnel_margin" | "min_funnel_distance") {
+        metric(r, name)
+    } else {
+        None
+    }
+}
+
 /// The summary of `records`.
 pub fn group(records: &[&RunRecord]) -> GroupSummary {
     let mut outcomes = BTreeMap::new();
@@ -106,20 +118,12 @@ pub fn group(records: &[&RunRecord]) -> GroupSummary {
         *outcomes.entry(r.outcome_name()).or_insert(0) += 1;
     }
     let kept = records.iter().filter(|r| r.funnel_kept()).count() as u64;
-    let complete = |r: &&&RunRecord| r.outcome.is_some_and(Outcome::is_complete);
     GroupSummary {
         outcomes,
         funnel_kept: wilson(kept, records.len() as u64),
         metrics: METRICS
             .iter()
-            .map(|&m| {
-                let q = if matches!(m, "min_funnel_margin" | "min_funnel_distance") {
-                    quantiles(records.iter().map(|r| metric(r, m)))
-                } else {
-                    quantiles(records.iter().filter(complete).map(|r| metric(r, m)))
-                };
-                (m, q)
-            })
+            .map(|&m| (m, quantiles(records.iter().map(|r| summarised(r, m)))))
             .collect(),
     }
 }
@@ -349,4 +353,75 @@ pub fn worst_first<'a>(records: &[&'a RunRecord]) -> Vec<&'a RunRecord> {
             .then(a.run.cmp(&b.run))
     });
     order
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A record of `outcome` with margin `margin` and max |e| after t_s `late`.
+    fn record(run: u64, outcome: Option<Outcome>, margin: f64, late: f64) -> RunRecord {
+        RunRecord {
+            run,
+            seed: 0,
+            values: vec![toml::Value::from(if run % 2 == 0 { "a" } else { "b" })],
+            outcome,
+            reason: None,
+            funnel_left_at: (outcome == Some(Outcome::Left)).then_some(3.0),
+            ended_at: (outcome == Some(Outcome::Stopped)).then_some(4.0),
+            stage: None,
+            plant_slope: None,
+            controller_slope: None,
+            metrics: outcome.map(|o| Metrics {
+                max_abs_error_after_ts: Some(late),
+                settling_time: None,
+                min_funnel_margin: margin,
+                min_funnel_distance: margin,
+                iae: 1.0,
+                ise: 1.0,
+                itae: 1.0,
+                control_total_variation: 1.0,
+                control_energy: 1.0,
+                peak_abs_u: 1.0,
+                disturbance_rms_error: None,
+                partial: !o.is_complete(),
+            }),
+            steps: 1,
+            e_on_grid: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn the_worst_run_is_found_by_outcome_then_margin_then_late_error() {
+        let records = [
+            record(0, Some(Outcome::Kept), 0.2, 0.01),
+            // The same margin (fixed by e(0)), a larger error after t_s: worse.
+            record(1, Some(Outcome::Kept), 0.2, 0.04),
+            record(2, Some(Outcome::Kept), 0.3, 0.09),
+            record(3, Some(Outcome::Stopped), -0.01, 0.0),
+            record(4, Some(Outcome::Left), -0.02, 0.0),
+            record(5, None, 0.0, 0.0),
+        ];
+        let all: Vec<&RunRecord> = records.iter().collect();
+        let order: Vec<u64> = worst_first(&all).iter().map(|r| r.run).collect();
+        assert_eq!(order, [5, 4, 3, 1, 0, 2]);
+    }
+
+    #[test]
+    fn summaries_count_partial_metrics_only_for_the_funnel() {
+        let records = [
+            record(0, Some(Outcome::Kept), 0.2, 0.01),
+            record(1, Some(Outcome::Stopped), -0.01, 0.0),
+        ];
+        let g = group(&records.iter().collect::<Vec<_>>());
+        assert_eq!(g.funnel_kept.count, 1);
+        assert_eq!(g.outcomes.get("stopped"), Some(&1));
+        assert_eq!(g.metrics["min_funnel_margin"].n, 2);
+        assert_eq!((g.metrics["iae"].n, g.metrics["iae"].missing), (1, 1));
+        // By the controller axis, in the order first seen.
+        let groups = by_controller(&["controller".to_string()], &records);
+        let names: Vec<&str> = groups.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["a", "b"]);
+        assert!(by_controller(&["plant.mass".to_string()], &records).is_empty());
+    }
 }

@@ -165,3 +165,60 @@ impl Run {
         self.trajectory.t().last().copied().unwrap_or(0.0)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::IntegrationStats;
+    use crate::record::Trajectory;
+
+    /// Samples at t = 0, 1, 2 with e = 0, `e1`, 0 in a funnel (−1, 1).
+    fn run(e1: f64, outcome: Result<(), SimError>) -> Run {
+        let mut trajectory = Trajectory::new(["t", "e", "lower", "upper"]);
+        for (t, e) in [(0.0, 0.0), (1.0, e1), (2.0, 0.0)] {
+            trajectory.push(&[t, e, -1.0, 1.0]);
+        }
+        Run {
+            trajectory,
+            outcome,
+            stats: IntegrationStats::default(),
+        }
+    }
+
+    #[test]
+    fn each_outcome_from_what_the_run_recorded_and_how_it_ended() {
+        let kept = run(0.5, Ok(())).verdict();
+        assert_eq!((kept.outcome, kept.funnel_left_at), (Outcome::Kept, None));
+        // On the bound is not inside: left, at the first such sample.
+        let left = run(1.0, Ok(())).verdict();
+        assert_eq!(
+            (left.outcome, left.funnel_left_at),
+            (Outcome::Left, Some(1.0))
+        );
+        assert!(left.outcome.is_complete());
+        let limit = SimError::TooManySteps {
+            t: 2.5,
+            max_steps: 9,
+        };
+        let failed = run(0.5, Err(limit)).verdict();
+        assert_eq!(
+            (failed.outcome, failed.ended_at, failed.funnel_left_at),
+            (Outcome::Failed, Some(2.5), None)
+        );
+        let inner = SimError::Core(CoreError::FunnelViolated {
+            t: 2.2,
+            stage: Stage::Virtual(2),
+            error: 0.3,
+            lower: -0.2,
+            upper: 0.2,
+        });
+        let stopped = run(0.5, Err(inner)).verdict();
+        assert_eq!(stopped.outcome, Outcome::Stopped);
+        assert_eq!((stopped.stage, stopped.ended_at), (Some(2), Some(2.2)));
+        // e itself stayed inside: the scenario's funnel was not left.
+        assert_eq!(stopped.funnel_left_at, None);
+        let v = stopped.violation.unwrap();
+        assert!((v.distance() + 0.1).abs() < 1e-12 && (v.margin() + 0.25).abs() < 1e-12);
+        assert!(!stopped.outcome.is_complete());
+    }
+}

@@ -9,6 +9,7 @@
 use crate::output::{create_dir, write_atomic};
 use crate::BadInput;
 use anyhow::{bail, Context, Result};
+use ppctl_lab::study::results::summarised;
 use ppctl_lab::study::summary::{quantiles, Rate};
 use ppctl_lab::study::{envelope_grid, run_point, Envelope, RunRecord, Study};
 use rayon::prelude::*;
@@ -16,6 +17,7 @@ use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::{BufRead, Write};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 mod plots;
 mod results;
@@ -42,6 +44,10 @@ pub(super) struct Manifest {
     /// rebuilds it from.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     part: Option<PartOrigin>,
+    /// The study as one self-contained file: what a resume of another study is compared
+    /// with, to name the keys that differ.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    definition: Option<String>,
 }
 
 /// Where a part's study came from.
@@ -83,6 +89,9 @@ pub struct Options<'a> {
     pub keep_trajectories: usize,
     /// `key=value` overrides.
     pub sets: &'a [String],
+    /// Set (by the command line's Ctrl-C handler) to stop taking new runs: the runs in flight
+    /// finish into the journal and the study ends saying how to resume it.
+    pub stop: Option<&'a AtomicBool>,
 }
 
 /// Runs the study.
@@ -100,6 +109,7 @@ pub fn study(o: &Options) -> Result<()> {
             scenario_file: study.scenario_origin.clone(),
             study: study.self_contained(),
         }),
+        definition: Some(study.self_contained()),
     };
     create_dir(o.out)?;
     let journal_path = o.out.join("runs.jsonl");
@@ -138,6 +148,9 @@ pub fn study(o: &Options) -> Result<()> {
         let worker = scope.spawn(|| {
             pool.install(|| {
                 todo.par_iter().for_each_with(tx, |tx, &i| {
+                    if o.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                        return;
+                    }
                     let record = run_point(&study, &study.design.point(i), &grid);
                     // The receiver only goes away on a write error, which is reported there.
                     let _ = tx.send(record);
@@ -158,6 +171,15 @@ pub fn study(o: &Options) -> Result<()> {
     });
     progress.finish_and_clear();
     written?;
+    if o.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+        let finished = read_journal(&journal_path, None)?.len();
+        let expected = (0..total).filter(|i| mine(i)).count();
+        bail!(
+            "interrupted: {finished} of {expected} runs are in {}; to complete the study, run \
+             the same command with --resume",
+            journal_path.display()
+        );
+    }
 
     let mut envelope = Envelopes::new(&study)?;
     let records = read_journal(&journal_path, Some(&mut envelope))?;
@@ -216,8 +238,17 @@ pub(super) fn prepare_folder(
                 ))
             })?;
             if old.study_hash != manifest.study_hash {
+                let differ = match (&old.definition, &manifest.definition) {
+                    (Some(a), Some(b)) => differing_keys(a, b),
+                    _ => Vec::new(),
+                };
+                let which = if differ.is_empty() {
+                    String::new()
+                } else {
+                    format!("; they differ in {}", differ.join(", "))
+                };
                 return Err(BadInput(format!(
-                    "{} holds another study (hash {}, this one {}); choose another --out",
+                    "{} holds another study (hash {}, this one {}{which}); choose another --out",
                     o.out.display(),
                     old.study_hash,
                     manifest.study_hash
@@ -295,6 +326,47 @@ pub(super) fn read_journal(
 /// A hash of everything that decides the runs: the resolved study file, the scenario it
 /// starts from and the overrides. FNV-1a over their TOML text: stable across platforms and
 /// builds.
+/// The dotted keys whose values differ between two studies' self-contained TOML texts (at
+/// most ten, then `…`).
+fn differing_keys(a: &str, b: &str) -> Vec<String> {
+    fn flatten(prefix: &str, v: &toml::Value, out: &mut BTreeMap<String, String>) {
+        match v {
+            toml::Value::Table(t) => {
+                for (k, v) in t {
+                    let key = if prefix.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{prefix}.{k}")
+                    };
+                    flatten(&key, v, out);
+                }
+            }
+            other => {
+                out.insert(prefix.to_string(), other.to_string());
+            }
+        }
+    }
+    let read = |text: &str| {
+        let mut out = BTreeMap::new();
+        if let Ok(t) = toml::from_str::<toml::Table>(text) {
+            flatten("", &toml::Value::Table(t), &mut out);
+        }
+        out
+    };
+    let (a, b) = (read(a), read(b));
+    let keys: BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+    let mut differ: Vec<String> = keys
+        .into_iter()
+        .filter(|k| a.get(*k) != b.get(*k))
+        .map(|k| format!("`{k}`"))
+        .collect();
+    if differ.len() > 10 {
+        differ.truncate(10);
+        differ.push("…".into());
+    }
+    differ
+}
+
 pub(super) fn study_hash(study: &Study) -> String {
     let text = format!(
         "{}\n{}\n{:?}",

@@ -65,11 +65,11 @@ pub(super) fn write_figures(
         // A metric no run of the group has (no estimate of f̄) gets no panel.
         let panels: Vec<(String, Vec<f64>)> = shown
             .iter()
-            .filter(|&&m| group.iter().any(|r| metric(r, m).is_some()))
+            .filter(|&&m| group.iter().any(|r| summarised(r, m).is_some()))
             .map(|&m| {
                 let values = group
                     .iter()
-                    .map(|r| metric(r, m).unwrap_or(f64::NAN))
+                    .map(|r| summarised(r, m).unwrap_or(f64::NAN))
                     .collect();
                 let name = g.as_ref().map_or(m.to_string(), |g| format!("{m}, {g}"));
                 (name, values)
@@ -131,7 +131,7 @@ pub(super) fn write_figures(
         }
     };
     let quantile3 = |rs: &[&RunRecord], m: &str| -> (f64, f64, f64) {
-        let q = quantiles(rs.iter().map(|r| metric(r, m)));
+        let q = quantiles(rs.iter().map(|r| summarised(r, m)));
         (q.p05, q.p50, q.p95)
     };
     match numeric.as_slice() {
@@ -179,14 +179,23 @@ pub(super) fn write_figures(
                         })
                         .collect()
                 };
-                let margin =
-                    grid(&|rs| quantiles(rs.iter().map(|r| metric(r, "min_funnel_margin"))).p50);
+                // A cell's margin and effort are coloured only where every run kept the
+                // funnel: elsewhere (grey, crossed) the kept-heatmap says how many did.
+                let all_kept = |rs: &[RunRecord]| rs.iter().all(RunRecord::funnel_kept);
+                let median_if_kept = |m: &'static str| {
+                    move |rs: &[RunRecord]| {
+                        if all_kept(rs) {
+                            quantiles(rs.iter().map(|r| metric(r, m))).p50
+                        } else {
+                            f64::NAN
+                        }
+                    }
+                };
+                let margin = grid(&median_if_kept("min_funnel_margin"));
                 let kept = grid(&|rs| {
                     rs.iter().filter(|r| r.funnel_kept()).count() as f64 / rs.len() as f64
                 });
-                let variation = grid(&|rs| {
-                    quantiles(rs.iter().map(|r| metric(r, "control_total_variation"))).p50
-                });
+                let variation = grid(&median_if_kept("control_total_variation"));
                 let marked: Vec<Vec<bool>> = kept
                     .iter()
                     .map(|row| row.iter().map(|&k| k < 1.0).collect())
@@ -213,7 +222,7 @@ pub(super) fn write_figures(
                     &title("min funnel margin (median)"),
                     &margin,
                     &marked,
-                    "funnel left in a run",
+                    "not every run kept the funnel (grey: not coloured)",
                 )?;
                 fig::heatmap(
                     out,
@@ -222,10 +231,10 @@ pub(super) fn write_figures(
                     &xs,
                     &label(*gy),
                     &ys,
-                    &title("total variation of u (median)"),
+                    &title("total variation of u_μ (median)"),
                     &variation,
                     &marked,
-                    "funnel left in a run",
+                    "not every run kept the funnel (grey: not coloured)",
                 )?;
                 fig::heatmap(
                     out,

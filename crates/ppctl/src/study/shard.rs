@@ -160,6 +160,7 @@ pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<()
         runs: first.runs,
         shard: None,
         part: None,
+        definition: first.definition.clone(),
     };
     write_atomic(
         &out.join("study.json"),
