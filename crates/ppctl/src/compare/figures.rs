@@ -4,7 +4,7 @@
 //! A controller keeps its colour (its place in the list) in all three.
 
 use super::{Row, COLUMNS};
-use crate::plot::{self, palette, Band, Corner, Figure, Inset, Panel, Series, Style};
+use crate::plot::{self, palette, Band, Corner, Figure, Panel, Series, Style};
 use crate::report::Measured;
 use anyhow::Context;
 use ppctl_sim::closed_loop::Outcome;
@@ -29,22 +29,27 @@ fn end_mark(name: &str, o: &Measured) -> Option<(f64, String)> {
     Some((at, format!("{name} {} {at:.2} s", r.outcome)))
 }
 
-/// `comparison-error.svg/png`: every $e(t)$ with the funnel, a dotted line where a law left
-/// or stopped, and a zoom on $[t_s, t_{end}]$ at three times the final band.
+/// `comparison-error.svg/png`: every $e(t)$ with the funnel, a dotted line in the law's colour
+/// where it left or stopped; below, the same on $[t_s, t_{end}]$ at three times the final band.
 pub fn error(dir: &Path, runs: &[(&str, &Measured)], subtitle: &str) -> anyhow::Result<()> {
-    let mut panel = Panel {
-        headroom: 0.6,
-        ..Panel::new("", "t (s)", "e = x₁ − y_d")
+    let mut whole = Panel {
+        headroom: 0.7,
+        ..Panel::new(
+            "e(t) and the funnel (dotted: where a law left or stopped)",
+            "t (s)",
+            "e = x₁ − y_d",
+        )
     };
     // The funnel of the longest run (all are judged by the same one).
     let longest = runs.iter().max_by(|a, b| {
         let end = |o: &Measured| o.run.trajectory.t().last().copied().unwrap_or(0.0);
         end(a.1).total_cmp(&end(b.1))
     });
+    let mut zoom = None;
     if let Some((_, o)) = longest {
         let tr = &o.run.trajectory;
         if let (Some(lo), Some(up)) = (tr.column("lower"), tr.column("upper")) {
-            panel = panel
+            whole = whole
                 .with(Series::new(
                     "funnel",
                     tr.t(),
@@ -58,30 +63,36 @@ pub fn error(dir: &Path, runs: &[(&str, &Measured)], subtitle: &str) -> anyhow::
         if let Some(ts) = report.ts.filter(|&ts| ts < t_end) {
             let [lo, up] = report.final_band;
             let pad = up - lo;
-            panel.inset = Some(Inset {
-                title: format!("t ≥ tₛ = {ts}"),
-                x_range: (ts, t_end),
+            let mut p = Panel {
+                x_range: Some((ts, t_end)),
                 y_range: Some((lo - pad, up + pad)),
-                place: ((0.40, 0.97), (0.55, 0.95)),
-            });
+                legend: None,
+                ..Panel::new(format!("zoom: t ≥ t_s = {ts}"), "t (s)", "e")
+            };
+            if let (Some(lo), Some(up)) = (tr.column("lower"), tr.column("upper")) {
+                p = p
+                    .with(Series::new("", tr.t(), lo, Style::dashed(palette::GREY)))
+                    .with(Series::new("", tr.t(), up, Style::dashed(palette::GREY)));
+            }
+            zoom = Some(p);
         }
     }
     for (i, (name, o)) in runs.iter().enumerate() {
         let tr = &o.run.trajectory;
         if let Some(e) = tr.column("e") {
-            panel = panel.with(Series::new(*name, tr.t(), e, Style::solid(colour(i))));
+            whole = whole.with(Series::new(*name, tr.t(), e, Style::solid(colour(i))));
+            zoom = zoom.map(|z| z.with(Series::new("", tr.t(), e, Style::solid(colour(i)))));
         }
-        if let Some((at, label)) = end_mark(name, o) {
-            panel = panel.with_vline(at, label, Style::dotted(colour(i)));
+        if let Some((at, _)) = end_mark(name, o) {
+            whole = whole.with_vline(at, "", Style::dotted(colour(i)));
+            zoom = zoom.map(|z| z.with_vline(at, "", Style::dotted(colour(i))));
         }
     }
-    panel.legend = Some(Corner::UpperLeft);
+    let panels: Vec<Panel> = std::iter::once(whole).chain(zoom).collect();
     let fig = Figure {
-        title: Some(format!(
-            "Tracking error of each controller in the funnel\n{subtitle}"
-        )),
-        panels: vec![panel],
-        layout: (1, 1),
+        title: Some(format!("Tracking error of each controller\n{subtitle}")),
+        layout: (panels.len(), 1),
+        panels,
     };
     save(dir, "comparison-error", &fig)
 }
@@ -125,14 +136,23 @@ pub fn control(dir: &Path, runs: &[(&str, &Measured)], subtitle: &str) -> anyhow
 /// Values spanning more than this ratio get a logarithmic axis.
 const LOG_SPAN: f64 = 30.0;
 
-/// `comparison-metrics.svg/png`: a panel a metric, a horizontal bar a controller, named on
-/// the axis in rank order. A name says `[left]`, `[stopped]` or `[failed]` for a law that did
+/// `comparison-metrics.svg/png`: a panel a metric, a horizontal bar a controller (coloured
+/// by its place in `listed`, the comparison's order), named on the axis in rank order. A name says `[left]`, `[stopped]` or `[failed]` for a law that did
 /// not keep the funnel, and `n/a` where the metric is undefined (never settled, no estimate of
 /// $\bar f$), which draws no bar; a partial run's bar (it ended early) is pale. The axis is
 /// logarithmic where the values span more than 30×. The funnel margin is left to the table:
 /// negative for the runs that left the funnel, it has no common scale.
-pub fn metrics(dir: &Path, rows: &[Row], subtitle: &str) -> anyhow::Result<()> {
+pub fn metrics(dir: &Path, rows: &[Row], listed: &[&str], subtitle: &str) -> anyhow::Result<()> {
     let n = rows.len();
+    // A controller's colour is its place in the list, as in the other two figures.
+    let colour_of = |row: &Row| {
+        colour(
+            listed
+                .iter()
+                .position(|&l| l == row.controller)
+                .unwrap_or(0),
+        )
+    };
     let mut panels = Vec::new();
     for &name in COLUMNS.iter().filter(|&&c| c != "min_funnel_margin") {
         let values: Vec<Option<f64>> = rows
@@ -176,7 +196,7 @@ pub fn metrics(dir: &Path, rows: &[Row], subtitle: &str) -> anyhow::Result<()> {
                 Some(v) => {
                     let partial = row.metrics.as_ref().is_some_and(|m| m.partial);
                     let opacity = if partial { 0.3 } else { 0.85 };
-                    panel = panel.with_band(bar(y(i), base, v.max(base), colour(i), opacity));
+                    panel = panel.with_band(bar(y(i), base, v.max(base), colour_of(row), opacity));
                 }
                 None => label.push_str(" n/a"),
             }

@@ -98,7 +98,8 @@ pub fn compare(o: &Options) -> Result<()> {
         );
         figures::error(o.out, &runs, &subtitle)?;
         figures::control(o.out, &runs, &subtitle)?;
-        figures::metrics(o.out, &rows, &subtitle)?;
+        let listed: Vec<&str> = comparison.entries.iter().map(|e| e.name.as_str()).collect();
+        figures::metrics(o.out, &rows, &listed, &subtitle)?;
     }
     write_atomic(&o.out.join("comparison.csv"), csv(&rows).as_bytes())?;
     let json = serde_json::to_string_pretty(&rows).context("serialising the comparison")?;
