@@ -133,7 +133,13 @@ fn summary_md(s: &Summary) -> String {
             num(q.max)
         );
     }
-    if !s.cells.is_empty() {
+    // Cells that differ only by the controller repeat "By controller".
+    let only_controllers = s.cells.iter().all(|c| {
+        c.values
+            .keys()
+            .all(|k| k == ppctl_lab::study::spec::CONTROLLER_AXIS)
+    });
+    if !s.cells.is_empty() && !only_controllers {
         md += "\n## By grid cell\n\n| cell | funnel kept | min funnel margin, median | max |e| after t_s, median |\n|---|---|---|---|\n";
         for c in &s.cells {
             let cell: Vec<String> = c.values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
