@@ -9,7 +9,7 @@
 
 use numpy::PyArray1;
 use ppctl_core::CoreError;
-use ppctl_lab::scenario::{apply_sets, parse_tree, Problem, Scenario, ScenarioError};
+use ppctl_lab::scenario::{parse_tree, Problem, Scenario, ScenarioError};
 use ppctl_sim::metrics;
 use ppctl_sim::SimError;
 use pyo3::exceptions::{PyRuntimeError, PyTypeError};
@@ -217,11 +217,10 @@ fn resolve(
     set: Option<&Bound<'_, PyAny>>,
     extra: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Scenario> {
-    let (mut tree, origin) = scenario_tree(py, kind, source)?;
+    let (tree, origin) = scenario_tree(py, kind, source)?;
     let mut sets = set_strings(py, set)?;
     sets.extend(set_strings(py, extra)?);
-    apply_sets(&mut tree, &sets).map_err(|problems| invalid(py, &origin, problems))?;
-    Scenario::from_tree(tree, &origin).map_err(|e| scenario_error(py, &e))
+    Scenario::from_tree_with_sets(tree, &origin, &sets).map_err(|e| scenario_error(py, &e))
 }
 
 /// A TOML value as a Python object (dates as their TOML text).

@@ -125,8 +125,10 @@ def test_dtypes_and_shapes(paper):
     for attr in ["t", "yd", "e", "lower", "upper", "mu", "u", "fbar", "fhat"]:
         assert np.array_equal(getattr(run, attr), run[attr]), attr
     assert np.array_equal(run.e, run["x1"] - run["yd"])
-    assert list(run.metrics) == list(ppctl.METRICS)
-    assert all(v is None or isinstance(v, float) for v in run.metrics.values())
+    assert list(run.metrics) == list(ppctl.METRICS) + ["partial"]
+    numbers = {k: v for k, v in run.metrics.items() if k != "partial"}
+    assert all(v is None or isinstance(v, float) for v in numbers.values())
+    assert run.metrics["partial"] is False
     assert run.n == 2 and "sigma" in run and "nope" not in run
     with pytest.raises(KeyError, match="no column 'nope'"):
         run["nope"]

@@ -137,6 +137,36 @@ fn a_study_writes_its_results_the_same_for_any_thread_count() {
     assert!(text(&resumed).contains("0 to run"), "{}", text(&resumed));
 }
 
+/// The runs in a journal.
+fn lines(p: &Path) -> usize {
+    std::fs::read_to_string(p).map_or(0, |t| t.lines().count())
+}
+
+/// Starts `study` on one thread into `out`, its output piped, and returns once its journal
+/// holds `runs` finished runs.
+fn start_study(study: &Path, out: &Path, runs: usize) -> std::process::Child {
+    let child = ppctl()
+        .args([
+            "study",
+            study.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            "1",
+            "--no-plots",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let journal = out.join("runs.jsonl");
+    let start = Instant::now();
+    while lines(&journal) < runs && start.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child
+}
+
 /// Killed (SIGKILL) in the middle, the study keeps its finished runs; `--resume` completes it,
 /// and the result is the uninterrupted study's.
 #[test]
@@ -159,26 +189,8 @@ fn a_killed_study_resumes_to_the_uninterrupted_result() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
 
-    let mut child = ppctl()
-        .args([
-            "study",
-            study.to_str().unwrap(),
-            "--out",
-            killed.to_str().unwrap(),
-            "--threads",
-            "1",
-            "--no-plots",
-        ])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+    let mut child = start_study(&study, &killed, 3);
     let journal = killed.join("runs.jsonl");
-    let start = Instant::now();
-    let lines = |p: &Path| std::fs::read_to_string(p).map_or(0, |t| t.lines().count());
-    while lines(&journal) < 3 && start.elapsed() < Duration::from_secs(120) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
     child.kill().unwrap();
     child.wait().unwrap();
     let kept = lines(&journal);
@@ -515,26 +527,8 @@ fn ctrl_c_keeps_the_finished_runs_and_says_how_to_resume() {
         "\"plant.mass\" = { uniform = [0.8, 1.2] }",
     );
     let out = dir.join("out");
-    let child = ppctl()
-        .args([
-            "study",
-            study.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--threads",
-            "1",
-            "--no-plots",
-        ])
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
+    let child = start_study(&study, &out, 2);
     let journal = out.join("runs.jsonl");
-    let lines = |p: &Path| std::fs::read_to_string(p).map_or(0, |t| t.lines().count());
-    let start = Instant::now();
-    while lines(&journal) < 2 && start.elapsed() < Duration::from_secs(120) {
-        std::thread::sleep(Duration::from_millis(5));
-    }
     let sent = std::process::Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

@@ -81,7 +81,16 @@ impl Scenario {
 
     /// As [`load`](Self::load), from text; `origin` names it in messages.
     pub fn parse(text: &str, origin: &str, sets: &[String]) -> Result<Self, ScenarioError> {
-        let mut tree = parse_tree(text, origin)?;
+        Self::from_tree_with_sets(parse_tree(text, origin)?, origin, sets)
+    }
+
+    /// As [`from_tree`](Self::from_tree), after applying `sets` (`key=value`) to `tree`, and
+    /// recording them as its overrides.
+    pub fn from_tree_with_sets(
+        mut tree: toml::Table,
+        origin: &str,
+        sets: &[String],
+    ) -> Result<Self, ScenarioError> {
         apply_sets(&mut tree, sets).map_err(|p| invalid(origin, p))?;
         Ok(Self::from_tree(tree, origin)?.with_overrides(sets))
     }

@@ -1,21 +1,22 @@
-//! How a run ended, judged by its funnel: the one outcome every front end reports.
-//!
-//! | outcome | meaning |
-//! |---|---|
-//! | `kept` | reached `t_end` with $e$ strictly inside the funnel at every recorded sample |
-//! | `left` | reached `t_end` (a law that does not need the funnel runs on), but $e$ was outside at some sample |
-//! | `stopped` | a law that needs a funnel could not go on: the tracking error's, or a stage's ([`Stage`]) |
-//! | `failed` | ended early for another reason: a non-finite value, the integrator's step limit or minimum step |
-//!
-//! Only `kept` is a success. A `left` run is judged at its recorded samples: an excursion
-//! shorter than `record_interval` between two samples is not seen.
+//! How a run ended, judged by its funnel: the one [`Outcome`] every front end reports, with
+//! the instants and the funnel that decided it ([`Verdict`]).
 
 use super::Run;
 use crate::SimError;
 use ppctl_core::{CoreError, Stage};
 use serde::{Deserialize, Serialize};
 
-/// The four outcomes of a run (see the [module docs](self)).
+/// The four outcomes of a run.
+///
+/// | outcome | meaning |
+/// |---|---|
+/// | `kept` | reached `t_end` with $e$ strictly inside the funnel at every recorded sample |
+/// | `left` | reached `t_end`, but $e$ was outside at some sample (a law that does not need the funnel runs on) |
+/// | `stopped` | a law that needs a funnel could not go on: the tracking error's, or a stage's ([`Stage`]) |
+/// | `failed` | ended early for another reason: a non-finite value, the step limit or minimum step |
+///
+/// Only `kept` is a success. A `left` run is judged at its recorded samples: an excursion
+/// shorter than `record_interval` between two samples is not seen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Outcome {

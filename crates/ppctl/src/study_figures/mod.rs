@@ -67,7 +67,7 @@ pub fn envelope(dir: &Path, stem: &str, env: &Envelope) -> anyhow::Result<()> {
     };
     let mut panel = Panel {
         headroom: 0.3,
-        ..Panel::new("", "t [s]", "e")
+        ..Panel::new("", "t (s)", "e")
             .with_band(Band::new(
                 spread,
                 t,
