@@ -188,10 +188,7 @@ pub fn summary(study: &Study, records: &[RunRecord], wall_seconds: Option<f64>) 
         scenario: study.scenario_origin.clone(),
         runs: records.len() as u64,
         axes: keys.clone(),
-        provenance: study
-            .nominal()
-            .ok()
-            .map(|(scenario, _)| scenario.with_overrides(&study.sets).provenance()),
+        provenance: study.provenance(),
         all: group(&all),
         controllers,
         cells,

@@ -273,6 +273,13 @@ impl Study {
             .collect()
     }
 
+    /// What produced its runs beyond the axes: the nominal scenario's integrator, sampling and
+    /// noise, with the study's `set` and command-line overrides.
+    pub fn provenance(&self) -> Option<crate::scenario::Provenance> {
+        let (scenario, _) = self.nominal().ok()?;
+        Some(scenario.with_overrides(&self.sets).provenance())
+    }
+
     /// The scenario with no axis applied (the overrides only), and its closed loop built.
     pub fn nominal(&self) -> Result<(Scenario, Built), ScenarioError> {
         self.scenario_with(&[], None)

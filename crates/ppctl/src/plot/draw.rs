@@ -35,22 +35,26 @@ impl Drawing for Figure<'_> {
 
 fn draw_figure<DB: DrawingBackend>(fig: &Figure, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
     root.fill(&WHITE)?;
-    // A title's first line is the title; a second, smaller, is its subtitle.
-    let body = match fig
-        .title
-        .as_deref()
-        .map(|t| t.split_once('\n').unwrap_or((t, "")))
-    {
-        Some((title, "")) => root.titled(title, font(26.0))?,
-        Some((title, subtitle)) => root
-            .titled(title, font(26.0))?
-            .titled(subtitle, font(15.0))?,
+    let body = match &fig.title {
+        Some(title) => titled(root, title)?,
         None => root.clone(),
     };
     for (panel, area) in fig.panels.iter().zip(body.split_evenly(fig.layout)) {
         draw_panel(panel, &area)?;
     }
     Ok(())
+}
+
+/// The area of `root` under `title`: its first line large, a second (after `\n`) smaller, as
+/// a subtitle.
+pub(super) fn titled<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<DrawingArea<DB, Shift>, DrawingAreaErrorKind<DB::ErrorType>> {
+    match title.split_once('\n') {
+        None => root.titled(title, font(26.0)),
+        Some((title, subtitle)) => root.titled(title, font(26.0))?.titled(subtitle, font(15.0)),
+    }
 }
 
 fn draw_panel<DB: DrawingBackend>(panel: &Panel, area: &DrawingArea<DB, Shift>) -> DrawResult<DB> {

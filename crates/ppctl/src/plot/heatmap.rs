@@ -19,7 +19,7 @@ const TICKS: usize = 12;
 /// A grid of cells `z[iy][ix]` at the centres `xs[ix]`, `ys[iy]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Heatmap {
-    /// Title above the chart.
+    /// Title above the chart; a second line, after `\n`, is drawn smaller as its subtitle.
     pub title: String,
     /// Abscissa description.
     pub x_label: String,
@@ -78,7 +78,7 @@ impl Drawing for Heatmap {
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult<DB> {
         root.fill(&WHITE)?;
-        let body = root.titled(&self.title, font(26.0))?;
+        let body = super::draw::titled(root, &self.title)?;
         let (_, h) = body.dim_in_pixel();
         let (main, foot) = body.split_vertically(h.saturating_sub(44));
         let (w, _) = main.dim_in_pixel();

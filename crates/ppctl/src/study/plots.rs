@@ -12,6 +12,11 @@ pub(super) fn write_figures(
     out: &Path,
 ) -> Result<()> {
     use crate::study_figures as fig;
+    let subtitle = study.provenance().map_or(String::new(), |p| p.line());
+    let out = &fig::Folder {
+        dir: out,
+        subtitle: &subtitle,
+    };
     let q = envelopes.all.quantiles();
     let (lower, upper) = nominal_funnel(study, &q.t)?;
     fig::envelope(
@@ -222,7 +227,7 @@ pub(super) fn write_figures(
                     &title("min funnel margin (median)"),
                     &margin,
                     &marked,
-                    "not every run kept the funnel (grey: not coloured)",
+                    "not every run kept the funnel",
                 )?;
                 fig::heatmap(
                     out,
@@ -234,7 +239,7 @@ pub(super) fn write_figures(
                     &title("total variation of u_μ (median)"),
                     &variation,
                     &marked,
-                    "not every run kept the funnel (grey: not coloured)",
+                    "not every run kept the funnel",
                 )?;
                 fig::heatmap(
                     out,

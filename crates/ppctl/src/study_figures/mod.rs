@@ -2,8 +2,9 @@
 //! metrics, a metric against one grid axis, and a heatmap over two.
 //!
 //! Each function takes plain data (reduced by the study as its runs finish), writes
-//! `stem.svg` and `stem.png` into a folder through [`plot::save`] (so each file is written
-//! atomically), and refuses inconsistent input with an error naming the argument.
+//! `stem.svg` and `stem.png` into a [`Folder`] through [`plot::save`] (so each file is written
+//! atomically), its title followed by the folder's subtitle (what produced the runs), and
+//! refuses inconsistent input with an error naming the argument.
 //!
 //! | function | shows |
 //! |---|---|
@@ -22,6 +23,27 @@ use anyhow::{bail, ensure, Context};
 
 use crate::plot::{self, palette, Band, Figure, Heatmap, Panel, Series, Style};
 
+/// Where a study's figures go, and the subtitle every one of them carries.
+#[derive(Debug, Clone, Copy)]
+pub struct Folder<'a> {
+    /// The folder.
+    pub dir: &'a Path,
+    /// The second line of every title: the integrator, sampling, noise and overrides; empty
+    /// for none.
+    pub subtitle: &'a str,
+}
+
+impl Folder<'_> {
+    /// `title`, with the subtitle as its second line.
+    fn title(&self, title: String) -> String {
+        if self.subtitle.is_empty() {
+            title
+        } else {
+            format!("{title}\n{}", self.subtitle)
+        }
+    }
+}
+
 /// Quantiles of $e(t)$ over the runs on a common time grid: each vector holds one value per
 /// entry of `t`, NaN where no run reached that time (drawn as a gap).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -39,7 +61,7 @@ pub struct Envelope {
 }
 
 /// Writes `stem.svg` and `stem.png` into `dir`: the envelope of $e(t)$ over the runs.
-pub fn envelope(dir: &Path, stem: &str, env: &Envelope) -> anyhow::Result<()> {
+pub fn envelope(dir: &Folder, stem: &str, env: &Envelope) -> anyhow::Result<()> {
     let n = env.e.t.len();
     for (name, v) in [
         ("min", &env.e.min),
@@ -112,7 +134,7 @@ pub fn envelope(dir: &Path, stem: &str, env: &Envelope) -> anyhow::Result<()> {
     save(
         dir,
         stem,
-        &single(format!("Error e(t) over {runs}{of}"), panel),
+        single(format!("Error e(t) over {runs}{of}"), panel),
     )
 }
 
@@ -120,7 +142,7 @@ pub fn envelope(dir: &Path, stem: &str, env: &Envelope) -> anyhow::Result<()> {
 ///
 /// Bins follow Freedman–Diaconis (the square-root rule when the quartiles coincide), between
 /// 5 and 50; non-finite values are counted in the panel's title, not drawn.
-pub fn histograms(dir: &Path, stem: &str, metrics: &[(&str, &[f64])]) -> anyhow::Result<()> {
+pub fn histograms(dir: &Folder, stem: &str, metrics: &[(&str, &[f64])]) -> anyhow::Result<()> {
     const MOST: usize = 48;
     ensure!(!metrics.is_empty(), "histograms {stem}: `metrics` is empty");
     ensure!(
@@ -139,7 +161,7 @@ pub fn histograms(dir: &Path, stem: &str, metrics: &[(&str, &[f64])]) -> anyhow:
         panels,
         layout: (rows, cols),
     };
-    save(dir, stem, &fig)
+    save(dir, stem, fig)
 }
 
 /// 5 %, 50 % and 95 % quantiles of a metric at one axis value.
@@ -149,7 +171,7 @@ pub type Quantiles = (f64, f64, f64);
 /// `axis_name`, a median line and a 5–95 % band for each `(series_name, [(q05, q50, q95)])`,
 /// one triple per entry of `axis_values`.
 pub fn metric_vs_axis(
-    dir: &Path,
+    dir: &Folder,
     stem: &str,
     axis_name: &str,
     axis_values: &[f64],
@@ -225,7 +247,7 @@ pub fn metric_vs_axis(
         }
     }
     let title = format!("{metric_name} against {axis_name}: median and 5–95 %");
-    save(dir, stem, &single(title, panel))
+    save(dir, stem, single(title, panel))
 }
 
 /// Writes `stem.svg` and `stem.png` into `dir`: `metric_name` over the grid `xs` × `ys`,
@@ -237,7 +259,7 @@ pub fn metric_vs_axis(
     reason = "two axes, their names and the cells' data"
 )]
 pub fn heatmap(
-    dir: &Path,
+    dir: &Folder,
     stem: &str,
     x_name: &str,
     xs: &[f64],
@@ -286,7 +308,7 @@ pub fn heatmap(
         .filter(|v| v.is_finite())
         .collect();
     let map = Heatmap {
-        title: format!("{metric_name} over {x_name} × {y_name}"),
+        title: dir.title(format!("{metric_name} over {x_name} × {y_name}")),
         x_label: x_name.into(),
         y_label: y_name.into(),
         z_label: metric_name.into(),
@@ -300,7 +322,7 @@ pub fn heatmap(
         marked,
         mark_label: mark_label.into(),
     };
-    plot::save(&map, &dir.join(stem)).with_context(|| format!("heatmap {stem}"))
+    plot::save(&map, &dir.dir.join(stem)).with_context(|| format!("heatmap {stem}"))
 }
 
 fn histogram_panel<'a>(name: &str, values: &[f64]) -> Panel<'a> {
@@ -487,8 +509,10 @@ fn single(title: String, panel: Panel) -> Figure {
     }
 }
 
-fn save(dir: &Path, stem: &str, fig: &Figure) -> anyhow::Result<()> {
-    plot::save(fig, &dir.join(stem)).with_context(|| format!("figure {stem}"))
+/// Writes `fig`, its title followed by the folder's subtitle.
+fn save(dir: &Folder, stem: &str, mut fig: Figure) -> anyhow::Result<()> {
+    fig.title = fig.title.map(|t| dir.title(t));
+    plot::save(&fig, &dir.dir.join(stem)).with_context(|| format!("figure {stem}"))
 }
 
 #[cfg(test)]

@@ -63,6 +63,10 @@ pub(super) fn synthetic_envelope(runs: usize) -> Envelope {
 }
 
 pub(super) fn write_examples(dir: &Path) -> anyhow::Result<()> {
+    let dir = &Folder {
+        dir,
+        subtitle: "rk4, dt = 0.0001 · continuous · noise none",
+    };
     envelope(dir, "envelope", &synthetic_envelope(1000))?;
     let mut one = synthetic_envelope(1);
     one.e.min = one.e.p50.clone();
@@ -220,12 +224,21 @@ fn every_figure_writes_both_files() {
     assert!(svg.contains("funnel left in a run"), "mark legend");
     let svg = std::fs::read_to_string(dir.join("histograms.svg")).unwrap();
     assert!(svg.contains("2 non-finite not drawn"), "non-finite count");
+    // Every figure carries the folder's subtitle, the heatmap (drawn on its own) too.
+    for stem in ["envelope", "histograms", "metric_vs_ts", "heatmap"] {
+        let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
+        assert!(svg.contains("rk4, dt = 0.0001"), "{stem}: no subtitle");
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn length_mismatches_are_errors_naming_the_argument() {
-    let dir = scratch_dir("bad");
+    let path = scratch_dir("bad");
+    let dir = Folder {
+        dir: &path,
+        subtitle: "",
+    };
     let mut env = synthetic_envelope(3);
     env.e.p95.pop();
     let msg = format!("{:#}", envelope(&dir, "e", &env).unwrap_err());
@@ -272,8 +285,8 @@ fn length_mismatches_are_errors_naming_the_argument() {
     let msg = heat(&[vec![0.0; 2], vec![0.0; 2]], &ok_marks, &[1.0, 1.0]);
     assert!(msg.contains("`xs` [1.0, 1.0] repeats a value"), "{msg}");
     // Nothing half-written.
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
-    std::fs::remove_dir_all(&dir).unwrap();
+    assert_eq!(std::fs::read_dir(&path).unwrap().count(), 0);
+    std::fs::remove_dir_all(&path).unwrap();
 }
 
 #[test]
