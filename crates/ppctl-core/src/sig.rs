@@ -93,10 +93,15 @@ mod tests {
             let x = x * 10f64.powi(scale);
             let (sp, sq) = sig_pair_reflected(x, p);
             let q = 2.0 - p;
-            // Relative, where the exact value is a normal number.
-            let close = |a: f64, b: f64| !b.is_normal() || (a - b).abs() <= 1e-13 * b.abs();
-            prop_assert!(close(sp, sig(x, p)), "{} vs {}", sp, sig(x, p));
-            prop_assert!(close(sq, sig(x, q)), "{} vs {}", sq, sig(x, q));
+            // Relative, where the exact value is a normal number: |x|^a is exp(a ln|x|), so
+            // each side carries a relative rounding error of about ε·|a ln|x|| (ε = 2^-52),
+            // which at |x| = 1e200 is some 1e-13; a few of those bound their difference.
+            let close = |a: f64, b: f64, power: f64| {
+                let bound = 8.0 * f64::EPSILON * (1.0 + (power * x.abs().ln()).abs());
+                !b.is_normal() || (a - b).abs() <= bound * b.abs()
+            };
+            prop_assert!(close(sp, sig(x, p), p), "{} vs {}", sp, sig(x, p));
+            prop_assert!(close(sq, sig(x, q), q), "{} vs {}", sq, sig(x, q));
             prop_assert_eq!(sig_pair_reflected(-x, p), (-sp, -sq));
         }
     }

@@ -31,7 +31,7 @@ use crate::scenario::controllers::{nominal, table_for};
 use crate::scenario::{
     apply_sets, parse_tree, Built, ControllerKind, Problem, Scenario, ScenarioError,
 };
-use ppctl_sim::closed_loop::Outcome;
+use ppctl_sim::closed_loop::{Outcome, Verdict};
 use ppctl_sim::metrics::Metrics;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -309,14 +309,9 @@ pub struct Row {
     pub controller: String,
     /// Its kind.
     pub kind: &'static str,
-    /// `kept`, `left`, `stopped` or `failed`.
-    pub outcome: Outcome,
-    /// When $e$ first left the funnel.
-    pub funnel_left_at: Option<f64>,
-    /// When a run that did not reach its end stopped.
-    pub ended_at: Option<f64>,
-    /// For `stopped`: the stage whose funnel was left (1 = the tracking error).
-    pub stage: Option<usize>,
+    /// `outcome`, `funnel_left_at`, `ended_at` and `stage`, flattened into the row.
+    #[serde(flatten)]
+    pub verdict: Verdict,
     /// The metrics, judged by the outcome (`partial` for a run that ended early).
     #[serde(flatten)]
     pub metrics: Option<Metrics>,
@@ -338,10 +333,7 @@ impl Row {
             rank: 0,
             controller: name.to_string(),
             kind,
-            outcome: r.outcome,
-            funnel_left_at: r.funnel_left_at,
-            ended_at: r.ended_at,
-            stage: r.stage,
+            verdict: r.verdict,
             metrics: r.metrics,
             reason: r.reason.clone(),
             parameters,
@@ -367,7 +359,7 @@ impl Row {
 /// in the listing only.
 pub fn rank(rows: &mut [Row], metric: &str) {
     let key = |r: &Row| -> (u8, f64) {
-        let group = match r.outcome {
+        let group = match r.verdict.outcome {
             Outcome::Kept => 0,
             Outcome::Left => 1,
             Outcome::Stopped | Outcome::Failed => 2,
@@ -379,7 +371,7 @@ pub fn rank(rows: &mut [Row], metric: &str) {
                 None => f64::INFINITY,
             }
         } else {
-            -r.ended_at.unwrap_or(f64::NEG_INFINITY)
+            -r.verdict.ended_at.unwrap_or(f64::NEG_INFINITY)
         };
         (group, value)
     };
@@ -399,9 +391,12 @@ pub fn rank(rows: &mut [Row], metric: &str) {
 
 /// The comparison's verdict in a few sentences, from the ranked `rows` (see [`rank`]).
 pub fn verdict(rows: &[Row], metric: &str) -> String {
-    let of = |o: Outcome| -> Vec<&Row> { rows.iter().filter(|r| r.outcome == o).collect() };
+    let of = |o: Outcome| -> Vec<&Row> { rows.iter().filter(|r| r.verdict.outcome == o).collect() };
     let (kept, left) = (of(Outcome::Kept), of(Outcome::Left));
-    let ended: Vec<&Row> = rows.iter().filter(|r| !r.outcome.is_complete()).collect();
+    let ended: Vec<&Row> = rows
+        .iter()
+        .filter(|r| !r.verdict.outcome.is_complete())
+        .collect();
     let mut s = format!(
         "{} of {} controllers kept the funnel.",
         kept.len(),
@@ -432,17 +427,13 @@ pub fn verdict(rows: &[Row], metric: &str) -> String {
     } else {
         s.push_str(" None is ranked as a success.");
     }
+    let named = |rs: &[&Row]| -> Vec<String> {
+        rs.iter()
+            .map(|r| format!("{} ({})", r.controller, r.verdict.describe()))
+            .collect()
+    };
     if !left.is_empty() {
-        let names: Vec<String> = left
-            .iter()
-            .map(|r| {
-                format!(
-                    "{} (at t = {})",
-                    r.controller,
-                    r.funnel_left_at.map_or("?".into(), |t| format!("{t:.3} s"))
-                )
-            })
-            .collect();
+        let names = named(&left);
         let _ = write!(
             s,
             " Left the funnel and ran on to the end: {}; ranked after every law that kept it.",
@@ -450,17 +441,7 @@ pub fn verdict(rows: &[Row], metric: &str) -> String {
         );
     }
     if !ended.is_empty() {
-        let names: Vec<String> = ended
-            .iter()
-            .map(|r| {
-                format!(
-                    "{} ({} at t = {})",
-                    r.controller,
-                    r.outcome,
-                    r.ended_at.map_or("?".into(), |t| format!("{t:.3} s"))
-                )
-            })
-            .collect();
+        let names = named(&ended);
         let _ = write!(
             s,
             " Ended early: {}; their metrics cover only the seconds they ran (partial), so they \
@@ -472,13 +453,13 @@ pub fn verdict(rows: &[Row], metric: &str) -> String {
 }
 
 impl Comparison {
-    /// The lines of the comparison, from the entries' outcomes in order, ranked by
+    /// The lines of the comparison, from the entries' runs, measured, in order, ranked by
     /// [`rank_by`](Self::rank_by) and sorted best first.
-    pub fn rows(&self, outcomes: &[Measured]) -> Vec<Row> {
+    pub fn rows(&self, measured: &[Measured]) -> Vec<Row> {
         let mut rows: Vec<Row> = self
             .entries
             .iter()
-            .zip(outcomes)
+            .zip(measured)
             .map(|(e, o)| Row::new(&e.name, e.kind.name(), o))
             .collect();
         rank(&mut rows, &self.rank_by);
@@ -505,10 +486,10 @@ pub fn csv(rows: &[Row]) -> String {
             r.rank,
             r.controller,
             r.kind,
-            r.outcome,
-            cell(r.funnel_left_at),
-            cell(r.ended_at),
-            r.stage.map_or(String::new(), |s| s.to_string()),
+            r.verdict.outcome,
+            cell(r.verdict.funnel_left_at),
+            cell(r.verdict.ended_at),
+            r.verdict.stage.map_or(String::new(), |s| s.to_string()),
             r.metrics.as_ref().is_some_and(|m| m.partial),
         );
         for c in COLUMNS {
@@ -668,10 +649,13 @@ mod tests {
             rank: 0,
             controller: name.into(),
             kind: "pid",
-            outcome,
-            funnel_left_at: ended,
-            ended_at: if outcome.is_complete() { None } else { ended },
-            stage: None,
+            verdict: Verdict {
+                outcome,
+                funnel_left_at: ended,
+                ended_at: if outcome.is_complete() { None } else { ended },
+                stage: None,
+                violation: None,
+            },
             metrics: Some(metrics),
             reason: None,
             parameters: toml::Table::new(),
@@ -711,7 +695,7 @@ mod tests {
         assert!(v.starts_with("2 of 6 controllers kept the funnel."), "{v}");
         assert!(v.contains("sta and smc (iae = 1.5200)"), "{v}");
         assert!(
-            v.contains("Left the funnel and ran on to the end: pid (at t = 2.000 s)"),
+            v.contains("Left the funnel and ran on to the end: pid (left at t = 2.000 s)"),
             "{v}"
         );
         assert!(

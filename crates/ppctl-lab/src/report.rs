@@ -2,7 +2,7 @@
 //! the `Run` of the Python package), made once here.
 
 use crate::scenario::{Built, Provenance, Scenario};
-use ppctl_sim::closed_loop::{Outcome, Run};
+use ppctl_sim::closed_loop::{Run, Verdict};
 use ppctl_sim::metrics::{self, Metrics};
 use ppctl_sim::SimError;
 use serde::Serialize;
@@ -14,14 +14,10 @@ pub struct RunReport {
     pub scenario: String,
     /// Its `name`, if any.
     pub name: Option<String>,
-    /// `kept`, `left`, `stopped` or `failed` (see [`Outcome`]); only `kept` is a success.
-    pub outcome: Outcome,
-    /// When $e$ first left the scenario's funnel, if it did.
-    pub funnel_left_at: Option<f64>,
-    /// When a run that did not reach its end stopped.
-    pub ended_at: Option<f64>,
-    /// For `stopped`: the stage whose funnel was left, 1 = the tracking error.
-    pub stage: Option<usize>,
+    /// `outcome` (`kept`, `left`, `stopped` or `failed`; only `kept` is a success),
+    /// `funnel_left_at`, `ended_at` and `stage`, flattened into this object.
+    #[serde(flatten)]
+    pub verdict: Verdict,
     /// Why the run stopped early, if it did.
     pub reason: Option<String>,
     /// Preset time $t_s$ of the funnel, if finite.
@@ -42,22 +38,12 @@ pub struct RunReport {
 }
 
 impl RunReport {
-    /// The outcome in a sentence: `kept the funnel`, `left the funnel at t = 2.31 s`,
-    /// `stopped at t = 14.56 s: …`, `failed at t = …: …`.
+    /// The outcome in a sentence: [`Verdict::describe`], then why it stopped:
+    /// `stopped at t = 14.560 s (stage 1): funnel violated at …`.
     pub fn verdict_line(&self) -> String {
-        match self.outcome {
-            Outcome::Kept => "kept the funnel".into(),
-            Outcome::Left => format!(
-                "left the funnel at t = {}",
-                self.funnel_left_at
-                    .map_or("?".into(), |t| format!("{t:.4} s"))
-            ),
-            Outcome::Stopped | Outcome::Failed => format!(
-                "{} at t = {}: {}",
-                self.outcome,
-                self.ended_at.map_or("?".into(), |t| format!("{t:.4} s")),
-                self.reason.as_deref().unwrap_or("")
-            ),
+        match &self.reason {
+            None => self.verdict.describe(),
+            Some(reason) => format!("{}: {reason}", self.verdict.describe()),
         }
     }
 }
@@ -94,10 +80,7 @@ pub fn run(scenario: &Scenario, built: &mut Built) -> Result<Measured, CouldNotS
     let report = RunReport {
         scenario: scenario.origin.clone(),
         name: scenario.spec.name.clone(),
-        outcome: verdict.outcome,
-        funnel_left_at: verdict.funnel_left_at,
-        ended_at: verdict.ended_at,
-        stage: verdict.stage,
+        verdict,
         reason: run.outcome.as_ref().err().map(ToString::to_string),
         ts,
         final_band: [lo, up],

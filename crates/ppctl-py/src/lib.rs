@@ -305,12 +305,12 @@ fn run<'py>(
     let scenario = resolve(py, kind, source, set, extra)?;
     let mut built = scenario.build().map_err(|e| scenario_error(py, &e))?;
     // The run and its report as `ppctl run` makes them (metrics.json's fields).
-    let outcome = py
+    let measured = py
         .detach(|| ppctl_lab::report::run(&scenario, &mut built))
         .map_err(|e| start_error(py, &e))?;
-    let (run, report) = (outcome.run, outcome.report);
+    let (run, report) = (measured.run, measured.report);
     let out = PyDict::new(py);
-    out.set_item("outcome", report.outcome.name())?;
+    out.set_item("outcome", report.verdict.outcome.name())?;
     out.set_item("reason", &report.reason)?;
     out.set_item(
         "violation",
@@ -319,9 +319,9 @@ fn run<'py>(
             Ok(()) => None,
         },
     )?;
-    out.set_item("funnel_left_at", report.funnel_left_at)?;
-    out.set_item("ended_at", report.ended_at)?;
-    out.set_item("stage", report.stage)?;
+    out.set_item("funnel_left_at", report.verdict.funnel_left_at)?;
+    out.set_item("ended_at", report.verdict.ended_at)?;
+    out.set_item("stage", report.verdict.stage)?;
     out.set_item("steps", report.steps)?;
     let p = PyDict::new(py);
     p.set_item("overrides", &report.provenance.overrides)?;

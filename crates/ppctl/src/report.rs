@@ -3,7 +3,6 @@
 use crate::figures;
 use crate::output::{create_dir, trajectory_csv, write_atomic};
 use anyhow::{Context, Result};
-use ppctl_sim::closed_loop::Outcome;
 use serde::Serialize;
 use std::path::Path;
 
@@ -54,19 +53,14 @@ pub fn write(
     )?;
     if plots && o.run.trajectory.len() >= 2 {
         let r = &o.report;
-        let end = match r.outcome {
-            Outcome::Kept => None,
-            Outcome::Left => r
-                .funnel_left_at
-                .map(|t| (t, format!("left the funnel, t = {t:.3} s"))),
-            Outcome::Stopped | Outcome::Failed => r
-                .ended_at
-                .map(|t| (t, format!("{}, t = {t:.3} s", r.outcome))),
-        };
+        let end = r
+            .verdict
+            .end_mark()
+            .map(|t| (t, format!("{}, t = {t:.3} s", r.verdict.outcome)));
         let title = format!(
             "{title} ({}): {}\n{}",
             r.parameters.controller.kind.name(),
-            r.outcome,
+            r.verdict.outcome,
             r.provenance.line()
         );
         figures::trajectory_figure(

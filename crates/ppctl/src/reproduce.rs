@@ -37,12 +37,12 @@ pub struct CaseResult {
     /// Output folder name.
     pub case: &'static str,
     /// Run and report.
-    pub outcome: Measured,
+    pub measured: Measured,
 }
 
 impl CaseResult {
     fn report(&self) -> &RunReport {
-        &self.outcome.report
+        &self.measured.report
     }
 }
 
@@ -50,8 +50,8 @@ impl CaseResult {
 pub fn run_case((case, file, text): (&'static str, &str, &str)) -> Result<CaseResult> {
     let scenario = Scenario::parse(text, file, &[])?;
     let mut built = scenario.build()?;
-    let outcome = report::run(&scenario, &mut built)?;
-    Ok(CaseResult { case, outcome })
+    let measured = report::run(&scenario, &mut built)?;
+    Ok(CaseResult { case, measured })
 }
 
 fn fmt_opt(v: Option<f64>) -> String {
@@ -88,9 +88,9 @@ pub fn checks(results: &[CaseResult]) -> Vec<Check> {
                 claim: format!("{name}: e(t) never leaves its funnel"),
                 measured: format!(
                     "{}; min distance to a bound {:.5}",
-                    r.outcome, m.min_funnel_distance
+                    r.verdict.outcome, m.min_funnel_distance
                 ),
-                holds: r.outcome == Outcome::Kept && m.min_funnel_distance > 0.0,
+                holds: r.verdict.outcome == Outcome::Kept && m.min_funnel_distance > 0.0,
             });
             let band = r.final_band[1];
             out.push(Check {
@@ -144,7 +144,7 @@ pub fn summary(results: &[CaseResult], checks: &[Check]) -> String {
     s.push('\n');
     type Row = (&'static str, fn(&RunReport, &Metrics) -> String);
     let rows: [Row; 12] = [
-        ("outcome", |r, _| r.outcome.to_string()),
+        ("outcome", |r, _| r.verdict.outcome.to_string()),
         ("max_abs_error_after_ts", |_, m| {
             fmt_opt(m.max_abs_error_after_ts)
         }),
@@ -218,14 +218,14 @@ pub fn reproduce(out: &Path) -> Result<()> {
         .collect::<Result<_>>()?;
     for r in &results {
         let title = format!("{} (t_s = {} s)", r.case, fmt_ts(r.report().ts));
-        report::write(&out.join(r.case), &r.outcome, None, &title, true)?;
+        report::write(&out.join(r.case), &r.measured, None, &title, true)?;
     }
     let traj = |c: &str| {
         &results
             .iter()
             .find(|r| r.case == c)
             .expect("all cases run")
-            .outcome
+            .measured
             .run
             .trajectory
     };
@@ -237,7 +237,10 @@ pub fn reproduce(out: &Path) -> Result<()> {
     print!("{text}");
     println!("\nwrote {}", out.display());
     println!("{METHOD}");
-    if let Some(r) = results.iter().find(|r| r.report().outcome != Outcome::Kept) {
+    if let Some(r) = results
+        .iter()
+        .find(|r| r.report().verdict.outcome != Outcome::Kept)
+    {
         bail!("case {}: {}", r.case, r.report().verdict_line());
     }
     if let Some(c) = checks.iter().find(|c| !c.holds) {

@@ -135,10 +135,10 @@ pub fn run(
     check_writable(&out, report::FILES)
         .and_then(|()| report::remove_stale(&out, "metrics.json"))
         .map_err(|e| BadInput(format!("{e:#}")))?;
-    let outcome = report::run(&scenario, &mut built)?;
+    let measured = report::run(&scenario, &mut built)?;
     let mut verification = None;
     if let Some(threshold) = verify_threshold {
-        let v = verify(&mut built, &outcome.run, threshold)?;
+        let v = verify(&mut built, &measured.run, threshold)?;
         if v.passed {
             println!(
                 "verify: {}: e(t) changes by at most {:.3e} (threshold {threshold:e}) over {} samples",
@@ -151,7 +151,7 @@ pub fn run(
                 v.rerun,
                 v.max_error_difference,
                 v.samples,
-                if v.samples < outcome.run.trajectory.len() { ", the rerun stopped earlier" } else { "" }
+                if v.samples < measured.run.trajectory.len() { ", the rerun stopped earlier" } else { "" }
             );
         }
         verification = Some(v);
@@ -161,8 +161,8 @@ pub fn run(
         .name
         .clone()
         .unwrap_or_else(|| scenario.origin.clone());
-    report::write(&out, &outcome, verification.as_ref(), &title, plots)?;
-    let r = &outcome.report;
+    report::write(&out, &measured, verification.as_ref(), &title, plots)?;
+    let r = &measured.report;
     println!(
         "{}: {} -> {}",
         scenario.origin,
@@ -179,7 +179,7 @@ pub fn run(
             if m.partial { " (partial: the run ended early)" } else { "" }
         );
     }
-    if r.outcome != Outcome::Kept {
+    if r.verdict.outcome != Outcome::Kept {
         bail!("{}: {}", scenario.origin, r.verdict_line());
     }
     Ok(())

@@ -151,7 +151,7 @@ const RUNS: &[RunCase] = &[
             "simulation.duration=3",
         ]],
         exit: 1,
-        stderr: &["left the funnel at t = "],
+        stderr: &["left at t = "],
         metrics: &[
             ("/outcome", Is(r#""left""#)),
             ("/funnel_left_at", Below(3.0)),

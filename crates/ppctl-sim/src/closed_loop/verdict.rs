@@ -80,6 +80,29 @@ pub struct Verdict {
     pub violation: Option<Violation>,
 }
 
+impl Verdict {
+    /// Where the run left its funnel (`left`) or stopped (`stopped`, `failed`): the instant a
+    /// figure marks. `None` for `kept`.
+    pub fn end_mark(&self) -> Option<f64> {
+        match self.outcome {
+            Outcome::Kept => None,
+            Outcome::Left => self.funnel_left_at,
+            Outcome::Stopped | Outcome::Failed => self.ended_at,
+        }
+    }
+
+    /// The outcome in words: `kept`, `left at t = 2.310 s`, `stopped at t = 5.040 s (stage 1)`,
+    /// `failed at t = 3.000 s`.
+    pub fn describe(&self) -> String {
+        let at = self.end_mark().map_or("?".into(), |t| format!("{t:.3} s"));
+        match (self.outcome, self.stage) {
+            (Outcome::Kept, _) => "kept".into(),
+            (Outcome::Stopped, Some(stage)) => format!("stopped at t = {at} (stage {stage})"),
+            (outcome, _) => format!("{outcome} at t = {at}"),
+        }
+    }
+}
+
 /// The quantity that stopped a funnel-based law, at the instant it did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Violation {
@@ -190,6 +213,7 @@ mod tests {
     fn each_outcome_from_what_the_run_recorded_and_how_it_ended() {
         let kept = run(0.5, Ok(())).verdict();
         assert_eq!((kept.outcome, kept.funnel_left_at), (Outcome::Kept, None));
+        assert_eq!((kept.end_mark(), kept.describe().as_str()), (None, "kept"));
         // On the bound is not inside: left, at the first such sample.
         let left = run(1.0, Ok(())).verdict();
         assert_eq!(
@@ -197,6 +221,7 @@ mod tests {
             (Outcome::Left, Some(1.0))
         );
         assert!(left.outcome.is_complete());
+        assert_eq!(left.describe(), "left at t = 1.000 s");
         let limit = SimError::TooManySteps {
             t: 2.5,
             max_steps: 9,
@@ -206,6 +231,7 @@ mod tests {
             (failed.outcome, failed.ended_at, failed.funnel_left_at),
             (Outcome::Failed, Some(2.5), None)
         );
+        assert_eq!(failed.describe(), "failed at t = 2.500 s");
         let inner = SimError::Core(CoreError::FunnelViolated {
             t: 2.2,
             stage: Stage::Virtual(2),
@@ -218,6 +244,7 @@ mod tests {
         assert_eq!((stopped.stage, stopped.ended_at), (Some(2), Some(2.2)));
         // e itself stayed inside: the scenario's funnel was not left.
         assert_eq!(stopped.funnel_left_at, None);
+        assert_eq!(stopped.describe(), "stopped at t = 2.200 s (stage 2)");
         let v = stopped.violation.unwrap();
         assert!((v.distance() + 0.1).abs() < 1e-12 && (v.margin() + 0.25).abs() < 1e-12);
         assert!(!stopped.outcome.is_complete());

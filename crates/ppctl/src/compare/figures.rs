@@ -20,13 +20,9 @@ fn save(dir: &Path, stem: &str, fig: &Figure) -> anyhow::Result<()> {
 
 /// Where run `o` left or stopped, and the words for it: `proposed stopped 5.04 s`.
 fn end_mark(name: &str, o: &Measured) -> Option<(f64, String)> {
-    let r = &o.report;
-    let at = match r.outcome {
-        Outcome::Kept => return None,
-        Outcome::Left => r.funnel_left_at?,
-        Outcome::Stopped | Outcome::Failed => r.ended_at?,
-    };
-    Some((at, format!("{name} {} {at:.2} s", r.outcome)))
+    let v = &o.report.verdict;
+    let at = v.end_mark()?;
+    Some((at, format!("{name} {} {at:.2} s", v.outcome)))
 }
 
 /// `comparison-error.svg/png`: every $e(t)$ with the funnel, a dotted line in the law's colour
@@ -108,8 +104,12 @@ pub fn control(dir: &Path, runs: &[(&str, &Measured)], subtitle: &str) -> anyhow
             let u = tr.column("u")?;
             let mut p = Panel {
                 legend: None,
-                ..Panel::new(format!("{name}: {}", o.report.outcome), "t (s)", "u_μ")
-                    .with(Series::new("", tr.t(), u, Style::solid(colour(i))))
+                ..Panel::new(
+                    format!("{name}: {}", o.report.verdict.outcome),
+                    "t (s)",
+                    "u_μ",
+                )
+                .with(Series::new("", tr.t(), u, Style::solid(colour(i))))
             };
             if let Some((at, label)) = end_mark(name, o) {
                 p = p.with_vline(at, label, Style::dotted(palette::BLACK));
@@ -189,8 +189,8 @@ pub fn metrics(dir: &Path, rows: &[Row], listed: &[&str], subtitle: &str) -> any
         let mut names = vec![String::new(); n];
         for (i, (row, v)) in rows.iter().zip(&values).enumerate() {
             let mut label = row.controller.clone();
-            if row.outcome != Outcome::Kept {
-                label.push_str(&format!(" [{}]", row.outcome));
+            if row.verdict.outcome != Outcome::Kept {
+                label.push_str(&format!(" [{}]", row.verdict.outcome));
             }
             match v {
                 Some(v) => {

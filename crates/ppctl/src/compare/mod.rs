@@ -69,17 +69,17 @@ pub fn compare(o: &Options) -> Result<()> {
     for name in ["comparison.md", "comparison.csv", "comparison.json"] {
         report::remove_stale(o.out, name)?;
     }
-    let outcomes: Vec<Measured> = ppctl_lab::compare::run(scenarios)?;
+    let measured: Vec<Measured> = ppctl_lab::compare::run(scenarios)?;
     let title = comparison
         .tree
         .get("name")
         .and_then(|v| v.as_str())
         .unwrap_or("scenario");
-    let rows = comparison.rows(&outcomes);
-    for (entry, outcome) in comparison.entries.iter().zip(&outcomes) {
+    let rows = comparison.rows(&measured);
+    for (entry, m) in comparison.entries.iter().zip(&measured) {
         report::write(
             &o.out.join(&entry.name),
-            outcome,
+            m,
             None,
             &format!("{title}: {}", entry.name),
             o.plots,
@@ -90,11 +90,11 @@ pub fn compare(o: &Options) -> Result<()> {
             .entries
             .iter()
             .map(|e| e.name.as_str())
-            .zip(&outcomes)
+            .zip(&measured)
             .collect();
         let subtitle = format!(
             "{title} · {}",
-            common_provenance(&comparison, &outcomes).line()
+            common_provenance(&comparison, &measured).line()
         );
         figures::error(o.out, &runs, &subtitle)?;
         figures::control(o.out, &runs, &subtitle)?;
@@ -107,7 +107,7 @@ pub fn compare(o: &Options) -> Result<()> {
     // Written last: its presence means the rest is complete.
     write_atomic(
         &o.out.join("comparison.md"),
-        markdown(&comparison, &rows, &outcomes).as_bytes(),
+        markdown(&comparison, &rows, &measured).as_bytes(),
     )?;
     println!(
         "{}: {} controllers -> {}",
@@ -116,7 +116,12 @@ pub fn compare(o: &Options) -> Result<()> {
         o.out.display()
     );
     for r in &rows {
-        println!("  {:>2}. {:<10} {}", r.rank, r.controller, outcome_text(r));
+        println!(
+            "  {:>2}. {:<10} {}",
+            r.rank,
+            r.controller,
+            r.verdict.describe()
+        );
     }
     println!("{}", verdict(&rows, &comparison.rank_by));
     Ok(())
@@ -160,8 +165,8 @@ fn reads(kind: &str) -> &'static str {
 
 /// What produced every run of the comparison: the first's integrator, sampling and noise
 /// (every entry shares them), with the overrides common to every entry.
-fn common_provenance(c: &Comparison, outcomes: &[Measured]) -> Provenance {
-    let mut p = outcomes
+fn common_provenance(c: &Comparison, measured: &[Measured]) -> Provenance {
+    let mut p = measured
         .first()
         .map(|o| o.report.provenance.clone())
         .unwrap_or_else(|| Provenance {
@@ -175,32 +180,17 @@ fn common_provenance(c: &Comparison, outcomes: &[Measured]) -> Provenance {
     p
 }
 
-/// A row's outcome in words: `kept`, `left at t = 2.310 s`, `stopped at t = 5.040 s (stage 1)`.
-fn outcome_text(r: &Row) -> String {
-    let at = |t: Option<f64>| t.map_or("?".into(), |t| format!("{t:.3} s"));
-    match r.outcome {
-        Outcome::Kept => "kept".into(),
-        Outcome::Left => format!("left at t = {}", at(r.funnel_left_at)),
-        Outcome::Stopped => format!(
-            "stopped at t = {} (stage {})",
-            at(r.ended_at),
-            r.stage.map_or("?".into(), |s| s.to_string())
-        ),
-        Outcome::Failed => format!("failed at t = {}", at(r.ended_at)),
-    }
-}
-
 /// `comparison.md`: the verdict, the ranked table, how each controller was set, and what each
 /// law reads.
-fn markdown(c: &Comparison, rows: &[Row], outcomes: &[Measured]) -> String {
+fn markdown(c: &Comparison, rows: &[Row], measured: &[Measured]) -> String {
     let mut s = String::from("# ppctl compare\n\n");
     let _ = writeln!(s, "Scenario: `{}`.", c.origin);
     if let Some(d) = c.tree.get("description").and_then(|v| v.as_str()) {
         let _ = writeln!(s, "{d}.");
     }
-    if let Some(first) = outcomes.first() {
+    if let Some(first) = measured.first() {
         let r = &first.report;
-        let p = common_provenance(c, outcomes);
+        let p = common_provenance(c, measured);
         let common: Vec<String> = p.overrides.iter().map(|o| format!("`--set {o}`")).collect();
         let _ = writeln!(
             s,
@@ -242,10 +232,10 @@ fn markdown(c: &Comparison, rows: &[Row], outcomes: &[Measured]) -> String {
                 v
             }
         };
-        let outcome = if r.outcome == Outcome::Kept {
-            outcome_text(r)
+        let outcome = if r.verdict.outcome == Outcome::Kept {
+            r.verdict.describe()
         } else {
-            format!("**{}**", outcome_text(r))
+            format!("**{}**", r.verdict.describe())
         };
         let _ = writeln!(
             s,
