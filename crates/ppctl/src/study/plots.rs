@@ -27,7 +27,12 @@ pub(super) fn write_figures(
             lower: Some(lower),
             upper: Some(upper),
             runs: records.len(),
-            of: String::new(),
+            // Beside one envelope a controller, this one pools them.
+            of: if has_controller_axis(study) {
+                "every controller pooled (the nominal funnel)".into()
+            } else {
+                String::new()
+            },
         },
     )?;
     let shown = [
@@ -258,6 +263,15 @@ pub(super) fn write_figures(
         _ => {}
     }
     Ok(())
+}
+
+/// Whether `study` varies the controller.
+fn has_controller_axis(study: &Study) -> bool {
+    study
+        .design
+        .axes
+        .iter()
+        .any(|(k, _)| k == ppctl_lab::study::spec::CONTROLLER_AXIS)
 }
 
 /// The funnel of the scenario without the axes applied, at `t`: what the envelope is drawn in.
