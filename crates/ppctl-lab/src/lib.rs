@@ -13,6 +13,7 @@
 //! | [`compare`] | one scenario run with several controllers, judged by the same funnel |
 //! | [`study`] | a scenario over grids and random draws of its keys: design, runs, summaries |
 //! | [`search`] | the optimiser of tuning and falsification: seeded CMA-ES with restarts on the unit box |
+//! | [`tune`] | a scenario's keys chosen to minimise weighted metrics under constraints |
 //! | [`table`] | a table of typed columns and its CSV text: a study's runs |
 
 pub mod compare;
@@ -21,3 +22,4 @@ pub mod scenario;
 pub mod search;
 pub mod study;
 pub mod table;
+pub mod tune;

@@ -16,6 +16,7 @@ pub mod run;
 pub mod study;
 mod study_figures;
 mod table;
+pub mod tune;
 
 /// An error that is the user's input, not a failed run: exit code 2.
 #[derive(Debug)]

@@ -3,7 +3,7 @@
 //! Exit codes: 0 success, 1 a run failed, 2 bad input (a scenario, a flag, an output folder).
 
 use clap::{Parser, Subcommand};
-use ppctl::{compare, reproduce, run, study, BadInput};
+use ppctl::{compare, reproduce, run, study, tune, BadInput};
 use ppctl_lab::scenario::ScenarioError;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -126,6 +126,30 @@ enum Command {
         #[arg(long)]
         no_plots: bool,
     },
+    /// Tune a scenario's keys: CMA-ES minimises weighted metrics under constraints
+    /// (docs/tuning.md); best.toml, evaluations.csv/parquet, summary.md/json, figures.
+    Tune {
+        /// The tune file (TOML: `scenario = "…"` and `[tune]`).
+        file: PathBuf,
+        /// Output directory (default: `tuning/out/<file stem>`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: every core).
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+        threads: Option<u16>,
+        /// Complete the tuning in `--out` from its journal.
+        #[arg(long)]
+        resume: bool,
+        /// Evaluations of a candidate (replaces `tune.budget`).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+        budget: Option<u64>,
+        /// Override a key of the scenario (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Write no figures.
+        #[arg(long)]
+        no_plots: bool,
+    },
     /// List every key a scenario reads — type, default or rule, resolved value, allowed range,
     /// meaning — or, without a scenario, every key of every kind.
     Keys {
@@ -194,6 +218,26 @@ fn main() -> ExitCode {
             verify.then_some(*verify_threshold),
         ),
         Command::Check { scenario, sets } => run::check(scenario, sets),
+        Command::Tune {
+            file,
+            out,
+            threads,
+            resume,
+            budget,
+            sets,
+            no_plots,
+        } => {
+            let out = out.clone().unwrap_or_else(|| tune::default_out(file));
+            tune::tune(&tune::Options {
+                path: file,
+                out: &out,
+                threads: threads.map(usize::from),
+                resume: *resume,
+                budget: budget.map(|b| b as usize),
+                plots: !no_plots,
+                sets,
+            })
+        }
         Command::Keys {
             scenario,
             sets,

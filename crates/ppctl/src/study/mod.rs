@@ -142,7 +142,7 @@ pub fn study(o: &Options) -> Result<()> {
         writeln!(journal)
             .with_context(|| format!("cannot append to {}", journal_path.display()))?;
     }
-    let progress = progress_bar(todo.len() as u64);
+    let progress = crate::output::progress_bar(todo.len() as u64, "runs");
     let (tx, rx) = std::sync::mpsc::channel::<RunRecord>();
     let written = std::thread::scope(|scope| -> Result<()> {
         let worker = scope.spawn(|| {
@@ -423,18 +423,4 @@ impl Envelopes {
             }
         }
     }
-}
-
-/// The envelope's time grid, from the base scenario's simulated interval.
-fn progress_bar(len: u64) -> indicatif::ProgressBar {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(len);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {per_sec}  eta {eta}")
-            .expect("a valid template"),
-    );
-    bar
 }

@@ -1,0 +1,336 @@
+//! `ppctl tune`: a tune file run (`ppctl_lab::tune`), each evaluation journalled as it finishes
+//! so that `--resume` completes an interrupted tuning to the uninterrupted result.
+//!
+//! Into the output folder: `tune.json` (which tuning the folder holds), `evaluations.jsonl` (the
+//! journal), then `evaluations.csv` and `.parquet`, `summary.json`, `best.toml` (the scenario
+//! with the best values in place, which `ppctl run` takes unchanged), `convergence.svg/png` and
+//! `best/` (what `ppctl run` writes for `best.toml`); `summary.md` last.
+
+use crate::output::{create_dir, write_atomic};
+use crate::plot::{self, palette, Figure, Panel, Series, Style};
+use crate::report;
+use crate::BadInput;
+use anyhow::{bail, Context, Result};
+use ppctl_lab::tune::results::{convergence, evaluations_table, summary, Summary};
+use ppctl_lab::tune::{self, Evaluation, Tune};
+use serde::{Deserialize, Serialize};
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Options of `ppctl tune`.
+pub struct Options<'a> {
+    /// The tune file.
+    pub path: &'a Path,
+    /// Output folder.
+    pub out: &'a Path,
+    /// Worker threads (all cores if `None`).
+    pub threads: Option<usize>,
+    /// Complete the tuning in `out`.
+    pub resume: bool,
+    /// Replaces `tune.budget`.
+    pub budget: Option<usize>,
+    /// Write no figures.
+    pub plots: bool,
+    /// `key=value` overrides of the scenario.
+    pub sets: &'a [String],
+}
+
+/// The default output folder: `tuning/out/<file stem>`.
+pub fn default_out(path: &Path) -> PathBuf {
+    let stem = path
+        .file_stem()
+        .map_or_else(|| "tune".into(), |s| s.to_string_lossy().into_owned());
+    Path::new("tuning").join("out").join(stem)
+}
+
+/// Which tuning a folder holds: the tune file's text and everything that changes it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct Manifest {
+    tune_file: String,
+    text: String,
+    sets: Vec<String>,
+    budget: usize,
+    ppctl_version: String,
+}
+
+/// A line of the journal.
+#[derive(Debug, Serialize, Deserialize)]
+struct Journalled {
+    point: Vec<f64>,
+    evaluation: Evaluation,
+}
+
+/// Runs the tuning and writes its files; an error (exit 1) if no candidate was feasible.
+pub fn tune(o: &Options) -> Result<()> {
+    let t = Tune::load(o.path, o.sets, o.budget)?;
+    create_dir(o.out).map_err(|e| BadInput(format!("{e:#}")))?;
+    let manifest = Manifest {
+        tune_file: o.path.display().to_string(),
+        text: std::fs::read_to_string(o.path).unwrap_or_default(),
+        sets: o.sets.to_vec(),
+        budget: t.budget,
+        ppctl_version: env!("CARGO_PKG_VERSION").into(),
+    };
+    let journal_path = o.out.join("evaluations.jsonl");
+    let known = prepare_folder(o, &manifest, &journal_path)?;
+    eprintln!(
+        "{}: {} dimensions, budget {} ({} evaluated before)",
+        o.path.display(),
+        t.dimensions.len(),
+        t.budget,
+        known.len()
+    );
+    let journal = Mutex::new(
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&journal_path)
+            .with_context(|| format!("cannot open {}", journal_path.display()))?,
+    );
+    let failure = Mutex::new(None::<String>);
+    let progress = crate::output::progress_bar(t.budget as u64, "evaluations");
+    progress.inc(known.len() as u64);
+    let done = |point: &[f64], e: &Evaluation| {
+        let line = serde_json::to_string(&Journalled {
+            point: point.to_vec(),
+            evaluation: e.clone(),
+        });
+        let written = line.map_err(anyhow::Error::from).and_then(|line| {
+            let mut f = journal
+                .lock()
+                .map_err(|_| anyhow::anyhow!("journal lock"))?;
+            writeln!(f, "{line}")?;
+            f.flush()?;
+            Ok(())
+        });
+        if let Err(err) = written {
+            if let Ok(mut f) = failure.lock() {
+                f.get_or_insert(format!(
+                    "cannot append to {}: {err:#}",
+                    journal_path.display()
+                ));
+            }
+        }
+        progress.inc(1);
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(o.threads.unwrap_or(0))
+        .build()
+        .context("cannot start the worker threads")?;
+    let evaluations = pool.install(|| tune::run(&t, known, &done));
+    progress.finish_and_clear();
+    if let Some(err) = failure.into_inner().ok().flatten() {
+        bail!(err);
+    }
+    write_results(&t, &evaluations, o.out, o.plots)?;
+    let s = summary(&t, &evaluations);
+    let best = s.best.map_or("none".into(), |i| format!("evaluation {i}"));
+    println!(
+        "wrote {}: {} evaluations, {} feasible; best: {best}, objective {}",
+        o.out.display(),
+        s.evaluations,
+        s.feasible,
+        s.objective.map_or("-".into(), |j| format!("{j:.6}"))
+    );
+    if !s.feasible_found {
+        bail!(
+            "no candidate met every constraint in {} evaluations; best.toml holds the least \
+             violating one (violation {})",
+            s.evaluations,
+            s.violation.map_or("-".into(), |v| format!("{v:.4}"))
+        );
+    }
+    Ok(())
+}
+
+/// Checks what `out` holds and returns the candidates evaluated there before.
+fn prepare_folder(
+    o: &Options,
+    manifest: &Manifest,
+    journal: &Path,
+) -> Result<Vec<(Vec<f64>, Evaluation)>> {
+    let manifest_path = o.out.join("tune.json");
+    match std::fs::read_to_string(&manifest_path).ok() {
+        Some(text) => {
+            let old: Manifest = serde_json::from_str(&text).map_err(|_| {
+                BadInput(format!(
+                    "{} is not a tuning's manifest; choose another --out",
+                    manifest_path.display()
+                ))
+            })?;
+            if &old != manifest {
+                return Err(BadInput(format!(
+                    "{} holds another tuning (of {}, budget {}, --set {:?}); choose another --out",
+                    o.out.display(),
+                    old.tune_file,
+                    old.budget,
+                    old.sets
+                ))
+                .into());
+            }
+            if !o.resume {
+                return Err(BadInput(format!(
+                    "{} already holds this tuning; add --resume to complete it, or choose another --out",
+                    o.out.display()
+                ))
+                .into());
+            }
+            read_journal(journal)
+        }
+        None => {
+            if journal.exists() {
+                return Err(BadInput(format!(
+                    "{} has a journal but no tune.json; choose another --out",
+                    o.out.display()
+                ))
+                .into());
+            }
+            write_atomic(
+                &manifest_path,
+                serde_json::to_string_pretty(manifest)?.as_bytes(),
+            )?;
+            Ok(Vec::new())
+        }
+    }
+}
+
+/// The journal's evaluations; a line cut short by a kill is skipped (its candidate is run
+/// again).
+fn read_journal(path: &Path) -> Result<Vec<(Vec<f64>, Evaluation)>> {
+    let Ok(file) = std::fs::File::open(path) else {
+        return Ok(Vec::new());
+    };
+    let mut out = Vec::new();
+    for line in std::io::BufReader::new(file).lines() {
+        let line = line.with_context(|| format!("cannot read {}", path.display()))?;
+        if let Ok(j) = serde_json::from_str::<Journalled>(&line) {
+            out.push((j.point, j.evaluation));
+        }
+    }
+    Ok(out)
+}
+
+/// The result files, `summary.md` last.
+fn write_results(t: &Tune, evaluations: &tune::Evaluations, out: &Path, plots: bool) -> Result<()> {
+    let table = evaluations_table(t, evaluations)?;
+    crate::table::write_csv(&out.join("evaluations.csv"), &table)?;
+    crate::table::write_parquet(&out.join("evaluations.parquet"), &table)?;
+    let s = summary(t, evaluations);
+    write_atomic(
+        &out.join("summary.json"),
+        (serde_json::to_string_pretty(&s)? + "\n").as_bytes(),
+    )?;
+    if let Some(b) = tune::best(evaluations) {
+        let tree = t.tree_of(&b.point)?;
+        let text = format!(
+            "# Tuned by `ppctl tune {}` (evaluation {} of {}): {}\n{}",
+            t.origin,
+            s.best.unwrap_or(0),
+            s.evaluations,
+            t.sets_of(&b.point).join(", "),
+            toml::to_string(&tree).context("writing best.toml")?
+        );
+        write_atomic(&out.join("best.toml"), text.as_bytes())?;
+        // The tuned run, as `ppctl run best.toml` writes it.
+        let scenario = t.scenario(&b.point)?;
+        let mut built = scenario.build()?;
+        let measured = report::run(&scenario, &mut built)?;
+        report::write(
+            &out.join("best"),
+            &measured,
+            None,
+            &format!(
+                "{}: tuned",
+                scenario.spec.name.as_deref().unwrap_or(&t.scenario_origin)
+            ),
+            plots,
+        )?;
+    }
+    if plots && !evaluations.is_empty() {
+        convergence_figure(t, evaluations, &out.join("convergence"))?;
+    }
+    write_atomic(&out.join("summary.md"), summary_md(t, &s).as_bytes())
+}
+
+/// `convergence.svg/png`: the best feasible objective and the smallest violation so far,
+/// against the evaluations.
+fn convergence_figure(t: &Tune, evaluations: &tune::Evaluations, stem: &Path) -> Result<()> {
+    let (objective, violation) = convergence(evaluations);
+    let k: Vec<f64> = (1..=evaluations.len()).map(|i| i as f64).collect();
+    let objective: Vec<f64> = objective.iter().map(|v| v.unwrap_or(f64::NAN)).collect();
+    let violation: Vec<f64> = violation
+        .iter()
+        .map(|&v| if v < f64::MAX { v } else { f64::NAN })
+        .collect();
+    let fig = Figure {
+        title: Some(format!(
+            "Tuning {}: best so far\n{} dimensions · budget {} · seed {}",
+            t.origin,
+            t.dimensions.len(),
+            t.budget,
+            t.seed
+        )),
+        panels: vec![
+            Panel {
+                legend: None,
+                ..Panel::new("best feasible objective", "evaluations", "objective").with(
+                    Series::new("", k.clone(), objective, Style::solid(palette::BLUE)),
+                )
+            },
+            Panel {
+                legend: None,
+                ..Panel::new("smallest total violation", "evaluations", "violation")
+                    .with(Series::new("", k, violation, Style::solid(palette::RED)))
+            },
+        ],
+        layout: (2, 1),
+    };
+    plot::save(&fig, stem)
+}
+
+/// `summary.md`.
+fn summary_md(t: &Tune, s: &Summary) -> String {
+    let mut md = format!(
+        "# Tuning {}\n\nScenario `{}`; seed {}, budget {}, {} evaluations, {} feasible.\n\n",
+        s.tune, s.scenario, s.seed, s.budget, s.evaluations, s.feasible
+    );
+    let weights: Vec<String> = s
+        .objective_weights
+        .iter()
+        .map(|(m, w)| format!("{w} × {m}"))
+        .collect();
+    md += &format!("Objective: {}.\n\n", weights.join(" + "));
+    if !s.feasible_found {
+        md += "**No candidate met every constraint.** The best below is the least violating.\n\n";
+    }
+    md += "| key | min | max | scale | best |\n|---|---|---|---|---|\n";
+    for d in &t.dimensions {
+        md += &format!(
+            "| `{}` | {} | {} | {:?} | {} |\n",
+            d.key,
+            d.min,
+            d.max,
+            d.scale,
+            s.values
+                .get(&d.key)
+                .map_or("—".into(), |v| format!("{v:.6}"))
+        );
+    }
+    md += &format!(
+        "\nBest: evaluation {}, objective {}, outcome {}.\n\n| constraint | holds | margin |\n|---|---|---|\n",
+        s.best.map_or("—".into(), |i| i.to_string()),
+        s.objective.map_or("—".into(), |j| format!("{j:.6}")),
+        s.outcome
+    );
+    for c in &s.constraints {
+        md += &format!(
+            "| {} | {} | {} |\n",
+            c.name,
+            if c.holds { "yes" } else { "**no**" },
+            c.margin.map_or("—".into(), |m| format!("{m:.6}"))
+        );
+    }
+    md += "\n`best.toml` runs unchanged with `ppctl run`; `best/` holds that run.\n";
+    md
+}

@@ -1,0 +1,257 @@
+//! `ppctl tune` end to end: what it writes, that it repeats and resumes, that a constraint is
+//! never met by a run that left its funnel, and that bad input is refused before any run.
+
+mod common;
+
+use common::{ppctl, scenarios, temp_dir, text};
+use std::path::{Path, PathBuf};
+
+/// A tune file in `dir` over the third-order chain, shortened to `duration` seconds.
+fn write_tune(dir: &Path, body: &str) -> PathBuf {
+    let text = format!(
+        "scenario = {:?}\n{body}\n",
+        scenarios()
+            .join("third-order-chain.toml")
+            .display()
+            .to_string()
+    );
+    let path = dir.join("tune.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const GAINS: &str = "[tune]\nseed = 3\nbudget = 16\nobjective = { iae = 1.0 }\n\
+    [tune.parameters]\n\"controller.k\" = { min = 0.5, max = 20.0, scale = \"log\" }\n\
+    [tune.constraints]\npeak_abs_u = { max = 20.0 }\n";
+
+fn tune(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let args = [
+        "tune",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+        "--set",
+        "simulation.duration=2",
+    ];
+    ppctl(&[&args[..], extra].concat())
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn a_tuning_writes_a_best_scenario_that_runs_unchanged() {
+    let dir = temp_dir("tune", "best");
+    let file = write_tune(&dir, GAINS);
+    let out = dir.join("out");
+    let o = tune(&file, &out, &["--threads", "2"]);
+    assert!(o.status.success(), "{}", text(&o));
+    for f in [
+        "best.toml",
+        "evaluations.csv",
+        "evaluations.parquet",
+        "summary.json",
+        "summary.md",
+        "best/metrics.json",
+    ] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    let csv = read(&out.join("evaluations.csv"));
+    assert_eq!(csv.lines().count(), 17, "the budget, exactly, and a header");
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
+    assert_eq!(summary["evaluations"], 16);
+    assert_eq!(summary["feasible_found"], true);
+    // The best is the feasible row with the smallest objective.
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let best = rows
+        .iter()
+        .filter(|r| r[col("feasible")] == "true")
+        .min_by(|a, b| {
+            let j = |r: &Vec<&str>| r[col("objective")].parse::<f64>().unwrap();
+            j(a).total_cmp(&j(b))
+        })
+        .unwrap();
+    assert_eq!(best[0], summary["best"].to_string());
+    let objective: f64 = best[col("objective")].parse().unwrap();
+    assert_eq!(summary["objective"].as_f64(), Some(objective));
+    // `ppctl run best.toml` is the tuned run: its IAE is the best objective.
+    let again = dir.join("again");
+    let r = ppctl(&[
+        "run",
+        out.join("best.toml").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(r.status.success(), "{}", text(&r));
+    let m: serde_json::Value = serde_json::from_str(&read(&again.join("metrics.json"))).unwrap();
+    assert_eq!(m["iae"].as_f64(), Some(objective));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_tuning_repeats_for_any_thread_count_and_resumes_to_the_same_result() {
+    let dir = temp_dir("tune", "repeat");
+    let file = write_tune(&dir, GAINS);
+    let (one, two) = (dir.join("one"), dir.join("two"));
+    assert!(tune(&file, &one, &["--threads", "1"]).status.success());
+    assert!(tune(&file, &two, &["--threads", "2"]).status.success());
+    for f in ["evaluations.csv", "summary.json", "best.toml"] {
+        assert_eq!(read(&one.join(f)), read(&two.join(f)), "{f}");
+    }
+    // As if killed after five evaluations, the sixth cut short mid-line.
+    let journal = read(&two.join("evaluations.jsonl"));
+    let lines: Vec<&str> = journal.lines().collect();
+    let cut = format!("{}\n{}", lines[..5].join("\n"), &lines[5][..20]);
+    std::fs::write(two.join("evaluations.jsonl"), cut).unwrap();
+    for f in ["evaluations.csv", "summary.json", "summary.md", "best.toml"] {
+        std::fs::remove_file(two.join(f)).unwrap();
+    }
+    let again = tune(&file, &two, &[]);
+    assert_eq!(
+        again.status.code(),
+        Some(2),
+        "without --resume: {}",
+        text(&again)
+    );
+    let resumed = tune(&file, &two, &["--resume"]);
+    assert!(resumed.status.success(), "{}", text(&resumed));
+    assert!(
+        text(&resumed).contains("(5 evaluated before)"),
+        "{}",
+        text(&resumed)
+    );
+    for f in ["evaluations.csv", "summary.json", "best.toml"] {
+        assert_eq!(
+            read(&one.join(f)),
+            read(&two.join(f)),
+            "{f} after the resume"
+        );
+    }
+    // Another tuning into the same folder is refused.
+    let other = tune(&file, &two, &["--resume", "--budget", "20"]);
+    assert_eq!(other.status.code(), Some(2), "{}", text(&other));
+    assert!(
+        text(&other).contains("holds another tuning"),
+        "{}",
+        text(&other)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn no_run_that_left_its_funnel_meets_the_constraints() {
+    let dir = temp_dir("tune", "left");
+    // Command filters down to τ = 1: slow ones leave the funnel (studies/third-order-filters).
+    let file = write_tune(
+        &dir,
+        "[tune]\nseed = 2\nbudget = 24\n[tune.parameters]\n\
+         \"controller.tau\" = { min = 1.0, max = 50.0, scale = \"log\" }\n",
+    );
+    let out = dir.join("out");
+    let o = tune(&file, &out, &["--set", "simulation.duration=8"]);
+    let csv = read(&out.join("evaluations.csv"));
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let mut left = 0;
+    for line in csv.lines().skip(1) {
+        let r: Vec<&str> = line.split(',').collect();
+        if r[col("outcome")] != "kept" {
+            left += 1;
+            assert_eq!(r[col("feasible")], "false", "{line}");
+            let margin: f64 = r[col("margin.funnel_kept")].parse().unwrap();
+            assert!(margin <= 0.0, "{line}");
+        }
+    }
+    assert!(
+        left > 0,
+        "the box holds gains that leave the funnel: {}",
+        text(&o)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn infeasible_everywhere_exits_1_with_the_least_violating_candidate() {
+    let dir = temp_dir("tune", "infeasible");
+    let file = write_tune(
+        &dir,
+        "[tune]\nbudget = 8\n[tune.parameters]\n\"controller.k\" = { min = 0.5, max = 5.0 }\n\
+         [tune.constraints]\npeak_abs_u = { max = 1e-9 }\n",
+    );
+    let out = dir.join("out");
+    let o = tune(&file, &out, &[]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains("no candidate met every constraint"),
+        "{}",
+        text(&o)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
+    assert_eq!(summary["feasible_found"], false);
+    assert!(summary["violation"].as_f64().unwrap() > 0.0);
+    assert!(out.join("best.toml").is_file());
+    assert!(read(&out.join("summary.md")).contains("No candidate met every constraint"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn bad_tune_files_exit_2_naming_the_key_before_any_run() {
+    let dir = temp_dir("tune", "bad");
+    let cases: [(&str, &[&str]); 7] = [
+        (
+            "[tune.parameters]\n\"controller.kk\" = { min = 1.0, max = 2.0 }\n",
+            &["controller.kk", "did you mean `controller.k`"],
+        ),
+        (
+            "[tune.parameters]\n\"controller.ts\" = { min = 3.0, max = 2.0 }\n",
+            &["controller.ts", "min < max"],
+        ),
+        (
+            "[tune.parameters]\n\"controller.ts\" = { min = 0.0, max = 2.0, scale = \"log\" }\n",
+            &["controller.ts", "log scale needs min > 0"],
+        ),
+        (
+            "[tune]\nobjective = { iea = 1.0 }\n[tune.parameters]\n\"controller.ts\" = { min = 1.0, max = 2.0 }\n",
+            &["tune.objective.iea", "is not a metric"],
+        ),
+        (
+            "[tune.parameters]\n\"controller.kind\" = { min = 1.0, max = 2.0 }\n",
+            &["controller.kind", "is not a number"],
+        ),
+        (
+            "[tune.parameters]\n\"controller.ts\" = { min = 1.0, max = 2.0 }\n[tune.constraints]\npeak_u = { max = 1.0 }\n",
+            &["tune.constraints.peak_u", "is not a metric"],
+        ),
+        (
+            // A bound the key does not allow: t_s must be > 0.
+            "[tune.parameters]\n\"controller.ts\" = { min = -1.0, max = 2.0 }\n",
+            &["controller.ts"],
+        ),
+    ];
+    for (body, expected) in cases {
+        let file = write_tune(&dir, body);
+        let out = dir.join("out");
+        let o = tune(&file, &out, &[]);
+        let msg = text(&o);
+        assert_eq!(o.status.code(), Some(2), "{body}: {msg}");
+        for e in expected {
+            assert!(msg.contains(e), "{body}: wants {e:?} in {msg}");
+        }
+        assert!(
+            !out.join("evaluations.jsonl").exists(),
+            "{body}: nothing ran"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
