@@ -232,6 +232,14 @@ fn sampling_chooses_the_steps_it_can() {
     );
     assert_eq!(hint.spec.simulation.dt, 1e-5);
     run(&hint);
+    // A rate whose step does not divide the duration (103.4 Hz: dt = 1/(103.4 · 97)) runs:
+    // a sampled run ends at its last sample, so only 1/rate must hold whole steps.
+    let odd = load(
+        "paper-proposed.toml",
+        &["sampled.rate=103.4", "simulation.duration=2"],
+    );
+    assert_eq!(odd.spec.simulation.dt, (1.0 / 103.4) / 97.0);
+    run(&odd);
     // 30 Hz builds too (the run may leave its funnel: the filters are marginal that slow).
     load(
         "paper-proposed.toml",

@@ -150,6 +150,30 @@ enum Command {
         #[arg(long)]
         no_plots: bool,
     },
+    /// The adversary: search a box of uncertain keys for a case that makes the controller leave
+    /// its funnel (docs/tuning.md); worst.toml, evaluations, summary. Exit 1 if one is found.
+    Falsify {
+        /// The falsify file (TOML: `scenario = "…"` and `[falsify]` with `vary`).
+        file: PathBuf,
+        /// Output directory (default: `tuning/out/<file stem>`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Worker threads (default: every core).
+        #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+        threads: Option<u16>,
+        /// Complete the search in `--out` from its journal.
+        #[arg(long)]
+        resume: bool,
+        /// Evaluations of a candidate (replaces `falsify.budget`).
+        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+        budget: Option<u64>,
+        /// Override a key of the scenario (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// Write no figures.
+        #[arg(long)]
+        no_plots: bool,
+    },
     /// List every key a scenario reads — type, default or rule, resolved value, allowed range,
     /// meaning — or, without a scenario, every key of every kind.
     Keys {
@@ -226,9 +250,24 @@ fn main() -> ExitCode {
             budget,
             sets,
             no_plots,
+        }
+        | Command::Falsify {
+            file,
+            out,
+            threads,
+            resume,
+            budget,
+            sets,
+            no_plots,
         } => {
+            let mode = if matches!(cli.command, Command::Tune { .. }) {
+                ppctl_lab::tune::Mode::Tune
+            } else {
+                ppctl_lab::tune::Mode::Falsify
+            };
             let out = out.clone().unwrap_or_else(|| tune::default_out(file));
-            tune::tune(&tune::Options {
+            tune::search(&tune::Options {
+                mode,
                 path: file,
                 out: &out,
                 threads: threads.map(usize::from),

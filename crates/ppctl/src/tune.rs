@@ -1,10 +1,12 @@
-//! `ppctl tune`: a tune file run (`ppctl_lab::tune`), each evaluation journalled as it finishes
-//! so that `--resume` completes an interrupted tuning to the uninterrupted result.
+//! `ppctl tune` and `ppctl falsify`: one search over a scenario's keys (`ppctl_lab::tune`), each
+//! evaluation journalled as it finishes so that `--resume` completes an interrupted search to
+//! the uninterrupted result.
 //!
-//! Into the output folder: `tune.json` (which tuning the folder holds), `evaluations.jsonl` (the
-//! journal), then `evaluations.csv` and `.parquet`, `summary.json`, `best.toml` (the scenario
-//! with the best values in place, which `ppctl run` takes unchanged), `convergence.svg/png` and
-//! `best/` (what `ppctl run` writes for `best.toml`); `summary.md` last.
+//! Into the output folder: `tune.json` (which search the folder holds), `evaluations.jsonl` (the
+//! journal), then `evaluations.csv` and `.parquet`, `summary.json`, the scenario with the found
+//! values in place (`best.toml` for a tuning, `worst.toml` for a falsification; `ppctl run` takes
+//! it unchanged), `convergence.svg/png` and that run's folder (`best/`, `worst/`); `summary.md`
+//! last.
 
 use crate::output::{create_dir, write_atomic};
 use crate::plot::{self, palette, Figure, Panel, Series, Style};
@@ -12,14 +14,17 @@ use crate::report;
 use crate::BadInput;
 use anyhow::{bail, Context, Result};
 use ppctl_lab::tune::results::{convergence, evaluations_table, summary, Summary};
-use ppctl_lab::tune::{self, Evaluation, Tune};
+use ppctl_lab::tune::{self, Evaluation, Mode, Tune};
+use ppctl_sim::closed_loop::Outcome;
 use serde::{Deserialize, Serialize};
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-/// Options of `ppctl tune`.
+/// Options of `ppctl tune` and `ppctl falsify`.
 pub struct Options<'a> {
+    /// Which of the two.
+    pub mode: Mode,
     /// The tune file.
     pub path: &'a Path,
     /// Output folder.
@@ -40,8 +45,16 @@ pub struct Options<'a> {
 pub fn default_out(path: &Path) -> PathBuf {
     let stem = path
         .file_stem()
-        .map_or_else(|| "tune".into(), |s| s.to_string_lossy().into_owned());
+        .map_or_else(|| "search".into(), |s| s.to_string_lossy().into_owned());
     Path::new("tuning").join("out").join(stem)
+}
+
+/// The name of the found scenario and of its run's folder: `best` or `worst`.
+fn found(mode: Mode) -> &'static str {
+    match mode {
+        Mode::Tune => "best",
+        Mode::Falsify => "worst",
+    }
 }
 
 /// Which tuning a folder holds: the tune file's text and everything that changes it.
@@ -61,9 +74,10 @@ struct Journalled {
     evaluation: Evaluation,
 }
 
-/// Runs the tuning and writes its files; an error (exit 1) if no candidate was feasible.
-pub fn tune(o: &Options) -> Result<()> {
-    let t = Tune::load(o.path, o.sets, o.budget)?;
+/// Runs the search and writes its files. An error (exit 1) if a tuning found no feasible
+/// candidate, or a falsification found a run that did not keep its funnel.
+pub fn search(o: &Options) -> Result<()> {
+    let t = Tune::load(o.mode, o.path, o.sets, o.budget)?;
     create_dir(o.out).map_err(|e| BadInput(format!("{e:#}")))?;
     let manifest = Manifest {
         tune_file: o.path.display().to_string(),
@@ -126,6 +140,24 @@ pub fn tune(o: &Options) -> Result<()> {
     write_results(&t, &evaluations, o.out, o.plots)?;
     let s = summary(&t, &evaluations);
     let best = s.best.map_or("none".into(), |i| format!("evaluation {i}"));
+    if o.mode == Mode::Falsify {
+        let values: Vec<String> = s.values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        let verdict = s.verdict.as_ref();
+        println!(
+            "wrote {}: {} evaluations; smallest distance to a bound {} ({best}: {})",
+            o.out.display(),
+            s.evaluations,
+            s.objective.map_or("-".into(), |j| format!("{j:.6}")),
+            values.join(", ")
+        );
+        if verdict.is_some_and(|v| v.outcome != Outcome::Kept) {
+            bail!(
+                "found a violation: {} ({best}); worst.toml runs it",
+                verdict.map_or(String::new(), |v| v.describe())
+            );
+        }
+        return Ok(());
+    }
     println!(
         "wrote {}: {} evaluations, {} feasible; best: {best}, objective {}",
         o.out.display(),
@@ -155,13 +187,13 @@ fn prepare_folder(
         Some(text) => {
             let old: Manifest = serde_json::from_str(&text).map_err(|_| {
                 BadInput(format!(
-                    "{} is not a tuning's manifest; choose another --out",
+                    "{} is not a search's manifest; choose another --out",
                     manifest_path.display()
                 ))
             })?;
             if &old != manifest {
                 return Err(BadInput(format!(
-                    "{} holds another tuning (of {}, budget {}, --set {:?}); choose another --out",
+                    "{} holds another search (of {}, budget {}, --set {:?}); choose another --out",
                     o.out.display(),
                     old.tune_file,
                     old.budget,
@@ -171,7 +203,7 @@ fn prepare_folder(
             }
             if !o.resume {
                 return Err(BadInput(format!(
-                    "{} already holds this tuning; add --resume to complete it, or choose another --out",
+                    "{} already holds this search; add --resume to complete it, or choose another --out",
                     o.out.display()
                 ))
                 .into());
@@ -221,27 +253,31 @@ fn write_results(t: &Tune, evaluations: &tune::Evaluations, out: &Path, plots: b
         &out.join("summary.json"),
         (serde_json::to_string_pretty(&s)? + "\n").as_bytes(),
     )?;
-    if let Some(b) = tune::best(evaluations) {
+    // A candidate that could not run (its values make the scenario invalid) has no scenario
+    // to write: only one that ran is found.
+    if let Some(b) = tune::best(evaluations).filter(|b| b.value.verdict.is_some()) {
+        let name = found(t.mode);
         let tree = t.tree_of(&b.point)?;
         let text = format!(
-            "# Tuned by `ppctl tune {}` (evaluation {} of {}): {}\n{}",
+            "# Found by `ppctl {} {}` (evaluation {} of {}): {}\n{}",
+            t.mode.section(),
             t.origin,
             s.best.unwrap_or(0),
             s.evaluations,
             t.sets_of(&b.point).join(", "),
-            toml::to_string(&tree).context("writing best.toml")?
+            toml::to_string(&tree).with_context(|| format!("writing {name}.toml"))?
         );
-        write_atomic(&out.join("best.toml"), text.as_bytes())?;
-        // The tuned run, as `ppctl run best.toml` writes it.
+        write_atomic(&out.join(format!("{name}.toml")), text.as_bytes())?;
+        // The found run, as `ppctl run` writes it.
         let scenario = t.scenario(&b.point)?;
         let mut built = scenario.build()?;
         let measured = report::run(&scenario, &mut built)?;
         report::write(
-            &out.join("best"),
+            &out.join(name),
             &measured,
             None,
             &format!(
-                "{}: tuned",
+                "{}: {name}",
                 scenario.spec.name.as_deref().unwrap_or(&t.scenario_origin)
             ),
             plots,
@@ -265,7 +301,8 @@ fn convergence_figure(t: &Tune, evaluations: &tune::Evaluations, stem: &Path) ->
         .collect();
     let fig = Figure {
         title: Some(format!(
-            "Tuning {}: best so far\n{} dimensions · budget {} · seed {}",
+            "{} {}: best so far\n{} dimensions · budget {} · seed {}",
+            t.mode.section(),
             t.origin,
             t.dimensions.len(),
             t.budget,
@@ -292,16 +329,25 @@ fn convergence_figure(t: &Tune, evaluations: &tune::Evaluations, stem: &Path) ->
 /// `summary.md`.
 fn summary_md(t: &Tune, s: &Summary) -> String {
     let mut md = format!(
-        "# Tuning {}\n\nScenario `{}`; seed {}, budget {}, {} evaluations, {} feasible.\n\n",
-        s.tune, s.scenario, s.seed, s.budget, s.evaluations, s.feasible
+        "# ppctl {} {}\n\nScenario `{}`; seed {}, budget {}, {} evaluations",
+        t.mode.section(),
+        s.tune,
+        s.scenario,
+        s.seed,
+        s.budget,
+        s.evaluations,
     );
+    md += &match t.mode {
+        Mode::Tune => format!(", {} feasible.\n\n", s.feasible),
+        Mode::Falsify => ".\n\n".into(),
+    };
     let weights: Vec<String> = s
         .objective_weights
         .iter()
         .map(|(m, w)| format!("{w} × {m}"))
         .collect();
     md += &format!("Objective: {}.\n\n", weights.join(" + "));
-    if !s.feasible_found {
+    if t.mode == Mode::Tune && !s.feasible_found {
         md += "**No candidate met every constraint.** The best below is the least violating.\n\n";
     }
     md += "| key | min | max | scale | best |\n|---|---|---|---|---|\n";
@@ -318,11 +364,18 @@ fn summary_md(t: &Tune, s: &Summary) -> String {
         );
     }
     md += &format!(
-        "\nBest: evaluation {}, objective {}, outcome {}.\n\n| constraint | holds | margin |\n|---|---|---|\n",
+        "\n{}: evaluation {}, objective {}, outcome {}.\n",
+        match t.mode {
+            Mode::Tune => "Best",
+            Mode::Falsify => "Worst case (the smallest distance to a bound)",
+        },
         s.best.map_or("—".into(), |i| i.to_string()),
         s.objective.map_or("—".into(), |j| format!("{j:.6}")),
         s.outcome
     );
+    if !s.constraints.is_empty() {
+        md += "\n| constraint | holds | margin |\n|---|---|---|\n";
+    }
     for c in &s.constraints {
         md += &format!(
             "| {} | {} | {} |\n",
@@ -331,6 +384,10 @@ fn summary_md(t: &Tune, s: &Summary) -> String {
             c.margin.map_or("—".into(), |m| format!("{m:.6}"))
         );
     }
-    md += "\n`best.toml` runs unchanged with `ppctl run`; `best/` holds that run.\n";
+    let name = found(t.mode);
+    if let Some(v) = &s.verdict {
+        md += &format!("\nIts run: {}.\n", v.describe());
+    }
+    md += &format!("\n`{name}.toml` runs unchanged with `ppctl run`; `{name}/` holds that run.\n");
     md
 }

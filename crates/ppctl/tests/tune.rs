@@ -141,7 +141,7 @@ fn a_tuning_repeats_for_any_thread_count_and_resumes_to_the_same_result() {
     let other = tune(&file, &two, &["--resume", "--budget", "20"]);
     assert_eq!(other.status.code(), Some(2), "{}", text(&other));
     assert!(
-        text(&other).contains("holds another tuning"),
+        text(&other).contains("holds another search"),
         "{}",
         text(&other)
     );
@@ -253,5 +253,89 @@ fn bad_tune_files_exit_2_naming_the_key_before_any_run() {
             "{body}: nothing ran"
         );
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A falsify file in `dir` over the paper's case, varying `vary`.
+fn write_falsify(dir: &Path, vary: &str) -> PathBuf {
+    let text = format!(
+        "scenario = {:?}\n[falsify]\nseed = 1\nbudget = 8\n[falsify.vary]\n{vary}\n",
+        scenarios()
+            .join("paper-proposed.toml")
+            .display()
+            .to_string()
+    );
+    let path = dir.join("falsify.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn falsify(file: &Path, out: &Path) -> std::process::Output {
+    ppctl(&[
+        "falsify",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ])
+}
+
+#[test]
+fn falsify_finds_a_violation_in_a_box_that_holds_one_and_worst_toml_repeats_it() {
+    let dir = temp_dir("falsify", "found");
+    // Sampled at 30–60 Hz the paper's filters are marginal: the funnel is left near 13–15 s.
+    let file = write_falsify(&dir, "\"sampled.rate\" = { min = 30.0, max = 60.0 }");
+    let out = dir.join("out");
+    let o = falsify(&file, &out);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains("found a violation: stopped at t = "),
+        "{}",
+        text(&o)
+    );
+    let s: serde_json::Value = serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
+    assert!(s["objective"].as_f64().unwrap() <= 0.0, "{s}");
+    let ended = s["verdict"]["ended_at"].as_f64().unwrap();
+    // worst.toml runs unchanged and stops at the same instant.
+    let again = dir.join("again");
+    let r = ppctl(&[
+        "run",
+        out.join("worst.toml").to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert_eq!(r.status.code(), Some(1), "{}", text(&r));
+    let m: serde_json::Value = serde_json::from_str(&read(&again.join("metrics.json"))).unwrap();
+    assert_eq!(m["outcome"], "stopped");
+    assert_eq!(m["ended_at"].as_f64(), Some(ended));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn falsify_reports_the_smallest_distance_where_it_finds_no_violation() {
+    let dir = temp_dir("falsify", "none");
+    // ±5% of the arm's mass: the robustness study keeps the funnel over ±25%.
+    let file = write_falsify(&dir, "\"plant.mass\" = { min = 0.95, max = 1.05 }");
+    let out = dir.join("out");
+    let o = falsify(&file, &out);
+    assert!(o.status.success(), "{}", text(&o));
+    let s: serde_json::Value = serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
+    assert_eq!(s["outcome"], "kept");
+    let d = s["objective"].as_f64().unwrap();
+    assert!(
+        d > 0.0,
+        "the smallest distance seen, {d}, is inside the funnel"
+    );
+    assert!(s["values"]["plant.mass"].as_f64().is_some());
+    // A key of another table is refused as for a tuning: objective is not one of [falsify].
+    std::fs::write(
+        &file,
+        read(&file).replace("[falsify]\n", "[falsify]\nobjective = { iae = 1.0 }\n"),
+    )
+    .unwrap();
+    let bad = falsify(&file, &dir.join("bad"));
+    assert_eq!(bad.status.code(), Some(2), "{}", text(&bad));
+    assert!(text(&bad).contains("falsify.objective"), "{}", text(&bad));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -390,16 +390,20 @@ fn check_simulation(c: &mut Checker, ctx: &Context) {
             format!("must be at most simulation.duration = {}", f(duration)),
         );
     }
+    // A sampled run steps within each period and records at sample instants: its own checks
+    // (dt divides 1/rate, record_interval is a multiple of it) are in `check_sampling`, and
+    // it ends at the last sample, so the duration need not be a whole number of steps.
+    let sampled = ctx.num("sampled.rate").is_finite();
     match ctx.text("simulation.integrator") {
         "rk4" | "euler" if ok(dt) => {
-            if ok(record) && !whole_multiple(record, dt) {
+            if !sampled && ok(record) && !whole_multiple(record, dt) {
                 c.fail(
                     "simulation.record_interval",
                     f(record),
                     format!("must be a whole multiple of simulation.dt = {}", f(dt)),
                 );
             }
-            if ok(duration) && !whole_multiple(duration, dt) {
+            if !sampled && ok(duration) && !whole_multiple(duration, dt) {
                 c.fail(
                     "simulation.duration",
                     f(duration),

@@ -20,7 +20,7 @@
 use super::Tune;
 use crate::report;
 use crate::scenario::Problem;
-use ppctl_sim::closed_loop::Outcome;
+use ppctl_sim::closed_loop::{Outcome, Verdict};
 use ppctl_sim::metrics::Metrics;
 use serde::{Deserialize, Serialize};
 
@@ -144,8 +144,9 @@ pub struct Met {
 pub struct Evaluation {
     /// The values of the searched keys, in the dimensions' order.
     pub values: Vec<f64>,
-    /// How the run ended; `None` if it could not start.
-    pub outcome: Option<Outcome>,
+    /// How the run ended (`outcome`, `funnel_left_at`, `ended_at`, `stage`); `None` if it
+    /// could not start.
+    pub verdict: Option<Verdict>,
     /// The weighted sum of the objective's metrics (`None` if one is undefined or the run
     /// could not start).
     pub objective: Option<f64>,
@@ -162,6 +163,11 @@ pub struct Evaluation {
 }
 
 impl Evaluation {
+    /// How the run ended; `None` if it could not start.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.verdict.map(|v| v.outcome)
+    }
+
     /// The key the optimiser minimises (see the module docs).
     pub fn key(&self) -> f64 {
         match (self.feasible, self.objective) {
@@ -182,7 +188,7 @@ pub fn evaluate(tune: &Tune, point: &[f64]) -> Evaluation {
         .collect();
     let failed = |reason: String| Evaluation {
         values: values.clone(),
-        outcome: None,
+        verdict: None,
         objective: None,
         constraints: Vec::new(),
         // The largest finite number (a journal's JSON has no infinity): worse than any run's.
@@ -264,7 +270,7 @@ pub fn evaluate(tune: &Tune, point: &[f64]) -> Evaluation {
     let violation = constraints.iter().map(|c| c.violation).sum();
     Evaluation {
         values,
-        outcome: Some(r.verdict.outcome),
+        verdict: Some(r.verdict),
         objective,
         feasible: constraints.iter().all(|c| c.holds),
         constraints,

@@ -42,6 +42,37 @@ pub enum Scale {
     Log,
 }
 
+/// What a search is for: the same search over a scenario's keys, with two goals.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// `ppctl tune`: minimise the objective under the constraints (`[tune]`, its
+    /// `parameters`).
+    Tune,
+    /// `ppctl falsify`: the adversary, minimising the smallest distance of $e$ to a bound
+    /// (`min_funnel_distance`, at most 0 for a run that did not keep its funnel) over a box of
+    /// uncertain keys (`[falsify]`, its `vary`), with no constraint.
+    Falsify,
+}
+
+impl Mode {
+    /// The file's section: `tune` or `falsify`.
+    pub fn section(self) -> &'static str {
+        match self {
+            Mode::Tune => "tune",
+            Mode::Falsify => "falsify",
+        }
+    }
+
+    /// The section's table of searched keys: `parameters` or `vary`.
+    pub fn keys(self) -> &'static str {
+        match self {
+            Mode::Tune => "parameters",
+            Mode::Falsify => "vary",
+        }
+    }
+}
+
 /// One searched dimension: a number of the scenario, by its dotted path.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Dimension {
@@ -68,7 +99,9 @@ impl Dimension {
 /// A tuning problem, read and checked.
 #[derive(Debug, Clone)]
 pub struct Tune {
-    /// The tune file, for messages.
+    /// Tuning or falsification.
+    pub mode: Mode,
+    /// The tune (or falsify) file, for messages.
     pub origin: String,
     /// The scenario's file, for messages.
     pub scenario_origin: String,
@@ -96,17 +129,19 @@ impl Tune {
     /// Reads the tune file at `path`; `sets` override the scenario's keys and `budget` the
     /// file's `tune.budget`.
     pub fn load(
+        mode: Mode,
         path: &Path,
         sets: &[String],
         budget: Option<usize>,
     ) -> Result<Self, ScenarioError> {
         let (text, origin) = crate::scenario::read_text(path)?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Self::parse(&text, &origin, &dir, sets, budget)
+        Self::parse(mode, &text, &origin, &dir, sets, budget)
     }
 
     /// As [`load`](Self::load), from text; `dir` is where a relative scenario path starts.
     pub fn parse(
+        mode: Mode,
         text: &str,
         origin: &str,
         dir: &Path,
@@ -131,14 +166,15 @@ impl Tune {
                 message: "names the scenario to tune: scenario = \"path/to/scenario.toml\"".into(),
             }]));
         };
-        let tune = match file.remove("tune") {
+        let section = mode.section();
+        let tune = match file.remove(section) {
             None => toml::Table::new(),
             Some(toml::Value::Table(t)) => t,
             Some(other) => {
                 return Err(invalid(vec![Problem {
-                    key: "tune".into(),
+                    key: section.into(),
                     value: other.to_string(),
-                    message: "must be a table: [tune]".into(),
+                    message: format!("must be a table: [{section}]"),
                 }]))
             }
         };
@@ -146,7 +182,7 @@ impl Tune {
             problems.push(problem(
                 key,
                 String::new(),
-                "is not a key of a tune file (scenario, [tune])",
+                &format!("is not a key of this file (scenario, [{section}])"),
             ));
         }
         let scenario_path: PathBuf = dir.join(&path);
@@ -162,7 +198,7 @@ impl Tune {
             Some(toml::Value::Integer(i)) if *i >= 0 => *i as u64,
             Some(v) => {
                 problems.push(problem(
-                    "tune.seed",
+                    &format!("{section}.seed"),
                     v.to_string(),
                     "must be an integer >= 0",
                 ));
@@ -175,7 +211,7 @@ impl Tune {
             (None, Some(toml::Value::Integer(i))) if *i >= 1 => *i as usize,
             (None, Some(v)) => {
                 problems.push(problem(
-                    "tune.budget",
+                    &format!("{section}.budget"),
                     v.to_string(),
                     "must be an integer >= 1",
                 ));
@@ -189,12 +225,15 @@ impl Tune {
         let is_metric = |m: &str| Metrics::NAMES.contains(&m);
         let mut objective = BTreeMap::new();
         match tune.get("objective") {
+            _ if mode == Mode::Falsify => {
+                objective.insert("min_funnel_distance".to_string(), 1.0);
+            }
             None => {
                 objective.insert("iae".to_string(), 1.0);
             }
             Some(toml::Value::Table(t)) if !t.is_empty() => {
                 for (m, w) in t {
-                    let key = format!("tune.objective.{m}");
+                    let key = format!("{section}.objective.{m}");
                     match w.as_float().or(w.as_integer().map(|i| i as f64)) {
                         _ if !is_metric(m) => problems.push(problem(
                             &key,
@@ -213,7 +252,7 @@ impl Tune {
                 }
             }
             Some(v) => problems.push(problem(
-                "tune.objective",
+                &format!("{section}.objective"),
                 v.to_string(),
                 "must be a table of weights by metric: { iae = 1.0, peak_abs_u = 0.01 }",
             )),
@@ -221,17 +260,17 @@ impl Tune {
         let resolved = nominal.resolved_tree();
         let rows = of_scenario(&resolved);
         let mut dimensions = Vec::new();
-        if let Some(params) = tune.get("parameters") {
+        let keys_at = format!("{section}.{}", mode.keys());
+        if let Some(params) = tune.get(mode.keys()) {
             let Some(params) = params.as_table() else {
                 return Err(invalid(vec![Problem {
-                    key: "tune.parameters".into(),
+                    key: keys_at,
                     value: params.to_string(),
-                    message: "must be a table: [tune.parameters] with \"key\" = { min, max }"
-                        .into(),
+                    message: "must be a table of \"key\" = { min, max }".into(),
                 }]));
             };
             for (key, bounds) in params {
-                match dimensions_of(key, bounds, &resolved, &rows) {
+                match dimensions_of(&keys_at, key, bounds, &resolved, &rows) {
                     Ok(mut d) => dimensions.append(&mut d),
                     Err(p) => problems.push(p),
                 }
@@ -239,25 +278,33 @@ impl Tune {
         }
         if dimensions.is_empty() && problems.is_empty() {
             problems.push(problem(
-                "tune.parameters",
+                &keys_at,
                 "{}".into(),
-                "names no key to tune: [tune.parameters] \"controller.k\" = { min = 1.0, max = 10.0 }",
+                &format!(
+                    "names no key to search: [{keys_at}] \"controller.k\" = {{ min = 1.0, max = 10.0 }}"
+                ),
             ));
         }
-        let constraints = match evaluate::constraints(tune.get("constraints")) {
-            Ok(c) => c,
-            Err(mut p) => {
-                problems.append(&mut p);
-                Vec::new()
-            }
+        let constraints = match mode {
+            Mode::Falsify => Vec::new(),
+            Mode::Tune => match evaluate::constraints(tune.get("constraints")) {
+                Ok(c) => c,
+                Err(mut p) => {
+                    problems.append(&mut p);
+                    Vec::new()
+                }
+            },
+        };
+        let allowed: &[&str] = match mode {
+            Mode::Tune => &["seed", "budget", "objective", "parameters", "constraints"],
+            Mode::Falsify => &["seed", "budget", "vary"],
         };
         for key in tune.keys() {
-            if !["seed", "budget", "objective", "parameters", "constraints"].contains(&key.as_str())
-            {
+            if !allowed.contains(&key.as_str()) {
                 problems.push(problem(
-                    &format!("tune.{key}"),
+                    &format!("{section}.{key}"),
                     String::new(),
-                    "is not a key of [tune] (seed, budget, objective, parameters, constraints)",
+                    &format!("is not a key of [{section}] ({})", allowed.join(", ")),
                 ));
             }
         }
@@ -265,6 +312,7 @@ impl Tune {
             return Err(invalid(problems));
         }
         let tune = Self {
+            mode,
             origin: origin.to_string(),
             scenario_origin,
             base,
@@ -321,15 +369,17 @@ impl Tune {
     }
 }
 
-/// The dimensions of `[tune.parameters]` entry `key = bounds`: one, or one per entry of an
-/// array; bounds from the entry, else the key's allowed range.
+/// The dimensions of entry `key = bounds` of the table `table` (`tune.parameters`,
+/// `falsify.vary`): one, or one per entry of an array; bounds from the entry, else the key's
+/// allowed range.
 fn dimensions_of(
+    table: &str,
     key: &str,
     bounds: &toml::Value,
     resolved: &toml::Table,
     rows: &[crate::scenario::keys::KeyRow],
 ) -> Result<Vec<Dimension>, Problem> {
-    let at = format!("tune.parameters.\"{key}\"");
+    let at = format!("{table}.\"{key}\"");
     let fail = |value: String, message: String| Problem {
         key: at.clone(),
         value,
@@ -354,10 +404,17 @@ fn dimensions_of(
         Some((head, i)) if i.parse::<usize>().is_ok() => (head, i.parse::<usize>().ok()),
         _ => (key, None),
     };
-    let row = rows.iter().find(|r| r.key == table_key);
     let value = crate::scenario::key::at(resolved, table_key);
+    // A key of a table the scenario does not have (`sampled.rate` of a continuous one) is
+    // searched too, where the table of every key knows it as a number: setting it adds it.
+    let every = crate::scenario::keys::every_key();
+    let absent_number = every
+        .iter()
+        .find(|r| value.is_none() && index.is_none() && r.key == table_key && r.ty == "number");
+    let row = rows.iter().find(|r| r.key == table_key).or(absent_number);
     let number = |v: &toml::Value| v.as_float().or(v.as_integer().map(|i| i as f64));
     let entries: Vec<String> = match (value, index) {
+        (None, _) if absent_number.is_some() => vec![key.to_string()],
         (None, _) => {
             let names: Vec<&str> = rows.iter().map(|r| r.key.as_str()).collect();
             let hint = crate::scenario::nearest(table_key, names)
@@ -501,7 +558,7 @@ mod tests {
     fn scored(feasible: bool, objective: Option<f64>, violation: f64) -> Evaluation {
         Evaluation {
             values: Vec::new(),
-            outcome: None,
+            verdict: None,
             objective,
             constraints: Vec::new(),
             violation,

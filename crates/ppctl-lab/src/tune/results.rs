@@ -75,7 +75,7 @@ pub fn evaluations_table(tune: &Tune, evaluations: &Evaluations) -> Result<Table
         Column::Str(
             evaluations
                 .iter()
-                .map(|e| crate::study::outcome_name(e.value.outcome).to_string())
+                .map(|e| crate::study::outcome_name(e.value.outcome()).to_string())
                 .collect(),
         ),
     )?;
@@ -133,6 +133,8 @@ pub struct Summary {
     pub constraints: Vec<ConstraintSummary>,
     /// Its outcome.
     pub outcome: &'static str,
+    /// Its outcome with when it left its funnel or stopped.
+    pub verdict: Option<ppctl_sim::closed_loop::Verdict>,
 }
 
 /// The summary of `evaluations`.
@@ -169,7 +171,8 @@ pub fn summary(tune: &Tune, evaluations: &Evaluations) -> Summary {
                 })
                 .collect()
         }),
-        outcome: crate::study::outcome_name(b.and_then(|b| b.value.outcome)),
+        outcome: crate::study::outcome_name(b.and_then(|b| b.value.outcome())),
+        verdict: b.and_then(|b| b.value.verdict),
     }
 }
 

@@ -62,7 +62,7 @@ impl std::fmt::Display for Outcome {
 }
 
 /// A run's outcome with the instants and the funnel that decided it.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Verdict {
     /// The outcome.
     pub outcome: Outcome,
@@ -76,7 +76,7 @@ pub struct Verdict {
     pub stage: Option<usize>,
     /// For `stopped`: the signed distance $\min(q - \underline b, \overline b - q)$ of the
     /// quantity $q$ that stopped the law to its bounds at that instant ($\le 0$).
-    #[serde(skip)]
+    #[serde(skip, default)]
     pub violation: Option<Violation>,
 }
 
