@@ -140,6 +140,17 @@ pub fn search(o: &Options) -> Result<()> {
     write_results(&t, &evaluations, o.out, o.plots)?;
     let s = summary(&t, &evaluations);
     let best = s.best.map_or("none".into(), |i| format!("evaluation {i}"));
+    if s.verdict.is_none() {
+        // Not one candidate ran: its values made every scenario invalid.
+        let reason = evaluations
+            .first()
+            .and_then(|e| e.value.reason.clone())
+            .unwrap_or_default();
+        bail!(
+            "no candidate could run in {} evaluations (the first: {reason})",
+            s.evaluations
+        );
+    }
     if o.mode == Mode::Falsify {
         let values: Vec<String> = s.values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
         let verdict = s.verdict.as_ref();
