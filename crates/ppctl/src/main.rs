@@ -25,6 +25,46 @@ fn stop_on_ctrl_c() -> &'static std::sync::atomic::AtomicBool {
     &STOP
 }
 
+/// The arguments of `ppctl tune` and `ppctl falsify`: one search, two goals.
+#[derive(Debug, clap::Args)]
+struct SearchArgs {
+    /// The tune or falsify file (TOML: `scenario = "…"` and `[tune]` or `[falsify]`).
+    file: PathBuf,
+    /// Output directory (default: `tuning/out/<file stem>`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: every core).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    /// Complete the search in `--out` from its journal.
+    #[arg(long)]
+    resume: bool,
+    /// Evaluations of a candidate (replaces the file's `budget`).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    budget: Option<u64>,
+    /// Override a key of the scenario (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+    /// Write no figures.
+    #[arg(long)]
+    no_plots: bool,
+}
+
+/// Runs `ppctl tune` or `ppctl falsify`.
+fn search(mode: ppctl_lab::tune::Mode, a: &SearchArgs) -> anyhow::Result<()> {
+    let out = a.out.clone().unwrap_or_else(|| tune::default_out(&a.file));
+    tune::search(&tune::Options {
+        mode,
+        path: &a.file,
+        out: &out,
+        threads: a.threads.map(usize::from),
+        resume: a.resume,
+        budget: a.budget.map(|b| b as usize),
+        plots: !a.no_plots,
+        sets: &a.sets,
+    })
+}
+
 /// Prescribed-performance control of uncertain nonlinear systems.
 #[derive(Debug, Parser)]
 #[command(name = "ppctl", version, about)]
@@ -128,52 +168,10 @@ enum Command {
     },
     /// Tune a scenario's keys: CMA-ES minimises weighted metrics under constraints
     /// (docs/tuning.md); best.toml, evaluations.csv/parquet, summary.md/json, figures.
-    Tune {
-        /// The tune file (TOML: `scenario = "…"` and `[tune]`).
-        file: PathBuf,
-        /// Output directory (default: `tuning/out/<file stem>`).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Worker threads (default: every core).
-        #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
-        threads: Option<u16>,
-        /// Complete the tuning in `--out` from its journal.
-        #[arg(long)]
-        resume: bool,
-        /// Evaluations of a candidate (replaces `tune.budget`).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-        budget: Option<u64>,
-        /// Override a key of the scenario (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        sets: Vec<String>,
-        /// Write no figures.
-        #[arg(long)]
-        no_plots: bool,
-    },
+    Tune(SearchArgs),
     /// The adversary: search a box of uncertain keys for a case that makes the controller leave
     /// its funnel (docs/tuning.md); worst.toml, evaluations, summary. Exit 1 if one is found.
-    Falsify {
-        /// The falsify file (TOML: `scenario = "…"` and `[falsify]` with `vary`).
-        file: PathBuf,
-        /// Output directory (default: `tuning/out/<file stem>`).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Worker threads (default: every core).
-        #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
-        threads: Option<u16>,
-        /// Complete the search in `--out` from its journal.
-        #[arg(long)]
-        resume: bool,
-        /// Evaluations of a candidate (replaces `falsify.budget`).
-        #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-        budget: Option<u64>,
-        /// Override a key of the scenario (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        sets: Vec<String>,
-        /// Write no figures.
-        #[arg(long)]
-        no_plots: bool,
-    },
+    Falsify(SearchArgs),
     /// List every key a scenario reads — type, default or rule, resolved value, allowed range,
     /// meaning — or, without a scenario, every key of every kind.
     Keys {
@@ -242,41 +240,8 @@ fn main() -> ExitCode {
             verify.then_some(*verify_threshold),
         ),
         Command::Check { scenario, sets } => run::check(scenario, sets),
-        Command::Tune {
-            file,
-            out,
-            threads,
-            resume,
-            budget,
-            sets,
-            no_plots,
-        }
-        | Command::Falsify {
-            file,
-            out,
-            threads,
-            resume,
-            budget,
-            sets,
-            no_plots,
-        } => {
-            let mode = if matches!(cli.command, Command::Tune { .. }) {
-                ppctl_lab::tune::Mode::Tune
-            } else {
-                ppctl_lab::tune::Mode::Falsify
-            };
-            let out = out.clone().unwrap_or_else(|| tune::default_out(file));
-            tune::search(&tune::Options {
-                mode,
-                path: file,
-                out: &out,
-                threads: threads.map(usize::from),
-                resume: *resume,
-                budget: budget.map(|b| b as usize),
-                plots: !no_plots,
-                sets,
-            })
-        }
+        Command::Tune(a) => search(ppctl_lab::tune::Mode::Tune, a),
+        Command::Falsify(a) => search(ppctl_lab::tune::Mode::Falsify, a),
         Command::Keys {
             scenario,
             sets,
