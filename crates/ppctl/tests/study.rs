@@ -137,6 +137,18 @@ fn a_study_writes_its_results_the_same_for_any_thread_count() {
     assert!(text(&resumed).contains("0 to run"), "{}", text(&resumed));
 }
 
+/// A study of 40 runs of about a tenth of a second each, so that a kill or a Ctrl-C lands in
+/// the middle.
+fn slow_study(dir: &Path) -> PathBuf {
+    write_study_dt(
+        dir,
+        6.0,
+        1e-4,
+        40,
+        "\"plant.mass\" = { uniform = [0.8, 1.2] }",
+    )
+}
+
 /// The runs in a journal.
 fn lines(p: &Path) -> usize {
     std::fs::read_to_string(p).map_or(0, |t| t.lines().count())
@@ -172,14 +184,7 @@ fn start_study(study: &Path, out: &Path, runs: usize) -> std::process::Child {
 #[test]
 fn a_killed_study_resumes_to_the_uninterrupted_result() {
     let dir = temp_dir("kill");
-    // About a tenth of a second a run, so that the kill lands in the middle.
-    let study = write_study_dt(
-        &dir,
-        6.0,
-        1e-4,
-        40,
-        "\"plant.mass\" = { uniform = [0.8, 1.2] }",
-    );
+    let study = slow_study(&dir);
     let (whole, killed) = (dir.join("whole"), dir.join("killed"));
     let o = run(&[
         "study",
@@ -519,13 +524,7 @@ fn a_controller_axis_gets_figures_a_controller_and_counts_kept_runs() {
 #[test]
 fn ctrl_c_keeps_the_finished_runs_and_says_how_to_resume() {
     let dir = temp_dir("sigint");
-    let study = write_study_dt(
-        &dir,
-        6.0,
-        1e-4,
-        40,
-        "\"plant.mass\" = { uniform = [0.8, 1.2] }",
-    );
+    let study = slow_study(&dir);
     let out = dir.join("out");
     let child = start_study(&study, &out, 2);
     let journal = out.join("runs.jsonl");
