@@ -56,7 +56,7 @@ fn project(x: &DVector<f64>) -> (Vec<f64>, f64) {
 }
 
 /// Minimises `objective` over the unit box of dimension `dim` with about `budget` evaluations,
-/// seeded by `seed`; `objective(point)` returns its value and the key to minimise (finite;
+/// seeded by `seed`, from at least `starts` starting points; `objective(point)` returns its value and the key to minimise (finite;
 /// a non-finite key is taken as the worst). `known` holds values evaluated before (by point),
 /// which are not evaluated again. Returns every evaluation in the order asked.
 ///
@@ -66,6 +66,7 @@ pub fn minimise<T, F>(
     dim: usize,
     budget: usize,
     seed: u64,
+    starts: usize,
     known: Vec<(Vec<f64>, T, f64)>,
     objective: F,
 ) -> Vec<Evaluated<T>>
@@ -99,7 +100,7 @@ where
         };
         finite(key) + outside
     };
-    restarter(dim, budget, seed).run_parallel(|| &evaluate);
+    restarter(dim, budget, seed, starts).run_parallel(|| &evaluate);
     // Second pass: the same search, in order, from the cache.
     let order: Mutex<Vec<Evaluated<T>>> = Mutex::new(Vec::new());
     let replay = |x: &DVector<f64>| -> f64 {
@@ -120,16 +121,23 @@ where
         });
         finite(key) + outside
     };
-    restarter(dim, budget, seed).run(|| replay);
+    restarter(dim, budget, seed, starts).run(|| replay);
     order.into_inner().unwrap_or_default()
 }
 
 /// BIPOP restarts from uniform starting means in the box (the crate's defaults: a first step of
-/// a fifth of the box, growing populations alternating with small local runs).
-fn restarter(dim: usize, budget: usize, seed: u64) -> cmaes::restart::Restarter {
-    RestartOptions::new(dim, 0.0..=1.0, RestartStrategy::BIPOP(Default::default()))
+/// a fifth of the box, growing populations alternating with small local runs), each capped at
+/// `budget / starts` evaluations when `starts > 1`.
+fn restarter(dim: usize, budget: usize, seed: u64, starts: usize) -> cmaes::restart::Restarter {
+    let options = RestartOptions::new(dim, 0.0..=1.0, RestartStrategy::BIPOP(Default::default()))
         .max_function_evals(budget)
-        .seed(seed)
+        .seed(seed);
+    let options = if starts > 1 {
+        options.max_function_evals_per_run(budget.div_ceil(starts).max(1))
+    } else {
+        options
+    };
+    options
         .build()
         .expect("the options are valid for any dim > 0")
 }
@@ -159,7 +167,7 @@ mod tests {
 
     #[test]
     fn finds_the_minimum_of_standard_functions_inside_the_box() {
-        let e = minimise(4, 2000, 1, Vec::new(), sphere);
+        let e = minimise(4, 2000, 1, 1, Vec::new(), sphere);
         let b = best(&e);
         assert!(b.key < 1e-8, "sphere: {} at {:?}", b.key, b.point);
         assert!(
@@ -167,7 +175,7 @@ mod tests {
             "{:?}",
             b.point
         );
-        let e = minimise(2, 3000, 2, Vec::new(), rosenbrock);
+        let e = minimise(2, 3000, 2, 1, Vec::new(), rosenbrock);
         let b = best(&e);
         assert!(b.key < 1e-6, "rosenbrock: {} at {:?}", b.key, b.point);
         assert!(
@@ -181,7 +189,7 @@ mod tests {
     #[test]
     fn every_point_lies_in_the_box_even_when_the_minimum_is_outside() {
         // Minimum at x = 1.5 in every coordinate: the search presses on the face x = 1.
-        let e = minimise(3, 600, 3, Vec::new(), |x: &[f64]| {
+        let e = minimise(3, 600, 3, 1, Vec::new(), |x: &[f64]| {
             ((), x.iter().map(|v| (v - 1.5).powi(2)).sum())
         });
         assert!(e
@@ -198,7 +206,7 @@ mod tests {
                 .num_threads(threads)
                 .build()
                 .unwrap()
-                .install(|| minimise(3, 300, seed, Vec::new(), rosenbrock))
+                .install(|| minimise(3, 300, seed, 1, Vec::new(), rosenbrock))
         };
         let one = run(1, 7);
         assert_eq!(
@@ -211,15 +219,38 @@ mod tests {
     }
 
     #[test]
+    fn several_starts_search_several_basins() {
+        // Two basins in 2-d, around (0.1, 0.1) and (0.9, 0.9), the second the deeper.
+        let basins = |x: &[f64]| {
+            let d = |c: f64| x.iter().map(|v| (v - c).powi(2)).sum::<f64>();
+            ((), d(0.1).min(d(0.9) - 0.05))
+        };
+        let near = |e: &[Evaluated<()>], c: f64| {
+            e.iter()
+                .filter(|ev| ev.point.iter().all(|v| (v - c).abs() < 0.05))
+                .count()
+        };
+        let e = minimise(2, 400, 1, 4, Vec::new(), basins);
+        assert_eq!(e.len(), 400);
+        assert!(
+            near(&e, 0.1) > 0 && near(&e, 0.9) > 0,
+            "{} near the first basin, {} near the second",
+            near(&e, 0.1),
+            near(&e, 0.9)
+        );
+        assert!(best(&e).key < -0.049, "{}", best(&e).key);
+    }
+
+    #[test]
     fn known_values_are_not_evaluated_again_and_resume_to_the_same_search() {
-        let whole = minimise(2, 200, 5, Vec::new(), rosenbrock);
+        let whole = minimise(2, 200, 5, 1, Vec::new(), rosenbrock);
         // As if interrupted after 60 evaluations: those come from the file.
         let known: Vec<(Vec<f64>, (), f64)> = whole[..60]
             .iter()
             .map(|e| (e.point.clone(), (), e.key))
             .collect();
         let calls = std::sync::atomic::AtomicUsize::new(0);
-        let resumed = minimise(2, 200, 5, known, |x: &[f64]| {
+        let resumed = minimise(2, 200, 5, 1, known, |x: &[f64]| {
             calls.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             rosenbrock(x)
         });

@@ -89,9 +89,13 @@ pub fn search(o: &Options) -> Result<()> {
     let journal_path = o.out.join("evaluations.jsonl");
     let known = prepare_folder(o, &manifest, &journal_path)?;
     eprintln!(
-        "{}: {} dimensions, budget {} ({} evaluated before)",
+        "{}: {} dimensions{}, budget {} ({} evaluated before)",
         o.path.display(),
         t.dimensions.len(),
+        t.samples.as_ref().map_or(String::new(), |m| format!(
+            ", {} samples each",
+            m.points.len()
+        )),
         t.budget,
         known.len()
     );
@@ -269,8 +273,15 @@ fn write_results(t: &Tune, evaluations: &tune::Evaluations, out: &Path, plots: b
     if let Some(b) = tune::best(evaluations).filter(|b| b.value.verdict.is_some()) {
         let name = found(t.mode);
         let tree = t.tree_of(&b.point)?;
+        let over = t.samples.as_ref().map_or(String::new(), |m| {
+            format!(
+                "\n# over {} samples of {}; this is its nominal scenario",
+                m.points.len(),
+                m.origin
+            )
+        });
         let text = format!(
-            "# Found by `ppctl {} {}` (evaluation {} of {}): {}\n{}",
+            "# Found by `ppctl {} {}` (evaluation {} of {}): {}{over}\n{}",
             t.mode.section(),
             t.origin,
             s.best.unwrap_or(0),
@@ -339,11 +350,24 @@ fn convergence_figure(t: &Tune, evaluations: &tune::Evaluations, stem: &Path) ->
 
 /// `summary.md`.
 fn summary_md(t: &Tune, s: &Summary) -> String {
+    let over = match (&t.samples, &t.study) {
+        (None, None) => format!("Scenario `{}`", s.scenario),
+        (None, Some(study)) => format!(
+            "Scenario `{}` as study `{study}` runs it, over the supports of the study's axes",
+            s.scenario
+        ),
+        (Some(m), _) => format!(
+            "Study `{}`: every candidate on the same {} samples, objective aggregated by {}; \
+             a constraint holds only if it holds in every sample",
+            m.origin,
+            m.points.len(),
+            m.aggregate.name()
+        ),
+    };
     let mut md = format!(
-        "# ppctl {} {}\n\nScenario `{}`; seed {}, budget {}, {} evaluations",
+        "# ppctl {} {}\n\n{over}; seed {}, budget {}, {} evaluations",
         t.mode.section(),
         s.tune,
-        s.scenario,
         s.seed,
         s.budget,
         s.evaluations,
@@ -396,8 +420,18 @@ fn summary_md(t: &Tune, s: &Summary) -> String {
         );
     }
     let name = found(t.mode);
-    if let Some(v) = &s.verdict {
-        md += &format!("\nIts run: {}.\n", v.describe());
+    match (&s.verdict, s.study.as_ref().and_then(|m| m.samples)) {
+        (Some(v), Some(n)) => {
+            md += &format!(
+                "\nIts samples: {} of {} kept the funnel; the worst (run {} of the study): {}.\n",
+                n.kept,
+                n.runs,
+                n.worst,
+                v.describe()
+            );
+        }
+        (Some(v), None) => md += &format!("\nIts run: {}.\n", v.describe()),
+        _ => {}
     }
     md += &format!("\n`{name}.toml` runs unchanged with `ppctl run`; `{name}/` holds that run.\n");
     md

@@ -328,6 +328,19 @@ fn falsify_reports_the_smallest_distance_where_it_finds_no_violation() {
         "the smallest distance seen, {d}, is inside the funnel"
     );
     assert!(s["values"]["plant.mass"].as_f64().is_some());
+    // A grid over the same box finds no violation either.
+    for mass in [0.95, 0.975, 1.0, 1.025, 1.05] {
+        let r = ppctl(&[
+            "run",
+            scenarios().join("paper-proposed.toml").to_str().unwrap(),
+            "--out",
+            dir.join(format!("grid-{mass}")).to_str().unwrap(),
+            "--no-plots",
+            "--set",
+            &format!("plant.mass={mass}"),
+        ]);
+        assert!(r.status.success(), "mass {mass}: {}", text(&r));
+    }
     // A key of another table is refused as for a tuning: objective is not one of [falsify].
     std::fs::write(
         &file,
@@ -337,5 +350,58 @@ fn falsify_reports_the_smallest_distance_where_it_finds_no_violation() {
     let bad = falsify(&file, &dir.join("bad"));
     assert_eq!(bad.status.code(), Some(2), "{}", text(&bad));
     assert!(text(&bad).contains("falsify.objective"), "{}", text(&bad));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_robust_tuning_runs_every_candidate_on_the_studys_samples() {
+    let dir = temp_dir("tune", "study");
+    let study = format!(
+        "scenario = {:?}\n[study]\nseed = 2\nruns = 3\n\
+         set = [\"simulation.duration=2\"]\n\
+         [study.vary]\n\"actuator.right\" = {{ uniform = [0.3, 0.7] }}\n",
+        scenarios()
+            .join("third-order-chain.toml")
+            .display()
+            .to_string()
+    );
+    std::fs::write(dir.join("study.toml"), study).unwrap();
+    let file = dir.join("tune.toml");
+    std::fs::write(
+        &file,
+        "study = \"study.toml\"\n[tune]\nbudget = 6\naggregate = \"worst\"\n\
+         [tune.parameters]\n\"controller.k.0\" = { min = 0.5, max = 20.0, scale = \"log\" }\n",
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = ppctl(&[
+        "tune",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let s: serde_json::Value = serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
+    assert_eq!(s["study"]["aggregate"], "worst");
+    assert_eq!(s["study"]["samples"]["runs"], 3);
+    let csv = read(&out.join("evaluations.csv"));
+    assert!(csv
+        .lines()
+        .next()
+        .unwrap()
+        .contains(",samples,samples_kept,worst_run,"));
+    assert!(read(&out.join("summary.md")).contains("every candidate on the same 3 samples"));
+    // best.toml is the nominal scenario with the tuned gain, and runs unchanged.
+    let best = read(&out.join("best.toml"));
+    assert!(best.contains("over 3 samples of"), "{best}");
+    let r = ppctl(&[
+        "run",
+        out.join("best.toml").to_str().unwrap(),
+        "--out",
+        dir.join("again").to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(r.status.success(), "{}", text(&r));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -297,6 +297,20 @@ impl Study {
         values: &[(&str, &toml::Value)],
         noise_seed: Option<u64>,
     ) -> Result<(Scenario, Built), ScenarioError> {
+        let tree = self.tree_with(values, noise_seed)?;
+        let scenario = Scenario::from_tree(tree, &self.scenario_origin)?;
+        let built = scenario.build()?;
+        Ok((scenario, built))
+    }
+
+    /// The scenario's tree with `values` applied as a run applies them (by key; `controller`
+    /// names a `[controllers.*]` table), and the noise's seed: a scenario file of its own, which
+    /// `ppctl run` runs as the study runs it.
+    pub fn tree_with(
+        &self,
+        values: &[(&str, &toml::Value)],
+        noise_seed: Option<u64>,
+    ) -> Result<toml::Table, ScenarioError> {
         let invalid = |problems: Vec<Problem>| ScenarioError::Invalid {
             file: self.scenario_origin.clone(),
             problems,
@@ -316,9 +330,21 @@ impl Study {
             let seed = toml::Value::Integer(seed as i64);
             set_value(&mut tree, "sampled.seed", Some(seed)).map_err(|p| invalid(vec![p]))?;
         }
-        let scenario = Scenario::from_tree(tree, &self.scenario_origin)?;
-        let built = scenario.build()?;
-        Ok((scenario, built))
+        Ok(tree)
+    }
+
+    /// The study with `extra` overrides after its own, applied to every run (the nominal `ts`,
+    /// `slope` and funnel the controllers take resolved again): a tuning's candidate over the
+    /// study's samples.
+    pub fn with_sets(&self, extra: &[String]) -> Result<Self, ScenarioError> {
+        let mut study = self.clone();
+        study.sets.extend(extra.iter().cloned());
+        study.nominal =
+            nominal(&study.base, &study.sets).map_err(|problems| ScenarioError::Invalid {
+                file: self.scenario_origin.clone(),
+                problems,
+            })?;
+        Ok(study)
     }
 
     /// Run `values`' `[controller]` table, by [`table_for`]: the controller axis's table, or

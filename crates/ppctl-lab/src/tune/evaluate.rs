@@ -158,8 +158,11 @@ pub struct Evaluation {
     pub feasible: bool,
     /// Why the run stopped early or could not start.
     pub reason: Option<String>,
-    /// Its metrics, judged by the outcome.
+    /// Its metrics, judged by the outcome (of the worst sample, over a study's samples).
     pub metrics: Option<Metrics>,
+    /// Over a study's samples: how many, how many kept the funnel, the worst.
+    #[serde(default)]
+    pub samples: Option<SampleRuns>,
 }
 
 impl Evaluation {
@@ -178,7 +181,36 @@ impl Evaluation {
     }
 }
 
-/// Runs candidate `point` of `tune` and scores it.
+/// How many of a study's samples a candidate ran on, and which was the worst.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SampleRuns {
+    /// Samples run.
+    pub runs: usize,
+    /// Of them, those that kept the funnel.
+    pub kept: usize,
+    /// The study's run index of the worst sample (the largest violation, then the largest
+    /// objective): the one whose verdict and metrics the evaluation reports.
+    pub worst: u64,
+}
+
+/// One run of a candidate, scored.
+struct Scored {
+    verdict: Verdict,
+    objective: Option<f64>,
+    constraints: Vec<Met>,
+    reason: Option<String>,
+    metrics: Option<Metrics>,
+}
+
+impl Scored {
+    fn violation(&self) -> f64 {
+        self.constraints.iter().map(|c| c.violation).sum()
+    }
+}
+
+/// Runs candidate `point` of `tune` and scores it: on the scenario, or on each of the study's
+/// samples, aggregated ([`Aggregate`](super::Aggregate)); a constraint holds only if it holds in
+/// every sample.
 pub fn evaluate(tune: &Tune, point: &[f64]) -> Evaluation {
     let values: Vec<f64> = tune
         .dimensions
@@ -196,20 +228,111 @@ pub fn evaluate(tune: &Tune, point: &[f64]) -> Evaluation {
         feasible: false,
         reason: Some(reason),
         metrics: None,
+        samples: None,
     };
-    let scenario = match tune.scenario(point) {
+    let Some(samples) = &tune.samples else {
+        return match tune.scenario(point).and_then(|s| {
+            let built = s.build()?;
+            Ok((s, built))
+        }) {
+            Ok((scenario, mut built)) => match report::run(&scenario, &mut built) {
+                Ok(m) => one(values, score(tune, &m.report)),
+                Err(e) => failed(e.to_string()),
+            },
+            Err(e) => failed(e.to_string()),
+        };
+    };
+    use rayon::prelude::*;
+    let study = match samples.study.with_sets(&tune.sets_of(point)) {
         Ok(s) => s,
         Err(e) => return failed(e.to_string()),
     };
-    let mut built = match scenario.build() {
-        Ok(b) => b,
-        Err(e) => return failed(e.to_string()),
-    };
-    let measured = match report::run(&scenario, &mut built) {
-        Ok(m) => m,
-        Err(e) => return failed(e.to_string()),
-    };
-    let r = &measured.report;
+    let scored: Result<Vec<(u64, Scored)>, String> = samples
+        .points
+        .par_iter()
+        .map(|p| {
+            let (scenario, mut built) = study
+                .scenario(p)
+                .map_err(|e| format!("sample (run {}): {e}", p.index))?;
+            let m = report::run(&scenario, &mut built)
+                .map_err(|e| format!("sample (run {}): {e}", p.index))?;
+            Ok((p.index, score(tune, &m.report)))
+        })
+        .collect();
+    match scored {
+        Ok(scored) => aggregate(values, samples.aggregate, scored),
+        Err(reason) => failed(reason),
+    }
+}
+
+/// A candidate of one run.
+fn one(values: Vec<f64>, s: Scored) -> Evaluation {
+    Evaluation {
+        values,
+        verdict: Some(s.verdict),
+        objective: s.objective,
+        feasible: s.constraints.iter().all(|c| c.holds),
+        violation: s.violation(),
+        constraints: s.constraints,
+        reason: s.reason,
+        metrics: s.metrics,
+        samples: None,
+    }
+}
+
+/// A candidate of several runs (at least one): the objective aggregated, each constraint met
+/// when met in every run (its margin the smallest, its violation the mean), the worst run's
+/// verdict and metrics.
+fn aggregate(values: Vec<f64>, how: super::Aggregate, runs: Vec<(u64, Scored)>) -> Evaluation {
+    let objectives: Option<Vec<f64>> = runs.iter().map(|(_, s)| s.objective).collect();
+    let n = runs.len() as f64;
+    let constraints: Vec<Met> = (0..runs[0].1.constraints.len())
+        .map(|i| {
+            let each = || runs.iter().map(move |(_, s)| &s.constraints[i]);
+            Met {
+                name: runs[0].1.constraints[i].name.clone(),
+                holds: each().all(|c| c.holds),
+                margin: each().filter_map(|c| c.margin).reduce(f64::min),
+                violation: each().map(|c| c.violation).sum::<f64>() / n,
+            }
+        })
+        .collect();
+    let kept = runs
+        .iter()
+        .filter(|(_, s)| s.verdict.outcome == Outcome::Kept)
+        .count();
+    let worse = |s: &Scored| (s.violation(), s.objective.unwrap_or(f64::INFINITY));
+    let (worst, w) = runs
+        .iter()
+        .reduce(|a, b| {
+            let (va, ja) = worse(&a.1);
+            let (vb, jb) = worse(&b.1);
+            if vb.total_cmp(&va).then(jb.total_cmp(&ja)).is_gt() {
+                b
+            } else {
+                a
+            }
+        })
+        .expect("at least one sample");
+    Evaluation {
+        values,
+        verdict: Some(w.verdict),
+        objective: objectives.map(|mut j| how.of(&mut j)),
+        feasible: constraints.iter().all(|c| c.holds),
+        violation: constraints.iter().map(|c| c.violation).sum(),
+        constraints,
+        reason: w.reason.clone(),
+        metrics: w.metrics,
+        samples: Some(SampleRuns {
+            runs: runs.len(),
+            kept,
+            worst: *worst,
+        }),
+    }
+}
+
+/// A run's objective and constraints.
+fn score(tune: &Tune, r: &report::RunReport) -> Scored {
     let metrics = r.metrics;
     let get = |name: &str| metrics.as_ref().and_then(|m| m.get(name));
     let objective = tune
@@ -267,15 +390,92 @@ pub fn evaluate(tune: &Tune, point: &[f64]) -> Evaluation {
             }
         })
         .collect();
-    let violation = constraints.iter().map(|c| c.violation).sum();
-    Evaluation {
-        values,
-        verdict: Some(r.verdict),
+    Scored {
+        verdict: r.verdict,
         objective,
-        feasible: constraints.iter().all(|c| c.holds),
         constraints,
-        violation,
         reason: r.reason.clone(),
         metrics,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tune::Aggregate;
+
+    fn run(outcome: Outcome, objective: f64, margin: f64) -> Scored {
+        let holds = outcome == Outcome::Kept;
+        Scored {
+            verdict: Verdict {
+                outcome,
+                funnel_left_at: (!holds).then_some(1.0),
+                ended_at: None,
+                stage: None,
+                violation: None,
+            },
+            objective: Some(objective),
+            constraints: vec![Met {
+                name: "funnel_kept".into(),
+                holds,
+                margin: Some(margin),
+                violation: if holds { 0.0 } else { 1.0 - margin },
+            }],
+            reason: None,
+            metrics: None,
+        }
+    }
+
+    #[test]
+    fn a_constraint_over_samples_holds_only_if_it_holds_in_every_sample() {
+        let runs = vec![
+            (10, run(Outcome::Kept, 1.0, 0.3)),
+            (11, run(Outcome::Left, 2.0, -0.5)),
+            (12, run(Outcome::Kept, 6.0, 0.1)),
+        ];
+        let e = aggregate(vec![], Aggregate::Mean, runs);
+        assert!(!e.feasible);
+        let c = &e.constraints[0];
+        assert!(!c.holds);
+        assert_eq!(c.margin, Some(-0.5), "the smallest margin");
+        assert!((c.violation - 0.5).abs() < 1e-15, "the mean violation");
+        assert_eq!(e.objective, Some(3.0));
+        assert_eq!(
+            e.samples,
+            Some(SampleRuns {
+                runs: 3,
+                kept: 2,
+                worst: 11
+            })
+        );
+        assert_eq!(
+            e.outcome(),
+            Some(Outcome::Left),
+            "the worst sample's verdict"
+        );
+        let kept = vec![
+            (0, run(Outcome::Kept, 1.0, 0.3)),
+            (1, run(Outcome::Kept, 6.0, 0.1)),
+        ];
+        let e = aggregate(vec![], Aggregate::Worst, kept);
+        assert!(e.feasible);
+        assert_eq!(e.objective, Some(6.0));
+        assert_eq!(
+            e.samples.unwrap().worst,
+            1,
+            "no violation: the largest objective"
+        );
+    }
+
+    #[test]
+    fn the_aggregates_are_the_mean_the_worst_and_the_tail_mean() {
+        let j = [4.0, 1.0, 3.0, 2.0, 10.0];
+        let of = |a: Aggregate| a.of(&mut j.to_vec());
+        assert_eq!(of(Aggregate::Mean), 4.0);
+        assert_eq!(of(Aggregate::Worst), 10.0);
+        assert_eq!(of(Aggregate::Cvar(0.4)), 7.0, "the 2 largest of 5");
+        assert_eq!(of(Aggregate::Cvar(0.3)), 7.0, "⌈0.3·5⌉ = 2");
+        assert_eq!(of(Aggregate::Cvar(1.0)), 4.0);
+        assert_eq!(of(Aggregate::Cvar(1e-9)), 10.0);
     }
 }

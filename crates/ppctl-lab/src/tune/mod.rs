@@ -23,14 +23,18 @@
 pub mod evaluate;
 pub mod results;
 
+use crate::scenario::controllers::{find, nominal, table_for};
 use crate::scenario::keys::of_scenario;
 use crate::scenario::{parse_tree, Problem, Scenario, ScenarioError};
+use crate::study::axis::{Axis, Distribution};
+use crate::study::spec::CONTROLLER_AXIS;
+use crate::study::{RunPoint, Study};
 use ppctl_sim::metrics::Metrics;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-pub use evaluate::{evaluate, Constraint, Evaluation};
+pub use evaluate::{evaluate, Constraint, Evaluation, SampleRuns};
 
 /// How a dimension maps the unit interval to its key's values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -96,6 +100,56 @@ impl Dimension {
     }
 }
 
+/// How a candidate's objective over a study's samples $J_1, \dots, J_n$ becomes one number.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Aggregate {
+    /// $\frac1n \sum_s J_s$ (`"mean"`, the default).
+    Mean,
+    /// $\max_s J_s$ (`"worst"`).
+    Worst,
+    /// The mean of the $\lceil \alpha n \rceil$ largest $J_s$ (`{ cvar = α }`, $0 < α \le 1$):
+    /// the conditional value at risk, between the mean ($α = 1$) and the worst (small $α$).
+    Cvar(f64),
+}
+
+impl Aggregate {
+    /// The aggregate of `j` (at least one value; reordered).
+    pub fn of(self, j: &mut [f64]) -> f64 {
+        j.sort_by(|a, b| b.total_cmp(a));
+        let take = match self {
+            Aggregate::Mean => j.len(),
+            Aggregate::Worst => 1,
+            Aggregate::Cvar(alpha) => ((alpha * j.len() as f64).ceil() as usize).clamp(1, j.len()),
+        };
+        j[..take].iter().sum::<f64>() / take as f64
+    }
+
+    /// As the file writes it: `mean`, `worst`, `cvar 0.2`.
+    pub fn name(self) -> String {
+        match self {
+            Aggregate::Mean => "mean".into(),
+            Aggregate::Worst => "worst".into(),
+            Aggregate::Cvar(a) => format!("cvar {a}"),
+        }
+    }
+}
+
+/// The samples every candidate of a tuning runs on, when the file names a study (`study = …`):
+/// the same samples for every candidate (common random numbers).
+#[derive(Debug, Clone)]
+pub struct Samples {
+    /// The study file, for messages.
+    pub origin: String,
+    /// The study.
+    pub study: Study,
+    /// The runs of the study a candidate runs: of the searched controller, the first
+    /// `[tune] samples`.
+    pub points: Vec<RunPoint>,
+    /// How the objective over them becomes one number.
+    pub aggregate: Aggregate,
+}
+
 /// A tuning problem, read and checked.
 #[derive(Debug, Clone)]
 pub struct Tune {
@@ -105,7 +159,9 @@ pub struct Tune {
     pub origin: String,
     /// The scenario's file, for messages.
     pub scenario_origin: String,
-    /// The scenario's tree, with the command line's `--set` applied.
+    /// The scenario's tree, with the command line's `--set` applied (with a study: the
+    /// study's scenario with its overrides and the searched controller's table): what a
+    /// candidate's values are set on, and `best.toml` written from.
     pub base: toml::Table,
     /// The overrides applied to it.
     pub sets: Vec<String>,
@@ -113,17 +169,31 @@ pub struct Tune {
     pub seed: u64,
     /// Evaluations of a candidate.
     pub budget: usize,
+    /// The optimiser's starting points at least ([`search`](crate::search)): 1 for a tuning,
+    /// `[falsify] starts` (4) for a falsification.
+    pub starts: usize,
     /// Weight of each metric in the objective, by its `metrics.json` name.
     pub objective: BTreeMap<String, f64>,
     /// The searched dimensions, in the file's order (an array's entries in order).
     pub dimensions: Vec<Dimension>,
     /// The constraints a candidate must meet to be feasible.
     pub constraints: Vec<Constraint>,
+    /// A tuning over a study's samples; `None` for one scenario.
+    pub samples: Option<Samples>,
+    /// The study file, when the search file names one (`study = …`).
+    pub study: Option<String>,
 }
 
 /// Defaults of `[tune]`.
 const SEED: u64 = 1;
 const BUDGET: usize = 200;
+const FALSIFY_STARTS: usize = 4;
+
+/// What a tune file searches on: `scenario = …` or `study = …`.
+enum Source {
+    Scenario(String),
+    Study(String),
+}
 
 impl Tune {
     /// Reads the tune file at `path`; `sets` override the scenario's keys and `budget` the
@@ -159,12 +229,18 @@ impl Tune {
             value,
             message: message.into(),
         };
-        let Some(toml::Value::String(path)) = file.remove("scenario") else {
-            return Err(invalid(vec![Problem {
-                key: "scenario".into(),
-                value: String::new(),
-                message: "names the scenario to tune: scenario = \"path/to/scenario.toml\"".into(),
-            }]));
+        let source = match (file.remove("scenario"), file.remove("study")) {
+            (Some(toml::Value::String(p)), None) => Source::Scenario(p),
+            (None, Some(toml::Value::String(p))) => Source::Study(p),
+            (scenario, study) => {
+                return Err(invalid(vec![Problem {
+                    key: if study.is_some() { "study" } else { "scenario" }.into(),
+                    value: scenario.or(study).map_or(String::new(), |v| v.to_string()),
+                    message: "names what to search, one of: scenario = \"path/to/scenario.toml\" \
+                              or study = \"path/to/study.toml\" (its samples)"
+                        .into(),
+                }]))
+            }
         };
         let section = mode.section();
         let tune = match file.remove(section) {
@@ -182,17 +258,64 @@ impl Tune {
             problems.push(problem(
                 key,
                 String::new(),
-                &format!("is not a key of this file (scenario, [{section}])"),
+                &format!("is not a key of this file (scenario or study, [{section}])"),
             ));
         }
-        let scenario_path: PathBuf = dir.join(&path);
-        let (scenario_text, scenario_origin) = crate::scenario::read_text(&scenario_path)?;
-        let base = parse_tree(&scenario_text, &scenario_origin)?;
-        // The scenario with the overrides must be valid before anything is searched.
-        let nominal = Scenario::from_tree_with_sets(base.clone(), &scenario_origin, sets)?;
-        let mut base = base;
-        crate::scenario::apply_sets(&mut base, sets).map_err(invalid)?;
-
+        let count = |key: &str, default: usize, least: usize| match tune.get(key) {
+            None => Ok(default),
+            Some(toml::Value::Integer(i)) if *i >= least as i64 => Ok(*i as usize),
+            Some(v) => Err(problem(
+                &format!("{section}.{key}"),
+                v.to_string(),
+                &format!("must be an integer >= {least}"),
+            )),
+        };
+        let (base, scenario_origin, base_sets, study) = match source {
+            Source::Scenario(path) => {
+                let (scenario_text, scenario_origin) =
+                    crate::scenario::read_text(&dir.join(&path))?;
+                let mut base = parse_tree(&scenario_text, &scenario_origin)?;
+                // The scenario with the overrides must be valid before anything is searched.
+                Scenario::from_tree_with_sets(base.clone(), &scenario_origin, sets)?;
+                crate::scenario::apply_sets(&mut base, sets).map_err(invalid)?;
+                if mode == Mode::Falsify {
+                    pin_nominal(&mut base).map_err(|problems| ScenarioError::Invalid {
+                        file: scenario_origin.clone(),
+                        problems,
+                    })?;
+                }
+                (base, scenario_origin, sets.to_vec(), None)
+            }
+            Source::Study(path) => {
+                let study = Study::load(&dir.join(&path), sets)?;
+                let pick = match searched_controller(&study, tune.get("controller"), section) {
+                    Ok(p) => p,
+                    Err(p) => return Err(invalid(vec![p])),
+                };
+                let pairs: Vec<(&str, &toml::Value)> =
+                    pick.iter().map(|v| (CONTROLLER_AXIS, v)).collect();
+                let base = study.tree_with(&pairs, None)?;
+                let points: Vec<RunPoint> = (0..study.design.total())
+                    .map(|i| study.design.point(i))
+                    .filter(|p| {
+                        pairs.iter().all(|(k, v)| {
+                            study
+                                .design
+                                .axes
+                                .iter()
+                                .position(|(key, _)| key == k)
+                                .is_some_and(|i| p.values[i] == **v)
+                        })
+                    })
+                    .collect();
+                (
+                    base,
+                    study.scenario_origin.clone(),
+                    study.sets.clone(),
+                    Some((study, points)),
+                )
+            }
+        };
         let seed = match tune.get("seed") {
             None => SEED,
             Some(toml::Value::Integer(i)) if *i >= 0 => *i as u64,
@@ -205,22 +328,24 @@ impl Tune {
                 SEED
             }
         };
-        let budget = match (budget, tune.get("budget")) {
+        let budget = match (budget, count("budget", BUDGET, 1)) {
             (Some(b), _) => b,
-            (None, None) => BUDGET,
-            (None, Some(toml::Value::Integer(i))) if *i >= 1 => *i as usize,
-            (None, Some(v)) => {
-                problems.push(problem(
-                    &format!("{section}.budget"),
-                    v.to_string(),
-                    "must be an integer >= 1",
-                ));
+            (None, Ok(b)) => b,
+            (None, Err(p)) => {
+                problems.push(p);
                 BUDGET
             }
         };
         if budget == 0 {
             problems.push(problem("--budget", "0".into(), "must be at least 1"));
         }
+        let starts = match mode {
+            Mode::Tune => 1,
+            Mode::Falsify => count("starts", FALSIFY_STARTS, 1).unwrap_or_else(|p| {
+                problems.push(p);
+                FALSIFY_STARTS
+            }),
+        };
         let metric_names = Metrics::NAMES.join(", ");
         let is_metric = |m: &str| Metrics::NAMES.contains(&m);
         let mut objective = BTreeMap::new();
@@ -257,10 +382,31 @@ impl Tune {
                 "must be a table of weights by metric: { iae = 1.0, peak_abs_u = 0.01 }",
             )),
         }
+        let nominal = Scenario::from_tree(base.clone(), &scenario_origin)?;
         let resolved = nominal.resolved_tree();
         let rows = of_scenario(&resolved);
         let mut dimensions = Vec::new();
         let keys_at = format!("{section}.{}", mode.keys());
+        if let (Mode::Falsify, Some((study, _))) = (mode, &study) {
+            // The box of the study's axes: the supports of its distributions and grids.
+            for (key, axis) in study
+                .design
+                .axes
+                .iter()
+                .filter(|(k, _)| k != CONTROLLER_AXIS)
+            {
+                let given = tune
+                    .get(mode.keys())
+                    .and_then(toml::Value::as_table)
+                    .is_some_and(|t| t.contains_key(key));
+                match support(key, axis) {
+                    Ok(Some(d)) => dimensions.push(d),
+                    Ok(None) => {}
+                    Err(_) if given => {}
+                    Err(p) => problems.push(p),
+                }
+            }
+        }
         if let Some(params) = tune.get(mode.keys()) {
             let Some(params) = params.as_table() else {
                 return Err(invalid(vec![Problem {
@@ -271,8 +417,34 @@ impl Tune {
             };
             for (key, bounds) in params {
                 match dimensions_of(&keys_at, key, bounds, &resolved, &rows) {
-                    Ok(mut d) => dimensions.append(&mut d),
+                    Ok(d) => {
+                        // An entry replaces the box a study's axis gave the same key.
+                        dimensions.retain(|old: &Dimension| !d.iter().any(|n| n.key == old.key));
+                        dimensions.extend(d);
+                    }
                     Err(p) => problems.push(p),
+                }
+            }
+        }
+        if let (Mode::Tune, Some((study, _))) = (mode, &study) {
+            for d in &dimensions {
+                // The controller axis sets a table before the overrides; any other axis after.
+                let axis = study.design.axes.iter().find(|(k, _)| {
+                    k != CONTROLLER_AXIS
+                        && (*k == d.key
+                            || d.key
+                                .strip_prefix(k.as_str())
+                                .is_some_and(|r| r.starts_with('.')))
+                });
+                if let Some((k, _)) = axis {
+                    problems.push(problem(
+                        &format!("{keys_at}.\"{}\"", d.key),
+                        String::new(),
+                        &format!(
+                            "is an axis of the study (study.vary.\"{k}\"), which sets it in every \
+                             sample: tune another key, or remove the axis"
+                        ),
+                    ));
                 }
             }
         }
@@ -295,16 +467,47 @@ impl Tune {
                 }
             },
         };
-        let allowed: &[&str] = match mode {
-            Mode::Tune => &["seed", "budget", "objective", "parameters", "constraints"],
-            Mode::Falsify => &["seed", "budget", "vary"],
+        let study_origin = study.as_ref().map(|(s, _)| s.origin.clone());
+        let samples = match (mode, study) {
+            (Mode::Tune, Some((study, mut points))) => {
+                match count("samples", points.len(), 1) {
+                    Ok(n) => points.truncate(n),
+                    Err(p) => problems.push(p),
+                }
+                let aggregate = aggregate_of(tune.get("aggregate")).unwrap_or_else(|p| {
+                    problems.push(p);
+                    Aggregate::Mean
+                });
+                Some(Samples {
+                    origin: study.origin.clone(),
+                    study,
+                    points,
+                    aggregate,
+                })
+            }
+            _ => None,
         };
+        let mut allowed: Vec<&str> = match mode {
+            Mode::Tune => vec!["seed", "budget", "objective", "parameters", "constraints"],
+            Mode::Falsify => vec!["seed", "budget", "starts", "vary"],
+        };
+        if samples.is_some() {
+            allowed.extend(["samples", "aggregate"]);
+        }
+        if study_origin.is_some() {
+            allowed.push("controller");
+        }
         for key in tune.keys() {
             if !allowed.contains(&key.as_str()) {
+                let study_only = ["samples", "aggregate", "controller"].contains(&key.as_str());
                 problems.push(problem(
                     &format!("{section}.{key}"),
                     String::new(),
-                    &format!("is not a key of [{section}] ({})", allowed.join(", ")),
+                    &if study_only {
+                        format!("is a key of a search over a study's samples (study = \"…\"); [{section}] here takes {}", allowed.join(", "))
+                    } else {
+                        format!("is not a key of [{section}] ({})", allowed.join(", "))
+                    },
                 ));
             }
         }
@@ -316,12 +519,15 @@ impl Tune {
             origin: origin.to_string(),
             scenario_origin,
             base,
-            sets: sets.to_vec(),
+            sets: base_sets,
             seed,
             budget,
+            starts,
             objective,
             dimensions,
             constraints,
+            samples,
+            study: study_origin,
         };
         // Every dimension at both ends must give a valid scenario: a bound outside what the key
         // allows is found here, with the key named, before any run.
@@ -366,6 +572,129 @@ impl Tune {
             }
         })?;
         Ok(tree)
+    }
+}
+
+/// Writes the nominal `ts`, `slope` and funnel into `tree`'s `[controller]` table, as a study
+/// and a comparison give them ([`table_for`]): a falsification that varies the plant's
+/// dead-zone then leaves the controller's assumed slope where it was (it knows the nominal
+/// plant, not the drawn one).
+fn pin_nominal(tree: &mut toml::Table) -> Result<(), Vec<Problem>> {
+    let nominal = nominal(tree, &[])?;
+    let written = match tree.get("controller") {
+        Some(toml::Value::Table(t)) => t.clone(),
+        _ => toml::Table::new(),
+    };
+    if let Some(kind) = nominal
+        .get("kind")
+        .and_then(toml::Value::as_str)
+        .and_then(find)
+    {
+        let table = table_for(&written, &nominal, kind, &written);
+        tree.insert("controller".into(), toml::Value::Table(table));
+    }
+    Ok(())
+}
+
+/// The controller a search over `study` is of: `[tune] controller` (or `[falsify]`), one of
+/// the study's `controller` axis; `None` when the study has no such axis.
+fn searched_controller(
+    study: &Study,
+    named: Option<&toml::Value>,
+    section: &str,
+) -> Result<Option<toml::Value>, Problem> {
+    let axis = study
+        .design
+        .axes
+        .iter()
+        .find(|(k, _)| k == CONTROLLER_AXIS)
+        .map(|(_, a)| a);
+    let key = format!("{section}.controller");
+    match (axis, named) {
+        (None, None) => Ok(None),
+        (None, Some(v)) => Err(Problem {
+            key,
+            value: v.to_string(),
+            message: "the study has no `controller` axis: its scenario's controller is searched"
+                .into(),
+        }),
+        (Some(Axis::Grid(names)), named) => match named {
+            Some(v) if names.contains(v) => Ok(Some(v.clone())),
+            None if names.len() == 1 => Ok(names.first().cloned()),
+            _ => Err(Problem {
+                key,
+                value: named.map_or(String::new(), |v| v.to_string()),
+                message: format!(
+                    "names the study's controller to search, one of its `controller` axis: {}",
+                    names
+                        .iter()
+                        .map(|v| v.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            }),
+        },
+        (Some(Axis::Random(_)), _) => Ok(None),
+    }
+}
+
+/// The box of a study's axis `key`, for a falsification over the study: a distribution's
+/// support (uniform, log-uniform, a truncated normal's truncation) or a grid's smallest and
+/// largest number; `None` for a grid of one value (nothing to search).
+fn support(key: &str, axis: &Axis) -> Result<Option<Dimension>, Problem> {
+    let dim = |min: f64, max: f64, scale| Dimension {
+        key: key.into(),
+        min,
+        max,
+        scale,
+    };
+    let number = |v: &toml::Value| v.as_float().or(v.as_integer().map(|i| i as f64));
+    match axis {
+        Axis::Random(Distribution::Uniform(a, b)) => Ok(Some(dim(*a, *b, Scale::Linear))),
+        Axis::Random(Distribution::LogUniform(a, b)) => Ok(Some(dim(*a, *b, Scale::Log))),
+        Axis::Random(Distribution::Normal { lo, hi, .. }) if lo.is_finite() && hi.is_finite() => {
+            Ok(Some(dim(*lo, *hi, Scale::Linear)))
+        }
+        Axis::Grid(v) if v.iter().all(|x| number(x).is_some()) => {
+            let xs: Vec<f64> = v.iter().filter_map(number).collect();
+            let (lo, hi) = xs
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+                    (a.min(x), b.max(x))
+                });
+            Ok((lo < hi).then(|| dim(lo, hi, Scale::Linear)))
+        }
+        _ => Err(Problem {
+            key: format!("study.vary.\"{key}\""),
+            value: String::new(),
+            message: "has no bounded interval of numbers to search (an untruncated normal, or a \
+                      grid of other values): give its box in [falsify.vary]"
+                .into(),
+        }),
+    }
+}
+
+/// `[tune] aggregate`: `"mean"` (the default), `"worst"` or `{ cvar = α }`, $0 < α \le 1$.
+fn aggregate_of(v: Option<&toml::Value>) -> Result<Aggregate, Problem> {
+    let fail = |v: &toml::Value| Problem {
+        key: "tune.aggregate".into(),
+        value: v.to_string(),
+        message: "must be \"mean\", \"worst\" or { cvar = α } with 0 < α <= 1".into(),
+    };
+    match v {
+        None => Ok(Aggregate::Mean),
+        Some(toml::Value::String(s)) if s == "mean" => Ok(Aggregate::Mean),
+        Some(toml::Value::String(s)) if s == "worst" => Ok(Aggregate::Worst),
+        Some(toml::Value::Table(t)) if t.len() == 1 => {
+            match t
+                .get("cvar")
+                .and_then(|a| a.as_float().or(a.as_integer().map(|i| i as f64)))
+            {
+                Some(a) if a > 0.0 && a <= 1.0 => Ok(Aggregate::Cvar(a)),
+                _ => Err(fail(v.expect("matched"))),
+            }
+        }
+        Some(v) => Err(fail(v)),
     }
 }
 
@@ -503,12 +832,19 @@ pub fn run(
             (point, e, key)
         })
         .collect();
-    crate::search::minimise(tune.dimensions.len(), tune.budget, tune.seed, known, |u| {
-        let e = evaluate(tune, u);
-        done(u, &e);
-        let key = e.key();
-        (e, key)
-    })
+    crate::search::minimise(
+        tune.dimensions.len(),
+        tune.budget,
+        tune.seed,
+        tune.starts,
+        known,
+        |u| {
+            let e = evaluate(tune, u);
+            done(u, &e);
+            let key = e.key();
+            (e, key)
+        },
+    )
 }
 
 /// The best evaluation: the feasible one with the smallest objective, else (nothing feasible)
@@ -565,6 +901,7 @@ mod tests {
             feasible,
             reason: None,
             metrics: None,
+            samples: None,
         }
     }
 

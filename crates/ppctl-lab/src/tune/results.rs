@@ -70,6 +70,20 @@ pub fn evaluations_table(tune: &Tune, evaluations: &Evaluations) -> Result<Table
             ),
         )?;
     }
+    if tune.samples.is_some() {
+        // Missing for a candidate that could not run: counts as reals, which may be missing.
+        let of = |f: fn(&super::evaluate::SampleRuns) -> f64| {
+            Column::F64(
+                evaluations
+                    .iter()
+                    .map(|e| e.value.samples.as_ref().map(f))
+                    .collect(),
+            )
+        };
+        t.push_column("samples", of(|s| s.runs as f64))?;
+        t.push_column("samples_kept", of(|s| s.kept as f64))?;
+        t.push_column("worst_run", of(|s| s.worst as f64))?;
+    }
     t.push_column(
         "outcome",
         Column::Str(
@@ -133,8 +147,23 @@ pub struct Summary {
     pub constraints: Vec<ConstraintSummary>,
     /// Its outcome.
     pub outcome: &'static str,
-    /// Its outcome with when it left its funnel or stopped.
+    /// Its outcome with when it left its funnel or stopped (of its worst sample, over a
+    /// study's samples).
     pub verdict: Option<ppctl_sim::closed_loop::Verdict>,
+    /// Over a study's samples: the study, how the objective was aggregated, and the best
+    /// candidate's sample counts.
+    pub study: Option<StudySummary>,
+}
+
+/// A tuning over a study's samples.
+#[derive(Debug, Clone, Serialize)]
+pub struct StudySummary {
+    /// The study file.
+    pub study: String,
+    /// How the objective over the samples became one number.
+    pub aggregate: super::Aggregate,
+    /// The best candidate's samples, kept count and worst run.
+    pub samples: Option<super::evaluate::SampleRuns>,
 }
 
 /// The summary of `evaluations`.
@@ -173,6 +202,11 @@ pub fn summary(tune: &Tune, evaluations: &Evaluations) -> Summary {
         }),
         outcome: crate::study::outcome_name(b.and_then(|b| b.value.outcome())),
         verdict: b.and_then(|b| b.value.verdict),
+        study: tune.samples.as_ref().map(|s| StudySummary {
+            study: s.origin.clone(),
+            aggregate: s.aggregate,
+            samples: b.and_then(|b| b.value.samples),
+        }),
     }
 }
 
