@@ -63,6 +63,9 @@ pub struct Comparison {
     /// The metric that ranks the controllers that ran to the end (see [`rank`]):
     /// `[compare] rank_by`, [`DEFAULT_RANK_BY`] if not given.
     pub rank_by: String,
+    /// `[compare.tune]`: the objective, constraints and seed of `ppctl compare --tune`
+    /// ([`crate::tune::comparison`]).
+    pub tune: toml::Table,
 }
 
 impl Comparison {
@@ -142,6 +145,16 @@ impl Comparison {
                 });
                 continue;
             }
+            if name == "tune" {
+                problems.push(Problem {
+                    key: "compare.controllers".into(),
+                    value: format!("{name:?}"),
+                    message:
+                        "`tune` names [compare.tune], the settings of --tune: choose another name"
+                            .into(),
+                });
+                continue;
+            }
             if entries.iter().any(|e: &Entry| &e.name == name) {
                 problems.push(Problem {
                     key: "compare.controllers".into(),
@@ -182,8 +195,20 @@ impl Comparison {
                 }
             },
         };
+        let tune = match section.get("tune") {
+            None => toml::Table::new(),
+            Some(toml::Value::Table(t)) => t.clone(),
+            Some(v) => {
+                problems.push(problem(
+                    "compare.tune",
+                    v,
+                    "must be a table: [compare.tune] with seed, objective, constraints",
+                ));
+                toml::Table::new()
+            }
+        };
         for key in section.keys() {
-            if key != "controllers" && key != "rank_by" && !names.contains(key) {
+            if !["controllers", "rank_by", "tune"].contains(&key.as_str()) && !names.contains(key) {
                 problems.push(Problem {
                     key: format!("compare.{key}"),
                     value: "(a table)".into(),
@@ -209,6 +234,7 @@ impl Comparison {
             tree,
             entries,
             rank_by,
+            tune,
         })
     }
 
@@ -229,14 +255,25 @@ impl Comparison {
     /// Entry `i`'s scenario: the tree with its `[controller]` table and overrides.
     pub fn scenario(&self, i: usize) -> Result<Scenario, ScenarioError> {
         let entry = &self.entries[i];
-        let origin = format!("{} [{}]", self.origin, entry.name);
+        let tree = self.tree_of(i)?;
+        Ok(Scenario::from_tree(tree, &self.origin_of(i))?.with_overrides(&entry.sets))
+    }
+
+    /// Entry `i`'s scenario as a tree: a scenario file of its own.
+    pub fn tree_of(&self, i: usize) -> Result<toml::Table, ScenarioError> {
+        let entry = &self.entries[i];
         let mut tree = self.tree.clone();
         tree.insert("controller".into(), entry.controller.clone().into());
         apply_sets(&mut tree, &entry.sets).map_err(|problems| ScenarioError::Invalid {
-            file: origin.clone(),
+            file: self.origin_of(i),
             problems,
         })?;
-        Ok(Scenario::from_tree(tree, &origin)?.with_overrides(&entry.sets))
+        Ok(tree)
+    }
+
+    /// How entry `i` is named in messages: `file [name]`.
+    pub fn origin_of(&self, i: usize) -> String {
+        format!("{} [{}]", self.origin, self.entries[i].name)
     }
 
     /// Every entry's scenario, built: all problems of every entry at once, before any run.

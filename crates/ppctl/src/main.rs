@@ -162,6 +162,10 @@ enum Command {
         /// scenario's `[compare] rank_by`, else `iae`); see docs/comparison.md.
         #[arg(long, value_name = "METRIC")]
         rank_by: Option<String>,
+        /// Tune every controller first, over its main gains, with BUDGET evaluations each, on
+        /// the scenario's `[compare.tune]` objective and constraints (docs/comparison.md).
+        #[arg(long, value_name = "BUDGET", value_parser = clap::value_parser!(u64).range(1..))]
+        tune: Option<u64>,
         /// Write no figures.
         #[arg(long)]
         no_plots: bool,
@@ -254,9 +258,11 @@ fn main() -> ExitCode {
             out,
             sets,
             rank_by,
+            tune,
             no_plots,
         } => compare::compare(&compare::Options {
             rank_by: rank_by.as_deref(),
+            tune: tune.map(|b| b as usize),
             path: scenario,
             controllers: controllers.as_deref(),
             sets,

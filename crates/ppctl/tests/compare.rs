@@ -223,3 +223,88 @@ fn compare_runs_every_kind_on_a_users_own_plant() {
     let qiu = std::fs::read_to_string(out.join("qiu").join("metrics.json")).unwrap();
     assert!(qiu.contains("\"transform\": \"log\""), "{qiu}");
 }
+
+#[test]
+fn tune_gives_every_controller_the_same_budget_and_compares_the_tuned_laws() {
+    let dir = scratch("tune");
+    std::fs::create_dir_all(&dir).unwrap();
+    let text_of = std::fs::read_to_string(scenarios().join("third-order-chain.toml")).unwrap();
+    let scenario = dir.join("chain.toml");
+    let with_tune = format!(
+        "{text_of}\n[compare.tune]\nseed = 2\nobjective = {{ iae = 1.0 }}\n\
+         constraints = {{ peak_abs_u = {{ max = 30.0 }} }}\n"
+    );
+    std::fs::write(&scenario, &with_tune).unwrap();
+    let out = dir.join("out");
+    let o = ppctl(&[
+        "compare",
+        scenario.to_str().unwrap(),
+        "--controllers",
+        "proposed,smc",
+        "--tune",
+        "6",
+        "--set",
+        "simulation.duration=2",
+        "--out",
+        out.to_str().unwrap(),
+        "--no-plots",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let md = std::fs::read_to_string(out.join("comparison.md")).unwrap();
+    assert!(md.contains("## Tuning"), "{md}");
+    assert!(
+        md.contains(
+            "6 evaluations each, minimising 1 × iae subject to the funnel kept and peak_abs_u ≤ 30"
+        ),
+        "{md}"
+    );
+    for name in ["proposed", "smc"] {
+        let csv = std::fs::read_to_string(out.join(name).join("tuning.csv")).unwrap();
+        assert_eq!(csv.lines().count(), 7, "{name}: the budget, and a header");
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(name).join("tuning.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(summary["budget"], 6);
+        // The compared run is the tuned one: its parameters hold the tuned values.
+        let metrics: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(name).join("metrics.json")).unwrap(),
+        )
+        .unwrap();
+        let controller = &metrics["parameters"]["controller"];
+        for (key, value) in summary["values"].as_object().unwrap() {
+            let path: Vec<&str> = key
+                .strip_prefix("controller.")
+                .unwrap()
+                .split('.')
+                .collect();
+            let run = match path[..] {
+                [k] => &controller[k],
+                [k, i] => &controller[k][i.parse::<usize>().unwrap()],
+                _ => panic!("{key}"),
+            };
+            assert_eq!(run.as_f64(), value.as_f64(), "{name}: {key}");
+        }
+    }
+    // The searched keys are each kind's: a file cannot name others.
+    std::fs::write(
+        &scenario,
+        format!("{with_tune}parameters = {{ \"controller.k\" = {{ min = 1.0, max = 2.0 }} }}\n"),
+    )
+    .unwrap();
+    let bad = ppctl(&[
+        "compare",
+        scenario.to_str().unwrap(),
+        "--tune",
+        "6",
+        "--out",
+        dir.join("bad").to_str().unwrap(),
+    ]);
+    assert_eq!(bad.status.code(), Some(2), "{}", text(&bad));
+    assert!(
+        text(&bad).contains("compare.tune.parameters"),
+        "{}",
+        text(&bad)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -20,6 +20,7 @@
 //! needs $0 < a$). Each candidate is the scenario with those values set, run as `ppctl run` runs
 //! it ([`report::run`](crate::report::run)), and scored by [`evaluate`](evaluate::evaluate).
 
+pub mod comparison;
 pub mod evaluate;
 pub mod results;
 
@@ -189,6 +190,20 @@ const SEED: u64 = 1;
 const BUDGET: usize = 200;
 const FALSIFY_STARTS: usize = 4;
 
+/// What a search runs on: a scenario's tree (with its overrides applied) or a study's.
+#[derive(Debug, Clone)]
+pub struct Searched {
+    /// The scenario's tree, overrides applied; with a study, the tree of its searched
+    /// controller ([`Study::tree_with`]).
+    pub base: toml::Table,
+    /// Where it came from, for messages.
+    pub scenario_origin: String,
+    /// The overrides applied to it, for the provenance.
+    pub sets: Vec<String>,
+    /// The study and its runs of the searched controller, if the file names a study.
+    pub study: Option<(Study, Vec<RunPoint>)>,
+}
+
 /// What a tune file searches on: `scenario = …` or `study = …`.
 enum Source {
     Scenario(String),
@@ -261,15 +276,6 @@ impl Tune {
                 &format!("is not a key of this file (scenario or study, [{section}])"),
             ));
         }
-        let count = |key: &str, default: usize, least: usize| match tune.get(key) {
-            None => Ok(default),
-            Some(toml::Value::Integer(i)) if *i >= least as i64 => Ok(*i as usize),
-            Some(v) => Err(problem(
-                &format!("{section}.{key}"),
-                v.to_string(),
-                &format!("must be an integer >= {least}"),
-            )),
-        };
         let (base, scenario_origin, base_sets, study) = match source {
             Source::Scenario(path) => {
                 let (scenario_text, scenario_origin) =
@@ -316,6 +322,57 @@ impl Tune {
                 )
             }
         };
+        Self::from_section(
+            mode,
+            origin,
+            &tune,
+            Searched {
+                base,
+                scenario_origin,
+                sets: base_sets,
+                study,
+            },
+            budget,
+            problems,
+        )
+    }
+
+    /// The search of section `tune` (`[tune]` or `[falsify]`, as a file would hold it) over
+    /// `searched`; `budget` replaces the section's, `problems` are those found before.
+    pub fn from_section(
+        mode: Mode,
+        origin: &str,
+        tune: &toml::Table,
+        searched: Searched,
+        budget: Option<usize>,
+        mut problems: Vec<Problem>,
+    ) -> Result<Self, ScenarioError> {
+        let invalid = |problems: Vec<Problem>| ScenarioError::Invalid {
+            file: origin.to_string(),
+            problems,
+        };
+        let problem = |key: &str, value: String, message: &str| Problem {
+            key: key.into(),
+            value,
+            message: message.into(),
+        };
+        let section = mode.section();
+        let count = |key: &str, default: usize, least: usize| match tune.get(key) {
+            None => Ok(default),
+            Some(toml::Value::Integer(i)) if *i >= least as i64 => Ok(*i as usize),
+            Some(v) => Err(problem(
+                &format!("{section}.{key}"),
+                v.to_string(),
+                &format!("must be an integer >= {least}"),
+            )),
+        };
+        let Searched {
+            base,
+            scenario_origin,
+            sets: base_sets,
+            study,
+        } = searched;
+
         let seed = match tune.get("seed") {
             None => SEED,
             Some(toml::Value::Integer(i)) if *i >= 0 => *i as u64,

@@ -10,6 +10,9 @@ use crate::BadInput;
 use anyhow::{Context, Result};
 use ppctl_lab::compare::{csv, larger_is_better, verdict, Comparison, Row, COLUMNS};
 use ppctl_lab::scenario::{ControllerKind, Provenance};
+use ppctl_lab::tune::comparison::entry_tune;
+use ppctl_lab::tune::results::{evaluations_table, summary};
+use ppctl_lab::tune::{self, Constraint, Tune};
 use ppctl_sim::closed_loop::Outcome;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -49,6 +52,14 @@ pub struct Options<'a> {
     pub out: &'a Path,
     /// Write figures.
     pub plots: bool,
+    /// `--tune BUDGET`: tune every controller with this many evaluations first.
+    pub tune: Option<usize>,
+}
+
+/// A controller's tuning before the comparison.
+struct Tuned {
+    tune: Tune,
+    evaluations: tune::Evaluations,
 }
 
 /// Runs the comparison and writes its files.
@@ -57,8 +68,15 @@ pub fn compare(o: &Options) -> Result<()> {
     if let Some(metric) = o.rank_by {
         comparison = comparison.with_rank_by(metric)?;
     }
+    // Every entry's tuning is read (and so checked) before anything runs.
+    let tunes: Vec<Tune> = match o.tune {
+        None => Vec::new(),
+        Some(budget) => (0..comparison.entries.len())
+            .map(|i| entry_tune(&comparison, i, budget))
+            .collect::<Result<_, _>>()?,
+    };
     // Every entry is built (and so checked) before anything runs or is written.
-    let scenarios = comparison.scenarios()?;
+    let mut scenarios = comparison.scenarios()?;
     for (s, _) in &scenarios {
         for w in s.warnings() {
             eprintln!("warning: {w}");
@@ -68,6 +86,45 @@ pub fn compare(o: &Options) -> Result<()> {
     check_writable(o.out, FILES).map_err(|e| BadInput(format!("{e:#}")))?;
     for name in ["comparison.md", "comparison.csv", "comparison.json"] {
         report::remove_stale(o.out, name)?;
+    }
+    let mut tuned = Vec::new();
+    for (i, t) in tunes.into_iter().enumerate() {
+        let entry = &comparison.entries[i];
+        let progress =
+            crate::output::progress_bar(t.budget as u64, &format!("{}: evaluations", entry.name));
+        let evaluations = tune::run(&t, Vec::new(), &|_, _| progress.inc(1));
+        progress.finish_and_clear();
+        let best = tune::best(&evaluations).filter(|b| b.value.verdict.is_some());
+        let Some(best) = best else {
+            anyhow::bail!(
+                "{}: not one candidate of its tuning could run ({})",
+                entry.name,
+                evaluations
+                    .first()
+                    .and_then(|e| e.value.reason.clone())
+                    .unwrap_or_default()
+            );
+        };
+        let values = t.sets_of(&best.point);
+        eprintln!(
+            "{}: tuned in {} evaluations{}: {}",
+            entry.name,
+            evaluations.len(),
+            if best.value.feasible {
+                ""
+            } else {
+                " (nothing feasible: the least violating)"
+            },
+            values.join(", ")
+        );
+        comparison.entries[i].sets.extend(values);
+        tuned.push(Tuned {
+            tune: t,
+            evaluations,
+        });
+    }
+    if !tuned.is_empty() {
+        scenarios = comparison.scenarios()?;
     }
     let measured: Vec<Measured> = ppctl_lab::compare::run(scenarios)?;
     let title = comparison
@@ -84,6 +141,13 @@ pub fn compare(o: &Options) -> Result<()> {
             &format!("{title}: {}", entry.name),
             o.plots,
         )?;
+    }
+    for (entry, t) in comparison.entries.iter().zip(&tuned) {
+        let dir = o.out.join(&entry.name);
+        let table = evaluations_table(&t.tune, &t.evaluations)?;
+        crate::table::write_csv(&dir.join("tuning.csv"), &table)?;
+        let json = serde_json::to_string_pretty(&summary(&t.tune, &t.evaluations))?;
+        write_atomic(&dir.join("tuning.json"), (json + "\n").as_bytes())?;
     }
     if o.plots {
         let runs: Vec<(&str, &Measured)> = comparison
@@ -107,7 +171,7 @@ pub fn compare(o: &Options) -> Result<()> {
     // Written last: its presence means the rest is complete.
     write_atomic(
         &o.out.join("comparison.md"),
-        markdown(&comparison, &rows, &measured).as_bytes(),
+        markdown(&comparison, &rows, &measured, &tuned).as_bytes(),
     )?;
     println!(
         "{}: {} controllers -> {}",
@@ -182,7 +246,7 @@ fn common_provenance(c: &Comparison, measured: &[Measured]) -> Provenance {
 
 /// `comparison.md`: the verdict, the ranked table, how each controller was set, and what each
 /// law reads.
-fn markdown(c: &Comparison, rows: &[Row], measured: &[Measured]) -> String {
+fn markdown(c: &Comparison, rows: &[Row], measured: &[Measured], tuned: &[Tuned]) -> String {
     let mut s = String::from("# ppctl compare\n\n");
     let _ = writeln!(s, "Scenario: `{}`.", c.origin);
     if let Some(d) = c.tree.get("description").and_then(|v| v.as_str()) {
@@ -267,6 +331,9 @@ fn markdown(c: &Comparison, rows: &[Row], measured: &[Measured]) -> String {
             );
         }
     }
+    if let Some(first) = tuned.first() {
+        s.push_str(&tuning_md(c, first, tuned));
+    }
     s.push_str("\n## The controllers\n\n| controller | reads | parameters |\n|---|---|---|\n");
     for r in rows {
         // The keys the kind reads, without the funnel every entry shares and the tables.
@@ -299,6 +366,75 @@ fn markdown(c: &Comparison, rows: &[Row], measured: &[Measured]) -> String {
          stages in funnels of their own (`rho…`, `psi…`).\n\nEach controller's folder holds its \
          `trajectory.csv`, `metrics.json` (with every parameter) and `overview.png`.\n",
     );
+    s
+}
+
+/// The section of `comparison.md` on `--tune`: what every controller was tuned on, and what
+/// each tuning found.
+fn tuning_md(c: &Comparison, first: &Tuned, tuned: &[Tuned]) -> String {
+    let t = &first.tune;
+    let weights: Vec<String> = t
+        .objective
+        .iter()
+        .map(|(m, w)| format!("{w} × {m}"))
+        .collect();
+    let constraints: Vec<String> = t
+        .constraints
+        .iter()
+        .map(|k| match k {
+            Constraint::FunnelKept => "the funnel kept".to_string(),
+            Constraint::Metric { name, min, max } => [
+                min.map(|b| format!("{name} ≥ {b}")),
+                max.map(|b| format!("{name} ≤ {b}")),
+            ]
+            .into_iter()
+            .flatten()
+            .collect::<Vec<_>>()
+            .join(", "),
+        })
+        .collect();
+    let mut s = format!(
+        "\n## Tuning\n\nEvery controller was tuned first (`--tune {}`): CMA-ES over its main gains \
+         (docs/comparison.md), seed {}, {} evaluations each, minimising {} subject to {}. Each \
+         controller's `tuning.csv` holds its evaluations, `tuning.json` its summary.\n\n\
+         | controller | keys | feasible | best objective | tuned values |\n|---|---|---|---|---|\n",
+        t.budget,
+        t.seed,
+        t.budget,
+        weights.join(" + "),
+        if constraints.is_empty() {
+            "nothing".into()
+        } else {
+            constraints.join(" and ")
+        }
+    );
+    for (entry, t) in c.entries.iter().zip(tuned) {
+        let sum = summary(&t.tune, &t.evaluations);
+        let values: Vec<String> = t
+            .tune
+            .dimensions
+            .iter()
+            .filter_map(|d| {
+                sum.values
+                    .get(&d.key)
+                    .map(|v| format!("{} = {}", d.key, short(Some(*v))))
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} of {} | {} | {} |",
+            entry.name,
+            t.tune.dimensions.len(),
+            sum.feasible,
+            sum.evaluations,
+            if sum.feasible_found {
+                short(sum.objective)
+            } else {
+                "none feasible".into()
+            },
+            values.join(", ")
+        );
+    }
     s
 }
 

@@ -1,0 +1,127 @@
+//! `ppctl compare --tune BUDGET`: every controller of a comparison tuned over its main gains on
+//! the same objective, constraints, seed and budget, then compared as tuned.
+//!
+//! The objective, constraints and seed come from the scenario's `[compare.tune]`, written as a
+//! tune file's `[tune]`:
+//!
+//! ```toml
+//! [compare.tune]
+//! seed = 1
+//! objective = { iae = 1.0, control_total_variation = 0.001 }
+//! constraints = { peak_abs_u = { max = 25.0 } }   # funnel_kept = true is the default
+//! ```
+//!
+//! Without an objective, the comparison's `rank_by` metric is minimised (maximised for the
+//! funnel's margin and distance). Each kind's searched keys are [`MAIN_GAINS`], on a log scale,
+//! one dimension per entry of an array; an entry's own keys and overrides are its starting
+//! table, and the scenario's `ts`, `slope` and funnel are never searched (every law is judged by
+//! the same funnel and knows the same nominal plant).
+
+use super::{Mode, Searched, Tune};
+use crate::compare::{larger_is_better, Comparison};
+use crate::scenario::{Problem, ScenarioError};
+
+/// The keys of each kind that `--tune` searches, with their bounds (a log scale): the gains
+/// that set its speed and effort, not the funnel every law shares.
+pub const MAIN_GAINS: &[(&str, &[(&str, f64, f64)])] = &[
+    ("proposed", &[("k", 0.5, 50.0), ("tau", 5.0, 200.0)]),
+    (
+        "qiu",
+        &[("c1", 0.5, 50.0), ("c2", 0.5, 50.0), ("tau1", 5.0, 200.0)],
+    ),
+    ("ppc-lc", &[("k", 0.5, 50.0), ("rho_inf", 0.1, 10.0)]),
+    ("funnel", &[("gain", 0.1, 20.0), ("psi_inf", 0.1, 10.0)]),
+    ("adrc", &[("omega_c", 0.2, 20.0), ("omega_o", 1.0, 200.0)]),
+    ("smc", &[("lambda", 0.1, 10.0), ("gain", 1.0, 500.0)]),
+    (
+        "sta",
+        &[
+            ("lambda", 0.1, 10.0),
+            ("k1", 0.5, 100.0),
+            ("k2", 0.5, 500.0),
+        ],
+    ),
+    (
+        "pid",
+        &[("kp", 0.1, 200.0), ("ki", 0.01, 200.0), ("kd", 0.01, 100.0)],
+    ),
+];
+
+/// The main gains of `kind` (none for a kind not listed).
+pub fn main_gains(kind: &str) -> &'static [(&'static str, f64, f64)] {
+    MAIN_GAINS
+        .iter()
+        .find(|(k, _)| *k == kind)
+        .map_or(&[], |(_, g)| g)
+}
+
+/// The tuning of entry `i` of `comparison` with `budget` evaluations.
+pub fn entry_tune(comparison: &Comparison, i: usize, budget: usize) -> Result<Tune, ScenarioError> {
+    let entry = &comparison.entries[i];
+    let origin = format!("{} [compare.tune]", comparison.origin);
+    let mut section = comparison.tune.clone();
+    if let Some(v) = section.get("parameters") {
+        return Err(ScenarioError::Invalid {
+            file: comparison.origin.clone(),
+            problems: vec![Problem {
+                key: "compare.tune.parameters".into(),
+                value: v.to_string(),
+                message: "the keys searched are each kind's main gains (docs/comparison.md); \
+                          to search others, write a tune file for that controller"
+                    .into(),
+            }],
+        });
+    }
+    if !section.contains_key("objective") {
+        let metric = &comparison.rank_by;
+        let weight = if larger_is_better(metric) { -1.0 } else { 1.0 };
+        let mut objective = toml::Table::new();
+        objective.insert(metric.clone(), toml::Value::Float(weight));
+        section.insert("objective".into(), toml::Value::Table(objective));
+    }
+    let mut parameters = toml::Table::new();
+    for (key, min, max) in main_gains(entry.kind.name()) {
+        let mut bounds = toml::Table::new();
+        bounds.insert("min".into(), toml::Value::Float(*min));
+        bounds.insert("max".into(), toml::Value::Float(*max));
+        bounds.insert("scale".into(), "log".into());
+        parameters.insert(format!("controller.{key}"), toml::Value::Table(bounds));
+    }
+    section.insert("parameters".into(), toml::Value::Table(parameters));
+    Tune::from_section(
+        Mode::Tune,
+        &origin,
+        &section,
+        Searched {
+            base: comparison.tree_of(i)?,
+            scenario_origin: comparison.origin_of(i),
+            sets: entry.sets.clone(),
+            study: None,
+        },
+        Some(budget),
+        Vec::new(),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::ControllerKind;
+
+    #[test]
+    fn every_kind_has_main_gains_and_they_are_keys_it_reads() {
+        for kind in ControllerKind::all() {
+            let gains = main_gains(kind.name());
+            assert!(!gains.is_empty(), "{}", kind.name());
+            for (key, min, max) in gains {
+                assert!(0.0 < *min && min < max, "{} {key}", kind.name());
+                assert!(
+                    kind.keys().contains(key),
+                    "{}: {key} is not one of {:?}",
+                    kind.name(),
+                    kind.keys()
+                );
+            }
+        }
+    }
+}
