@@ -21,9 +21,12 @@ use super::{Mode, Searched, Tune};
 use crate::compare::{larger_is_better, Comparison};
 use crate::scenario::{Problem, ScenarioError};
 
+/// A kind's searched keys: `(key, min, max)`, each on a log scale.
+pub type Gains = &'static [(&'static str, f64, f64)];
+
 /// The keys of each kind that `--tune` searches, with their bounds (a log scale): the gains
 /// that set its speed and effort, not the funnel every law shares.
-pub const MAIN_GAINS: &[(&str, &[(&str, f64, f64)])] = &[
+pub const MAIN_GAINS: &[(&str, Gains)] = &[
     ("proposed", &[("k", 0.5, 50.0), ("tau", 5.0, 200.0)]),
     (
         "qiu",
@@ -48,7 +51,7 @@ pub const MAIN_GAINS: &[(&str, &[(&str, f64, f64)])] = &[
 ];
 
 /// The main gains of `kind` (none for a kind not listed).
-pub fn main_gains(kind: &str) -> &'static [(&'static str, f64, f64)] {
+pub fn main_gains(kind: &str) -> Gains {
     MAIN_GAINS
         .iter()
         .find(|(k, _)| *k == kind)
