@@ -206,3 +206,59 @@ fn a_falsification_over_a_study_searches_the_supports_of_its_axes() {
     let e = evaluate(&t, &[0.5, 0.5, 0.5, 0.5]);
     assert!(e.outcome().is_some_and(|o| o != Outcome::Failed), "{e:?}");
 }
+
+#[test]
+fn a_search_files_set_overrides_every_candidates_scenario_before_the_command_lines() {
+    let dir = scenarios();
+    let parse = |body: &str, cli: &[String]| {
+        Tune::parse(
+            Mode::Falsify,
+            &format!("scenario = \"paper-proposed.toml\"\n[falsify]\n{body}\n[falsify.vary]\n\"plant.mass\" = {{ min = 0.9, max = 1.1 }}\n"),
+            "search.toml",
+            &dir,
+            cli,
+            None,
+        )
+    };
+    let t = parse(
+        "set = [\"sampled.rate=200\", \"simulation.duration=3\"]",
+        &[],
+    )
+    .unwrap();
+    let s = t.scenario(&[0.5]).unwrap();
+    assert_eq!(s.spec.simulation.duration, 3.0);
+    assert!(
+        t.base.contains_key("sampled"),
+        "the rate made it a sampled-data run"
+    );
+    // The command line's --set comes after the file's.
+    let t = parse(
+        "set = [\"simulation.duration=3\"]",
+        &["simulation.duration=2".to_string()],
+    )
+    .unwrap();
+    assert_eq!(t.scenario(&[0.5]).unwrap().spec.simulation.duration, 2.0);
+    let bad = parse("set = \"simulation.duration=3\"", &[]).unwrap_err();
+    assert!(problems(bad).contains("falsify.set"));
+}
+
+#[test]
+fn a_falsification_varies_the_plants_dead_zone_never_the_slope_the_controller_assumes() {
+    let t = Tune::parse(
+        Mode::Falsify,
+        "scenario = \"paper-proposed.toml\"\n[falsify.vary]\n\"actuator.slope\" = { min = 3.75, max = 6.25 }\n",
+        "search.toml",
+        &scenarios(),
+        &[],
+        None,
+    )
+    .unwrap();
+    for u in [0.0, 1.0] {
+        let s = t.scenario(&[u]).unwrap();
+        assert_eq!(s.spec.actuator.slope(), Some(3.75 + u * 2.5));
+        assert_eq!(
+            s.spec.controller.slope, 5.0,
+            "the nominal slope, at u = {u}"
+        );
+    }
+}

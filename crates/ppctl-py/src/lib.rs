@@ -459,7 +459,7 @@ fn set_strings(py: Python<'_>, set: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<S
 /// `ppctl compare`: runs the scenario file `path` with `controllers` (None: its `[compare]`
 /// list or every kind that fits), writes `out` (figures with `plots`).
 #[pyfunction]
-#[pyo3(signature = (path, out, controllers=None, set=None, plots=false))]
+#[pyo3(signature = (path, out, controllers=None, set=None, plots=false, tune=None))]
 fn compare(
     py: Python<'_>,
     path: std::path::PathBuf,
@@ -467,8 +467,10 @@ fn compare(
     controllers: Option<Vec<String>>,
     set: Option<&Bound<'_, PyAny>>,
     plots: bool,
+    tune: Option<usize>,
 ) -> PyResult<()> {
     let sets = set_strings(py, set)?;
+    budget_at_least_one(py, tune)?;
     py.detach(|| {
         ppctl::compare::compare(&ppctl::compare::Options {
             path: &path,
@@ -477,27 +479,58 @@ fn compare(
             rank_by: None,
             out: &out,
             plots,
+            tune,
         })
     })
     .map_err(|e| command_error(py, &e))
 }
 
+/// A budget of 0 evaluations is refused as the command line refuses it.
+fn budget_at_least_one(py: Python<'_>, budget: Option<usize>) -> PyResult<()> {
+    if budget == Some(0) {
+        return Err(invalid(
+            py,
+            "search",
+            vec![Problem {
+                key: "budget".into(),
+                value: "0".into(),
+                message: "must be at least 1".into(),
+            }],
+        ));
+    }
+    Ok(())
+}
+
 /// The comparison's table as `comparison.csv` holds it, without writing a file: the scenario
 /// given as `kind` and `source` (as for [`run`]), run with `controllers` and `set`.
 #[pyfunction]
-#[pyo3(signature = (kind, source, controllers=None, set=None))]
+#[pyo3(signature = (kind, source, controllers=None, set=None, tune=None))]
 fn compare_table(
     py: Python<'_>,
     kind: &str,
     source: &Bound<'_, PyAny>,
     controllers: Option<Vec<String>>,
     set: Option<&Bound<'_, PyAny>>,
+    tune: Option<usize>,
 ) -> PyResult<String> {
     let sets = set_strings(py, set)?;
+    budget_at_least_one(py, tune)?;
     let (tree, origin) = scenario_tree(py, kind, source)?;
-    let comparison =
+    let mut comparison =
         ppctl_lab::compare::Comparison::from_tree(tree, &origin, controllers.as_deref(), &sets)
             .map_err(|e| scenario_error(py, &e))?;
+    if let Some(budget) = tune {
+        use ppctl_lab::tune::comparison::{entry_tune, tune_entry};
+        let tunes = (0..comparison.entries.len())
+            .map(|i| entry_tune(&comparison, i, budget))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| scenario_error(py, &e))?;
+        comparison.scenarios().map_err(|e| scenario_error(py, &e))?;
+        for (i, t) in tunes.into_iter().enumerate() {
+            py.detach(|| tune_entry(&mut comparison, i, t, &|_, _| {}))
+                .map_err(|e| raise(py, "SimulationError", e, &PyDict::new(py)))?;
+        }
+    }
     let scenarios = comparison.scenarios().map_err(|e| scenario_error(py, &e))?;
     let outcomes = py
         .detach(|| ppctl_lab::compare::run(scenarios))
@@ -565,6 +598,96 @@ fn study_tables(
     Ok((ppctl_lab::table::csv_text(&table), json))
 }
 
+/// `"tune"` or `"falsify"`.
+fn search_mode(py: Python<'_>, mode: &str) -> PyResult<ppctl_lab::tune::Mode> {
+    match mode {
+        "tune" => Ok(ppctl_lab::tune::Mode::Tune),
+        "falsify" => Ok(ppctl_lab::tune::Mode::Falsify),
+        other => Err(invalid(
+            py,
+            "search",
+            vec![Problem {
+                key: "mode".into(),
+                value: format!("{other:?}"),
+                message: "must be \"tune\" or \"falsify\"".into(),
+            }],
+        )),
+    }
+}
+
+/// `ppctl tune` / `ppctl falsify` (`mode`) of the file `path` into `out`: its summary
+/// (`summary.json`'s text), whatever it found.
+#[pyfunction]
+#[pyo3(signature = (mode, path, out, budget=None, threads=None, set=None, plots=false))]
+#[allow(clippy::too_many_arguments)]
+fn search(
+    py: Python<'_>,
+    mode: &str,
+    path: std::path::PathBuf,
+    out: std::path::PathBuf,
+    budget: Option<usize>,
+    threads: Option<usize>,
+    set: Option<&Bound<'_, PyAny>>,
+    plots: bool,
+) -> PyResult<String> {
+    let mode = search_mode(py, mode)?;
+    let sets = set_strings(py, set)?;
+    threads_at_least_one(py, threads)?;
+    budget_at_least_one(py, budget)?;
+    let summary = py
+        .detach(|| {
+            ppctl::tune::search_files(&ppctl::tune::Options {
+                mode,
+                path: &path,
+                out: &out,
+                threads,
+                resume: false,
+                budget,
+                plots,
+                sets: &sets,
+            })
+        })
+        .map_err(|e| command_error(py, &e))?;
+    serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
+/// A search's evaluations table (`evaluations.csv`'s text) and summary (`summary.json`'s
+/// text), without writing a file: the file `path` with `set` and `budget`, on `threads`
+/// threads (None: every core).
+#[pyfunction]
+#[pyo3(signature = (mode, path, budget=None, threads=None, set=None))]
+fn search_tables(
+    py: Python<'_>,
+    mode: &str,
+    path: std::path::PathBuf,
+    budget: Option<usize>,
+    threads: Option<usize>,
+    set: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(String, String)> {
+    let mode = search_mode(py, mode)?;
+    let sets = set_strings(py, set)?;
+    threads_at_least_one(py, threads)?;
+    budget_at_least_one(py, budget)?;
+    let t = ppctl_lab::tune::Tune::load(mode, &path, &sets, budget)
+        .map_err(|e| scenario_error(py, &e))?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot start the worker threads: {e}")))?;
+    let evaluations =
+        py.detach(|| pool.install(|| ppctl_lab::tune::run(&t, Vec::new(), &|_, _| {})));
+    let table = ppctl_lab::tune::results::evaluations_table(&t, &evaluations)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let summary = ppctl::tune::could_run(
+        ppctl_lab::tune::results::summary(&t, &evaluations),
+        &evaluations,
+    )
+    .map_err(|e| command_error(py, &e))?;
+    let json =
+        serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    Ok((ppctl_lab::table::csv_text(&table), json))
+}
+
 /// `threads = 0` is refused as the command line refuses it.
 fn threads_at_least_one(py: Python<'_>, threads: Option<usize>) -> PyResult<()> {
     if threads == Some(0) {
@@ -615,6 +738,8 @@ fn _ppctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(compare_table, m)?)?;
     m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_function(wrap_pyfunction!(study_tables, m)?)?;
+    m.add_function(wrap_pyfunction!(search, m)?)?;
+    m.add_function(wrap_pyfunction!(search_tables, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;
     m.add_function(wrap_pyfunction!(tree_to_toml, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

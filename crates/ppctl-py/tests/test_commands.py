@@ -130,3 +130,83 @@ def test_compare_without_out_writes_nothing_and_equals_the_cli_table(tmp_path, m
     assert list(work.iterdir()) == []
     want = ppctl._read_csv(tmp_path / "cli" / "comparison.csv")
     pd.testing.assert_frame_equal(table, want, check_exact=True)
+
+
+def _falsify_file(tmp_path):
+    """A falsification of the paper's case over its sampling rate, 30–60 Hz (which holds a
+    violation: docs/tuning.md)."""
+    path = tmp_path / "falsify.toml"
+    scenario = (REPO / "scenarios" / "paper-proposed.toml").as_posix()
+    path.write_text(
+        f'scenario = "{scenario}"\n[falsify]\nseed = 1\nbudget = 8\n'
+        '[falsify.vary]\n"sampled.rate" = { min = 30.0, max = 60.0 }\n'
+    )
+    return path
+
+
+def test_tune_returns_the_cli_evaluations_and_summary(tmp_path, monkeypatch):
+    path = REPO / "tuning" / "third-order-gains.toml"
+    args = ("--budget", "6", "--set", "simulation.duration=2", "--no-plots", "--threads", "2")
+    done = cli("tune", str(path), "--out", str(tmp_path / "cli"), *args)
+    assert done.returncode == 0, done.stderr
+    want = ppctl._read_csv(tmp_path / "cli" / "evaluations.csv")
+    with open(tmp_path / "cli" / "summary.json") as f:
+        want_summary = json.load(f)
+    # From the library, writing nothing.
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.chdir(work)
+    monkeypatch.setenv("TMPDIR", str(work))
+    evaluations, summary = ppctl.tune(path, budget=6, threads=2,
+                                      set={"simulation.duration": 2.0})
+    assert list(work.iterdir()) == []
+    pd.testing.assert_frame_equal(evaluations, want, check_exact=True)
+    assert summary == want_summary
+    assert len(evaluations) == 6 == summary["evaluations"]
+    # And into a folder, as the command writes it.
+    evaluations, summary = ppctl.tune(path, budget=6, threads=1, out=tmp_path / "py",
+                                      set=["simulation.duration=2"])
+    pd.testing.assert_frame_equal(evaluations, want, check_exact=True)
+    assert (tmp_path / "py" / "best.toml").is_file()
+
+
+def test_falsify_returns_a_violation_as_a_result_not_an_exception(tmp_path):
+    path = _falsify_file(tmp_path)
+    evaluations, summary = ppctl.falsify(path)
+    assert summary["outcome"] == "stopped"
+    assert summary["objective"] <= 0.0
+    assert 30.0 <= summary["values"]["sampled.rate"] <= 60.0
+    assert (evaluations["outcome"] == "stopped").any()
+    evaluations, summary = ppctl.falsify(path, out=tmp_path / "out")
+    assert summary["outcome"] == "stopped"
+    assert (tmp_path / "out" / "worst.toml").is_file()
+
+
+def test_tune_and_falsify_bad_input(tmp_path):
+    path = _falsify_file(tmp_path)
+    with pytest.raises(ppctl.ScenarioError) as info:
+        ppctl.falsify(path, budget=0)
+    assert info.value.key == "budget"
+    path.write_text(path.read_text().replace("sampled.rate", "sampled.rat"))
+    with pytest.raises(ppctl.ScenarioError) as info:
+        ppctl.falsify(path)
+    assert "sampled.rat" in str(info.value)
+    with pytest.raises(ppctl.ScenarioError):
+        ppctl.tune(tmp_path / "missing.toml")
+
+
+def test_compare_with_tune_equals_the_cli(tmp_path):
+    path = str(REPO / "scenarios" / "third-order-chain.toml")
+    args = ("--controllers", "proposed,smc", "--set", "simulation.duration=2", "--tune", "4")
+    done = cli("compare", path, *args, "--out", str(tmp_path / "cli"), "--no-plots")
+    assert done.returncode == 0, done.stderr
+    want = ppctl._read_csv(tmp_path / "cli" / "comparison.csv")
+    got = ppctl.compare(path, controllers=["proposed", "smc"],
+                        set={"simulation.duration": 2.0}, tune=4)
+    pd.testing.assert_frame_equal(got, want, check_exact=True)
+    untuned = ppctl.compare(path, controllers=["proposed", "smc"],
+                            set={"simulation.duration": 2.0})
+    assert not untuned.equals(got), "the tuned laws differ from the defaults"
+    with pytest.raises(ppctl.ScenarioError) as info:
+        ppctl.compare(path, tune=0)
+    assert info.value.key == "budget"

@@ -77,6 +77,48 @@ struct Journalled {
 /// Runs the search and writes its files. An error (exit 1) if a tuning found no feasible
 /// candidate, or a falsification found a run that did not keep its funnel.
 pub fn search(o: &Options) -> Result<()> {
+    let s = search_files(o)?;
+    let best = s.best.map_or("none".into(), |i| format!("evaluation {i}"));
+    if o.mode == Mode::Falsify {
+        let values: Vec<String> = s.values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+        let verdict = s.verdict.as_ref();
+        println!(
+            "wrote {}: {} evaluations; smallest distance to a bound {} ({best}: {})",
+            o.out.display(),
+            s.evaluations,
+            s.objective.map_or("-".into(), |j| format!("{j:.6}")),
+            values.join(", ")
+        );
+        if verdict.is_some_and(|v| v.outcome != Outcome::Kept) {
+            bail!(
+                "found a violation: {} ({best}); worst.toml runs it",
+                verdict.map_or(String::new(), |v| v.describe())
+            );
+        }
+        return Ok(());
+    }
+    println!(
+        "wrote {}: {} evaluations, {} feasible; best: {best}, objective {}",
+        o.out.display(),
+        s.evaluations,
+        s.feasible,
+        s.objective.map_or("-".into(), |j| format!("{j:.6}"))
+    );
+    if !s.feasible_found {
+        bail!(
+            "no candidate met every constraint in {} evaluations; best.toml holds the least \
+             violating one (violation {})",
+            s.evaluations,
+            s.violation.map_or("-".into(), |v| format!("{v:.4}"))
+        );
+    }
+    Ok(())
+}
+
+/// Runs the search, writes its files and returns its summary, whatever it found: an error
+/// only for bad input, a folder that cannot be written, or a search in which not one candidate
+/// could run.
+pub fn search_files(o: &Options) -> Result<Summary> {
     let t = Tune::load(o.mode, o.path, o.sets, o.budget)?;
     create_dir(o.out).map_err(|e| BadInput(format!("{e:#}")))?;
     let manifest = Manifest {
@@ -142,53 +184,23 @@ pub fn search(o: &Options) -> Result<()> {
         bail!(err);
     }
     write_results(&t, &evaluations, o.out, o.plots)?;
-    let s = summary(&t, &evaluations);
-    let best = s.best.map_or("none".into(), |i| format!("evaluation {i}"));
-    if s.verdict.is_none() {
-        // Not one candidate ran: its values made every scenario invalid.
+    could_run(summary(&t, &evaluations), &evaluations)
+}
+
+/// `summary`, or an error if not one candidate of `evaluations` could run (their values made
+/// every scenario invalid).
+pub fn could_run(summary: Summary, evaluations: &tune::Evaluations) -> Result<Summary> {
+    if summary.verdict.is_none() {
         let reason = evaluations
             .first()
             .and_then(|e| e.value.reason.clone())
             .unwrap_or_default();
         bail!(
             "no candidate could run in {} evaluations (the first: {reason})",
-            s.evaluations
+            summary.evaluations
         );
     }
-    if o.mode == Mode::Falsify {
-        let values: Vec<String> = s.values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
-        let verdict = s.verdict.as_ref();
-        println!(
-            "wrote {}: {} evaluations; smallest distance to a bound {} ({best}: {})",
-            o.out.display(),
-            s.evaluations,
-            s.objective.map_or("-".into(), |j| format!("{j:.6}")),
-            values.join(", ")
-        );
-        if verdict.is_some_and(|v| v.outcome != Outcome::Kept) {
-            bail!(
-                "found a violation: {} ({best}); worst.toml runs it",
-                verdict.map_or(String::new(), |v| v.describe())
-            );
-        }
-        return Ok(());
-    }
-    println!(
-        "wrote {}: {} evaluations, {} feasible; best: {best}, objective {}",
-        o.out.display(),
-        s.evaluations,
-        s.feasible,
-        s.objective.map_or("-".into(), |j| format!("{j:.6}"))
-    );
-    if !s.feasible_found {
-        bail!(
-            "no candidate met every constraint in {} evaluations; best.toml holds the least \
-             violating one (violation {})",
-            s.evaluations,
-            s.violation.map_or("-".into(), |v| format!("{v:.4}"))
-        );
-    }
-    Ok(())
+    Ok(summary)
 }
 
 /// Checks what `out` holds and returns the candidates evaluated there before.

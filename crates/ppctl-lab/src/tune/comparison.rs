@@ -13,9 +13,9 @@
 //!
 //! Without an objective, the comparison's `rank_by` metric is minimised (maximised for the
 //! funnel's margin and distance). Each kind's searched keys are [`MAIN_GAINS`], on a log scale,
-//! one dimension per entry of an array; an entry's own keys and overrides are its starting
-//! table, and the scenario's `ts`, `slope` and funnel are never searched (every law is judged by
-//! the same funnel and knows the same nominal plant).
+//! one dimension per entry of an array; an entry's other keys and overrides stay as given, and
+//! the scenario's `ts`, `slope` and funnel are never searched (every law is judged by the same
+//! funnel and knows the same nominal plant).
 
 use super::{Mode, Searched, Tune};
 use crate::compare::{larger_is_better, Comparison};
@@ -104,6 +104,47 @@ pub fn entry_tune(comparison: &Comparison, i: usize, budget: usize) -> Result<Tu
         Some(budget),
         Vec::new(),
     )
+}
+
+/// A controller's tuning, done.
+#[derive(Debug, Clone)]
+pub struct Tuned {
+    /// The tuning.
+    pub tune: Tune,
+    /// Its evaluations.
+    pub evaluations: super::Evaluations,
+    /// The values found, as overrides (`controller.k.0=…`).
+    pub values: Vec<String>,
+}
+
+/// Runs `tune` (entry `i`'s, from [`entry_tune`]) on the current rayon pool and appends what
+/// it found to the entry's overrides: the best feasible candidate, else the least violating.
+/// `done` is called with each evaluation. An error if not one candidate could run.
+pub fn tune_entry(
+    comparison: &mut Comparison,
+    i: usize,
+    tune: Tune,
+    done: &(dyn Fn(&[f64], &super::Evaluation) + Sync),
+) -> Result<Tuned, String> {
+    let evaluations = super::run(&tune, Vec::new(), done);
+    let entry = &mut comparison.entries[i];
+    let Some(best) = super::best(&evaluations).filter(|b| b.value.verdict.is_some()) else {
+        return Err(format!(
+            "{}: not one candidate of its tuning could run ({})",
+            entry.name,
+            evaluations
+                .first()
+                .and_then(|e| e.value.reason.clone())
+                .unwrap_or_default()
+        ));
+    };
+    let values = tune.sets_of(&best.point);
+    entry.sets.extend(values.iter().cloned());
+    Ok(Tuned {
+        tune,
+        evaluations,
+        values,
+    })
 }
 
 #[cfg(test)]

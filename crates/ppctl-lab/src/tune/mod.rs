@@ -2,10 +2,13 @@
 //! weighted sum of metrics under constraints.
 //!
 //! ```toml
-//! scenario = "../scenarios/third-order-chain.toml"
+//! scenario = "../scenarios/third-order-chain.toml"   # or: study = "../studies/x.toml"
 //! [tune]
 //! seed = 1
 //! budget = 300                    # evaluations of a candidate
+//! set = ["simulation.duration=10"]   # overrides of the scenario, as --set
+//! # with a study: controller = "proposed" (one of its controller axis), samples = 20 (the
+//! # first 20), aggregate = "mean", "worst" or { cvar = 0.2 }
 //! objective = { iae = 1.0, control_total_variation = 0.001 }   # weighted metrics.json names
 //! [tune.parameters]               # bounds default to the key's allowed range where finite
 //! "controller.k" = { min = 0.5, max = 20.0, scale = "log" }    # an array: one dimension per entry
@@ -19,6 +22,11 @@
 //! linearly, $v = a + u(b - a)$, or logarithmically, $v = a (b/a)^u$ (`scale = "log"`, which
 //! needs $0 < a$). Each candidate is the scenario with those values set, run as `ppctl run` runs
 //! it ([`report::run`](crate::report::run)), and scored by [`evaluate`](evaluate::evaluate).
+//!
+//! **Over a study** (`study = …`), every candidate runs on the same samples of the study
+//! (common random numbers), its objective aggregated over them ([`Aggregate`]); a constraint
+//! holds only if it holds in every sample. A falsification over a study searches the supports of
+//! the study's axes (`[falsify.vary]` entries replace or add boxes).
 
 pub mod comparison;
 pub mod evaluate;
@@ -276,6 +284,23 @@ impl Tune {
                 &format!("is not a key of this file (scenario or study, [{section}])"),
             ));
         }
+        // `set` of the section, then the command line's: overrides of every candidate's scenario.
+        let sets: Vec<String> = match tune.get("set") {
+            None => sets.to_vec(),
+            Some(toml::Value::Array(a)) if a.iter().all(toml::Value::is_str) => a
+                .iter()
+                .filter_map(|v| v.as_str().map(str::to_string))
+                .chain(sets.iter().cloned())
+                .collect(),
+            Some(v) => {
+                return Err(invalid(vec![problem(
+                    &format!("{section}.set"),
+                    v.to_string(),
+                    "must be a list of \"key=value\" overrides, as --set takes them",
+                )]))
+            }
+        };
+        let sets = &sets[..];
         let (base, scenario_origin, base_sets, study) = match source {
             Source::Scenario(path) => {
                 let (scenario_text, scenario_origin) =
@@ -545,8 +570,15 @@ impl Tune {
             _ => None,
         };
         let mut allowed: Vec<&str> = match mode {
-            Mode::Tune => vec!["seed", "budget", "objective", "parameters", "constraints"],
-            Mode::Falsify => vec!["seed", "budget", "starts", "vary"],
+            Mode::Tune => vec![
+                "seed",
+                "budget",
+                "set",
+                "objective",
+                "parameters",
+                "constraints",
+            ],
+            Mode::Falsify => vec!["seed", "budget", "set", "starts", "vary"],
         };
         if samples.is_some() {
             allowed.extend(["samples", "aggregate"]);

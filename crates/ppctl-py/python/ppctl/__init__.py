@@ -31,6 +31,8 @@ __all__ = [
     "to_toml",
     "compare",
     "study",
+    "tune",
+    "falsify",
     "reproduce",
     "ScenarioError",
     "FunnelViolated",
@@ -377,10 +379,12 @@ def compare(
     set: Overrides = None,
     out: Optional[Union[str, "os.PathLike[str]"]] = None,
     plots: bool = False,
+    tune: Optional[int] = None,
 ) -> "Any":
     """Runs one scenario with several controllers, each judged by the same funnel, as
     ``ppctl compare`` does (``docs/comparison.md``); returns ``comparison.csv`` as a pandas
-    DataFrame, one row a controller (needs pandas).
+    DataFrame, one row a controller (needs pandas). With ``tune`` every controller is first
+    tuned over its main gains with that many evaluations, as ``--tune`` does.
 
     ``controllers`` are kinds or ``[compare.NAME]`` tables (None: the scenario's
     ``[compare]`` list, else every kind that fits the plant). ``set`` overrides keys for every
@@ -395,13 +399,13 @@ def compare(
         import io
 
         kind, source = _source(scenario)
-        return _read_csv(io.StringIO(_ppctl.compare_table(kind, source, names, set)))
+        return _read_csv(io.StringIO(_ppctl.compare_table(kind, source, names, set, tune)))
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="ppctl-compare-") as tmp:
         path = _as_file(scenario, tmp)
         folder = os.fspath(out)
-        _ppctl.compare(path, folder, names, set, plots)
+        _ppctl.compare(path, folder, names, set, plots, tune)
         return _read_csv(os.path.join(folder, "comparison.csv"))
 
 
@@ -434,6 +438,69 @@ def study(
     with open(os.path.join(folder, "summary.json"), encoding="utf-8") as f:
         summary = json.load(f)
     return runs, summary
+
+
+def _search(
+    mode: str,
+    file: Union[str, "os.PathLike[str]"],
+    budget: Optional[int],
+    threads: Optional[int],
+    set: Overrides,
+    out: Optional[Union[str, "os.PathLike[str]"]],
+    plots: bool,
+) -> Tuple["Any", Dict[str, Any]]:
+    import json
+
+    if out is None:
+        import io
+
+        table, summary = _ppctl.search_tables(mode, os.fspath(file), budget, threads, set)
+        return _read_csv(io.StringIO(table)), json.loads(summary)
+    folder = os.fspath(out)
+    summary = _ppctl.search(mode, os.fspath(file), folder, budget, threads, set, plots)
+    return _read_csv(os.path.join(folder, "evaluations.csv")), json.loads(summary)
+
+
+def tune(
+    file: Union[str, "os.PathLike[str]"],
+    budget: Optional[int] = None,
+    threads: Optional[int] = None,
+    set: Overrides = None,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    plots: bool = False,
+) -> Tuple["Any", Dict[str, Any]]:
+    """Tunes a scenario's keys, as ``ppctl tune`` does (``docs/tuning.md``): CMA-ES over the
+    tune file's ``[tune.parameters]``, minimising its objective under its constraints, on
+    ``threads`` worker threads (None: every core) with the GIL released. ``budget`` replaces
+    the file's; ``set`` overrides the scenario's keys. Returns ``(evaluations, summary)``:
+    ``evaluations.csv`` as a pandas DataFrame (a row a candidate, in the optimiser's order:
+    its values, objective, feasible, each constraint's margin, outcome) and ``summary.json`` as
+    a dict (``feasible_found``, ``best``, ``values``, ``objective``, ``constraints``, …).
+
+    Finding nothing feasible is a result (``summary["feasible_found"]`` is False), not an
+    exception. With ``out`` the files of ``ppctl tune`` go there (``best.toml``, ``best/``,
+    ``plots`` for the figures); without it nothing is written. Raises :class:`ScenarioError`
+    for bad input, :class:`SimulationError` if not one candidate could run.
+    """
+    return _search("tune", file, budget, threads, set, out, plots)
+
+
+def falsify(
+    file: Union[str, "os.PathLike[str]"],
+    budget: Optional[int] = None,
+    threads: Optional[int] = None,
+    set: Overrides = None,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    plots: bool = False,
+) -> Tuple["Any", Dict[str, Any]]:
+    """Searches a box of uncertain keys for a case that makes the controller leave its funnel,
+    as ``ppctl falsify`` does (``docs/tuning.md``). Arguments and the returned
+    ``(evaluations, summary)`` as for :func:`tune`; the objective is the smallest distance to a
+    bound (``min_funnel_distance``), so ``summary["outcome"]`` other than ``"kept"`` is a
+    violation found, and ``summary["values"]`` the case. With ``out``, ``worst.toml`` runs it
+    with ``ppctl run``.
+    """
+    return _search("falsify", file, budget, threads, set, out, plots)
 
 
 def reproduce(out: Union[str, "os.PathLike[str]"] = "figures") -> str:

@@ -100,9 +100,26 @@ def compare(
     set: Overrides = ...,
     out: Optional[Union[str, os.PathLike[str]]] = ...,
     plots: bool = ...,
+    tune: Optional[int] = ...,
 ) -> Any: ...
 def study(
     study: Union[str, os.PathLike[str]],
+    threads: Optional[int] = ...,
+    set: Overrides = ...,
+    out: Optional[Union[str, os.PathLike[str]]] = ...,
+    plots: bool = ...,
+) -> Tuple[Any, Dict[str, Any]]: ...
+def tune(
+    file: Union[str, os.PathLike[str]],
+    budget: Optional[int] = ...,
+    threads: Optional[int] = ...,
+    set: Overrides = ...,
+    out: Optional[Union[str, os.PathLike[str]]] = ...,
+    plots: bool = ...,
+) -> Tuple[Any, Dict[str, Any]]: ...
+def falsify(
+    file: Union[str, os.PathLike[str]],
+    budget: Optional[int] = ...,
     threads: Optional[int] = ...,
     set: Overrides = ...,
     out: Optional[Union[str, os.PathLike[str]]] = ...,

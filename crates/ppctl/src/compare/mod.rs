@@ -10,7 +10,7 @@ use crate::BadInput;
 use anyhow::{Context, Result};
 use ppctl_lab::compare::{csv, larger_is_better, verdict, Comparison, Row, COLUMNS};
 use ppctl_lab::scenario::{ControllerKind, Provenance};
-use ppctl_lab::tune::comparison::entry_tune;
+use ppctl_lab::tune::comparison::{entry_tune, tune_entry, Tuned};
 use ppctl_lab::tune::results::{evaluations_table, summary};
 use ppctl_lab::tune::{self, Constraint, Tune};
 use ppctl_sim::closed_loop::Outcome;
@@ -56,12 +56,6 @@ pub struct Options<'a> {
     pub tune: Option<usize>,
 }
 
-/// A controller's tuning before the comparison.
-struct Tuned {
-    tune: Tune,
-    evaluations: tune::Evaluations,
-}
-
 /// Runs the comparison and writes its files.
 pub fn compare(o: &Options) -> Result<()> {
     let mut comparison = Comparison::load(o.path, o.controllers, o.sets)?;
@@ -89,39 +83,23 @@ pub fn compare(o: &Options) -> Result<()> {
     }
     let mut tuned = Vec::new();
     for (i, t) in tunes.into_iter().enumerate() {
-        let entry = &comparison.entries[i];
+        let name = comparison.entries[i].name.clone();
         let progress =
-            crate::output::progress_bar(t.budget as u64, &format!("{}: evaluations", entry.name));
-        let evaluations = tune::run(&t, Vec::new(), &|_, _| progress.inc(1));
+            crate::output::progress_bar(t.budget as u64, &format!("{name}: evaluations"));
+        let done = tune_entry(&mut comparison, i, t, &|_, _| progress.inc(1));
         progress.finish_and_clear();
-        let best = tune::best(&evaluations).filter(|b| b.value.verdict.is_some());
-        let Some(best) = best else {
-            anyhow::bail!(
-                "{}: not one candidate of its tuning could run ({})",
-                entry.name,
-                evaluations
-                    .first()
-                    .and_then(|e| e.value.reason.clone())
-                    .unwrap_or_default()
-            );
-        };
-        let values = t.sets_of(&best.point);
+        let done = done.map_err(anyhow::Error::msg)?;
         eprintln!(
-            "{}: tuned in {} evaluations{}: {}",
-            entry.name,
-            evaluations.len(),
-            if best.value.feasible {
+            "{name}: tuned in {} evaluations{}: {}",
+            done.evaluations.len(),
+            if tune::best(&done.evaluations).is_some_and(|b| b.value.feasible) {
                 ""
             } else {
                 " (nothing feasible: the least violating)"
             },
-            values.join(", ")
+            done.values.join(", ")
         );
-        comparison.entries[i].sets.extend(values);
-        tuned.push(Tuned {
-            tune: t,
-            evaluations,
-        });
+        tuned.push(done);
     }
     if !tuned.is_empty() {
         scenarios = comparison.scenarios()?;
@@ -156,8 +134,11 @@ pub fn compare(o: &Options) -> Result<()> {
             .map(|e| e.name.as_str())
             .zip(&measured)
             .collect();
+        let tuned_by = o.tune.map_or(String::new(), |b| {
+            format!(" · each tuned first (--tune {b})")
+        });
         let subtitle = format!(
-            "{title} · {}",
+            "{title} · {}{tuned_by}",
             common_provenance(&comparison, &measured).line()
         );
         figures::error(o.out, &runs, &subtitle)?;
@@ -433,6 +414,21 @@ fn tuning_md(c: &Comparison, first: &Tuned, tuned: &[Tuned]) -> String {
                 "none feasible".into()
             },
             values.join(", ")
+        );
+    }
+    let infeasible: Vec<&str> = c
+        .entries
+        .iter()
+        .zip(tuned)
+        .filter(|(_, t)| !t.evaluations.iter().any(|e| e.value.feasible))
+        .map(|(e, _)| e.name.as_str())
+        .collect();
+    if !infeasible.is_empty() {
+        let _ = writeln!(
+            s,
+            "\n**No candidate met every constraint** for {}: each is compared at its least \
+             violating candidate, which the table above judges as any other run.",
+            infeasible.join(", ")
         );
     }
     s
