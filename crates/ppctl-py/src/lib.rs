@@ -470,7 +470,7 @@ fn compare(
     tune: Option<usize>,
 ) -> PyResult<()> {
     let sets = set_strings(py, set)?;
-    budget_at_least_one(py, tune)?;
+    at_least_one(py, "budget", tune, "no tuning")?;
     py.detach(|| {
         ppctl::compare::compare(&ppctl::compare::Options {
             path: &path,
@@ -483,22 +483,6 @@ fn compare(
         })
     })
     .map_err(|e| command_error(py, &e))
-}
-
-/// A budget of 0 evaluations is refused as the command line refuses it.
-fn budget_at_least_one(py: Python<'_>, budget: Option<usize>) -> PyResult<()> {
-    if budget == Some(0) {
-        return Err(invalid(
-            py,
-            "search",
-            vec![Problem {
-                key: "budget".into(),
-                value: "0".into(),
-                message: "must be at least 1".into(),
-            }],
-        ));
-    }
-    Ok(())
 }
 
 /// The comparison's table as `comparison.csv` holds it, without writing a file: the scenario
@@ -514,7 +498,7 @@ fn compare_table(
     tune: Option<usize>,
 ) -> PyResult<String> {
     let sets = set_strings(py, set)?;
-    budget_at_least_one(py, tune)?;
+    at_least_one(py, "budget", tune, "no tuning")?;
     let (tree, origin) = scenario_tree(py, kind, source)?;
     let mut comparison =
         ppctl_lab::compare::Comparison::from_tree(tree, &origin, controllers.as_deref(), &sets)
@@ -551,7 +535,7 @@ fn study(
     plots: bool,
 ) -> PyResult<()> {
     let sets = set_strings(py, set)?;
-    threads_at_least_one(py, threads)?;
+    at_least_one(py, "threads", threads, "every core")?;
     py.detach(|| {
         ppctl::study::study(&ppctl::study::Options {
             path: &path,
@@ -580,7 +564,7 @@ fn study_tables(
     set: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<(String, String)> {
     let sets = set_strings(py, set)?;
-    threads_at_least_one(py, threads)?;
+    at_least_one(py, "threads", threads, "every core")?;
     let study = ppctl_lab::study::Study::load(&path, &sets).map_err(|e| scenario_error(py, &e))?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
@@ -632,8 +616,8 @@ fn search(
 ) -> PyResult<String> {
     let mode = search_mode(py, mode)?;
     let sets = set_strings(py, set)?;
-    threads_at_least_one(py, threads)?;
-    budget_at_least_one(py, budget)?;
+    at_least_one(py, "threads", threads, "every core")?;
+    at_least_one(py, "budget", budget, "the file's")?;
     let summary = py
         .detach(|| {
             ppctl::tune::search_files(&ppctl::tune::Options {
@@ -666,8 +650,8 @@ fn search_tables(
 ) -> PyResult<(String, String)> {
     let mode = search_mode(py, mode)?;
     let sets = set_strings(py, set)?;
-    threads_at_least_one(py, threads)?;
-    budget_at_least_one(py, budget)?;
+    at_least_one(py, "threads", threads, "every core")?;
+    at_least_one(py, "budget", budget, "the file's")?;
     let t = ppctl_lab::tune::Tune::load(mode, &path, &sets, budget)
         .map_err(|e| scenario_error(py, &e))?;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -688,16 +672,17 @@ fn search_tables(
     Ok((ppctl_lab::table::csv_text(&table), json))
 }
 
-/// `threads = 0` is refused as the command line refuses it.
-fn threads_at_least_one(py: Python<'_>, threads: Option<usize>) -> PyResult<()> {
-    if threads == Some(0) {
+/// `threads` or `budget` (`key`) of 0 is refused as the command line refuses it; `none` says
+/// what None means.
+fn at_least_one(py: Python<'_>, key: &str, value: Option<usize>, none: &str) -> PyResult<()> {
+    if value == Some(0) {
         return Err(invalid(
             py,
-            "study",
+            "(arguments)",
             vec![Problem {
-                key: "threads".into(),
+                key: key.into(),
                 value: "0".into(),
-                message: "must be at least 1, or None for every core".into(),
+                message: format!("must be at least 1, or None for {none}"),
             }],
         ));
     }
