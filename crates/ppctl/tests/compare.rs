@@ -228,7 +228,9 @@ fn compare_runs_every_kind_on_a_users_own_plant() {
 fn tune_gives_every_controller_the_same_budget_and_compares_the_tuned_laws() {
     let dir = scratch("tune");
     std::fs::create_dir_all(&dir).unwrap();
-    let text_of = std::fs::read_to_string(scenarios().join("third-order-chain.toml")).unwrap();
+    let shipped = std::fs::read_to_string(scenarios().join("third-order-chain.toml")).unwrap();
+    // The shipped file's own [compare.tune] replaced by this test's.
+    let text_of = shipped.split("\n[compare.tune]").next().unwrap();
     let scenario = dir.join("chain.toml");
     let with_tune = format!(
         "{text_of}\n[compare.tune]\nseed = 2\nobjective = {{ iae = 1.0 }}\n\
