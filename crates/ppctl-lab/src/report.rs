@@ -2,7 +2,7 @@
 //! the `Run` of the Python package), made once here.
 
 use crate::scenario::{Built, Provenance, Scenario};
-use ppctl_sim::closed_loop::{Run, Verdict};
+use ppctl_sim::closed_loop::{Run, Stop, Verdict};
 use ppctl_sim::metrics::{self, Metrics};
 use ppctl_sim::SimError;
 use serde::Serialize;
@@ -69,7 +69,16 @@ pub struct CouldNotStart {
 
 /// Runs a built scenario and computes its metrics.
 pub fn run(scenario: &Scenario, built: &mut Built) -> Result<Measured, CouldNotStart> {
-    let run = built.run().map_err(|source| CouldNotStart {
+    run_until(scenario, built, &Stop::never())
+}
+
+/// As [`run`], ending early (outcome `failed`) when `stop` asks: a server's time limit.
+pub fn run_until(
+    scenario: &Scenario,
+    built: &mut Built,
+    stop: &Stop,
+) -> Result<Measured, CouldNotStart> {
+    let run = built.run_until(stop).map_err(|source| CouldNotStart {
         origin: scenario.origin.clone(),
         source,
     })?;

@@ -37,6 +37,15 @@ pub enum SimError {
         /// The limit.
         max_steps: usize,
     },
+    /// The run was asked to end before its end ([`Stop`](crate::closed_loop::Stop)): past its
+    /// deadline, or cancelled by another thread.
+    #[error("cut at t = {t}: {why}")]
+    Interrupted {
+        /// The recorded sample it was cut at.
+        t: f64,
+        /// Why: the time limit, or a cancellation.
+        why: &'static str,
+    },
     /// A simulation setting is out of range.
     #[error("invalid setting {name} = {value}: {reason}")]
     InvalidSetting {
@@ -57,7 +66,8 @@ impl SimError {
             | SimError::Core(CoreError::NonFinite { t, .. })
             | SimError::NonFiniteState { t, .. }
             | SimError::StepSizeTooSmall { t, .. }
-            | SimError::TooManySteps { t, .. } => Some(t),
+            | SimError::TooManySteps { t, .. }
+            | SimError::Interrupted { t, .. } => Some(t),
             _ => None,
         }
     }

@@ -13,6 +13,7 @@ mod plot;
 pub mod report;
 pub mod reproduce;
 pub mod run;
+pub mod serve;
 pub mod study;
 mod study_figures;
 mod table;

@@ -176,6 +176,21 @@ enum Command {
     /// The adversary: search a box of uncertain keys for a case that makes the controller leave
     /// its funnel (docs/tuning.md); worst.toml, evaluations, summary. Exit 1 if one is found.
     Falsify(SearchArgs),
+    /// An interactive page on 127.0.0.1: move a gain, watch the funnel (docs/serve.md). Offers
+    /// the shipped scenarios and any given here; Ctrl-C stops it.
+    Serve {
+        /// Scenario files to offer besides the shipped ones.
+        scenarios: Vec<PathBuf>,
+        /// The port (0: any free one; the address is printed).
+        #[arg(long, default_value_t = 8765)]
+        port: u16,
+        /// Open the page in the desktop's browser.
+        #[arg(long)]
+        open: bool,
+        /// The longest a run may take, in seconds: a longer one is cut with an error.
+        #[arg(long, default_value_t = ppctl::serve::TIME_LIMIT.as_secs_f64(), value_name = "SECONDS")]
+        time_limit: f64,
+    },
     /// List every key a scenario reads — type, default or rule, resolved value, allowed range,
     /// meaning — or, without a scenario, every key of every kind.
     Keys {
@@ -246,6 +261,23 @@ fn main() -> ExitCode {
         Command::Check { scenario, sets } => run::check(scenario, sets),
         Command::Tune(a) => search(ppctl_lab::tune::Mode::Tune, a),
         Command::Falsify(a) => search(ppctl_lab::tune::Mode::Falsify, a),
+        Command::Serve {
+            scenarios,
+            port,
+            open,
+            time_limit,
+        } => match std::time::Duration::try_from_secs_f64(*time_limit) {
+            Ok(limit) if *time_limit > 0.0 => ppctl::serve::serve(&ppctl::serve::Options {
+                scenarios,
+                port: *port,
+                open: *open,
+                time_limit: limit,
+            }),
+            _ => Err(BadInput(format!(
+                "--time-limit {time_limit}: must be a number of seconds > 0"
+            ))
+            .into()),
+        },
         Command::Keys {
             scenario,
             sets,

@@ -11,11 +11,11 @@ use ppctl_core::funnel::{
     PolynomialFunnel, TanTransform,
 };
 use ppctl_core::CoreError;
-use ppctl_sim::closed_loop::{simulate, ClosedLoop, Run, RunSettings};
+use ppctl_sim::closed_loop::{simulate_until, ClosedLoop, Run, RunSettings, Stop};
 use ppctl_sim::expr::Expr;
 use ppctl_sim::integrate::{Dopri5Settings, Method};
 use ppctl_sim::plant::{AnyPlant, ExpressionPlant, OneLinkManipulator, ThirdOrderExample};
-use ppctl_sim::sampled::{simulate_sampled, SampledSettings};
+use ppctl_sim::sampled::{simulate_sampled_until, SampledSettings};
 use ppctl_sim::signal::ReferenceSignal;
 use ppctl_sim::signal::{ExpressionDisturbance, ExpressionReference};
 use ppctl_sim::SimError;
@@ -39,9 +39,17 @@ pub struct Built {
 impl Built {
     /// Runs it: continuous, or sampled-data when the scenario says so.
     pub fn run(&mut self) -> Result<Run, SimError> {
+        self.run_until(&Stop::never())
+    }
+
+    /// As [`run`](Self::run), ending early (outcome `failed`, [`SimError::Interrupted`]) when
+    /// `stop` asks.
+    pub fn run_until(&mut self, stop: &Stop) -> Result<Run, SimError> {
         match &self.sampled {
-            None => simulate(&mut self.closed_loop, &self.x0, &self.settings),
-            Some(s) => simulate_sampled(&mut self.closed_loop, &self.x0, &self.settings, s),
+            None => simulate_until(&mut self.closed_loop, &self.x0, &self.settings, stop),
+            Some(s) => {
+                simulate_sampled_until(&mut self.closed_loop, &self.x0, &self.settings, s, stop)
+            }
         }
     }
 

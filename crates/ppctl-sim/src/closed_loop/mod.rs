@@ -15,8 +15,10 @@ use ppctl_core::controller::{ControlOutput, Controller, Reference};
 use ppctl_core::CoreError;
 
 mod last_time;
+mod stop;
 mod verdict;
 use last_time::LastTime;
+pub use stop::Stop;
 pub use verdict::{Outcome, Verdict, Violation};
 
 /// Everything one evaluation of the loop produces, for recording.
@@ -358,6 +360,23 @@ where
     R: ReferenceSignal,
     D: Disturbance,
 {
+    simulate_until(cl, x0, settings, &Stop::never())
+}
+
+/// As [`simulate`], ending early with [`SimError::Interrupted`] in [`Run::outcome`] when
+/// `stop` asks (checked at every recorded sample).
+pub fn simulate_until<P, C, R, D>(
+    cl: &mut ClosedLoop<P, C, R, D>,
+    x0: &[f64],
+    settings: &RunSettings,
+    stop: &Stop,
+) -> Result<Run, SimError>
+where
+    P: Plant,
+    C: Controller<f64>,
+    R: ReferenceSignal,
+    D: Disturbance,
+{
     let n = cl.order();
     cl.forget_time_signals();
     let y0 = cl.initial_state(settings.t0, x0)?;
@@ -376,6 +395,7 @@ where
         settings.t_end,
         settings.record_interval,
         |t, y, cl| {
+            stop.check(t)?;
             let s = cl.signals(t, y)?;
             row(n, terms, y, &s, &mut buf);
             push_finite(&mut trajectory, t, &buf)

@@ -23,7 +23,7 @@
 //! [`closed_loop::simulate`]: crate::closed_loop::simulate
 
 use crate::closed_loop::{
-    self, check_terms, column_names, push_finite, ClosedLoop, Run, RunSettings, Signals,
+    self, check_terms, column_names, push_finite, ClosedLoop, Run, RunSettings, Signals, Stop,
 };
 use crate::integrate::{
     check_finite, invalid, positive, rename_state, whole_multiple, Advance, Dopri5, Euler,
@@ -128,19 +128,37 @@ where
     R: ReferenceSignal,
     D: Disturbance,
 {
+    simulate_sampled_until(cl, x0, settings, sampled, &Stop::never())
+}
+
+/// As [`simulate_sampled`], ending early with [`SimError::Interrupted`] in [`Run::outcome`]
+/// when `stop` asks (checked at every recorded row).
+pub fn simulate_sampled_until<P, C, R, D>(
+    cl: &mut ClosedLoop<P, C, R, D>,
+    x0: &[f64],
+    settings: &RunSettings,
+    sampled: &SampledSettings,
+    stop: &Stop,
+) -> Result<Run, SimError>
+where
+    P: Plant,
+    C: Controller<f64>,
+    R: ReferenceSignal,
+    D: Disturbance,
+{
     let n = cl.order();
     let schedule = Schedule::new(settings, sampled, n)?;
     let ts = schedule.ts;
     match settings.method {
         Method::Euler { dt } => {
             let hold = FixedGrid::new(Euler::new(n), hold_step(dt, ts)?);
-            run(cl, x0, &schedule, sampled, hold)
+            run(cl, x0, &schedule, sampled, hold, stop)
         }
         Method::Rk4 { dt } => {
             let hold = FixedGrid::new(Rk4::new(n), hold_step(dt, ts)?);
-            run(cl, x0, &schedule, sampled, hold)
+            run(cl, x0, &schedule, sampled, hold, stop)
         }
-        Method::Dopri5(s) => run(cl, x0, &schedule, sampled, Dopri5::new(n, s)?),
+        Method::Dopri5(s) => run(cl, x0, &schedule, sampled, Dopri5::new(n, s)?, stop),
     }
 }
 
@@ -330,6 +348,7 @@ fn run<P, C, R, D, H>(
     schedule: &Schedule,
     sampled: &SampledSettings,
     mut hold: H,
+    stop: &Stop,
 ) -> Result<Run, SimError>
 where
     P: Plant,
@@ -372,6 +391,9 @@ where
         let mut k = 0;
         loop {
             if k % schedule.per_record == 0 {
+                if k > 0 {
+                    stop.check(schedule.time(k))?;
+                }
                 record(n, terms, &signals, &mut b, &mut trajectory)?;
             }
             if k == schedule.last {

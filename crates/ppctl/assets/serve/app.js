@@ -1,0 +1,520 @@
+// The page of `ppctl serve` (docs/serve.md): a slider a key, each move a run by the server's
+// /api/run (the run `ppctl run --set KEY=VALUE` makes), redrawn with uPlot.
+//
+// window.ppctl holds the page's state for tests and for the curious: `answer` (the last run's
+// JSON), `plotted` (the arrays given to the e(t) plot), `drawn` (the overrides of the run
+// drawn, as JSON), `runs` (runs drawn), `lastRedrawMs` (from the input that asked for the run
+// to the frame after it was drawn).
+"use strict";
+
+const KINDS = ["proposed", "qiu", "ppc-lc", "funnel", "adrc", "smc", "sta", "pid"];
+const page = {
+  id: Math.random().toString(36).slice(2),
+  scenario: "",
+  set: {},
+  compare: "",
+  rows: [],
+  answer: null,
+  other: null,
+  plotted: null,
+  runs: 0,
+  lastRedrawMs: null,
+  inputAt: null,
+};
+window.ppctl = page;
+
+const $ = (id) => document.getElementById(id);
+
+function element(tag, className, text) {
+  const e = document.createElement(tag);
+  if (className) e.className = className;
+  if (text !== undefined) e.textContent = text;
+  return e;
+}
+
+/** A number for a label: four significant digits. */
+function short(v) {
+  if (v === null || v === undefined) return "—";
+  if (typeof v !== "number") return String(v);
+  const a = Math.abs(v);
+  if (a !== 0 && (a >= 1e5 || a < 1e-3)) return v.toExponential(3);
+  return String(Number(v.toPrecision(4)));
+}
+
+function status(text) {
+  $("status").textContent = text;
+}
+
+// ---- the state in the URL: #scenario=NAME&set=JSON&compare=KIND ----
+
+function readHash() {
+  const p = new URLSearchParams(location.hash.slice(1));
+  let set = {};
+  try {
+    set = JSON.parse(p.get("set") || "{}");
+  } catch (_) {
+    set = {};
+  }
+  return { scenario: p.get("scenario"), set, compare: p.get("compare") || "" };
+}
+
+function writeHash() {
+  const p = new URLSearchParams();
+  p.set("scenario", page.scenario);
+  if (Object.keys(page.set).length) p.set("set", JSON.stringify(page.set));
+  if (page.compare) p.set("compare", page.compare);
+  history.replaceState(null, "", "#" + p.toString());
+}
+
+// ---- the API ----
+
+async function post(path, body, signal) {
+  const r = await fetch(path, {
+    method: "POST",
+    headers: { "content-type": "application/json" },
+    body: JSON.stringify(body),
+    signal,
+  });
+  const json = await r.json().catch(() => ({ error: r.statusText, key: null }));
+  return { status: r.status, body: json };
+}
+
+async function loadKeys() {
+  const q = new URLSearchParams({ scenario: page.scenario, set: JSON.stringify(page.set) });
+  const r = await fetch("/api/keys?" + q);
+  const json = await r.json();
+  if (!r.ok) {
+    showError(json);
+    return false;
+  }
+  page.rows = json;
+  buildControls();
+  return true;
+}
+
+// ---- the controls: one slider and field a number of the key table ----
+
+const SKIP = new RegExp(
+  "^controller\\.(kind|slope|w0|kappa0|mu_min|mu_max|tt|filter|rho0|psi0|rho_rate|psi_rate|" +
+    "funnel\\.(kind|transform|order|paper_ordering|.*_rate|l)|fuzzy\\..*|observer\\.(p1|q1))$",
+);
+
+function groupOf(key) {
+  if (key === "controller.ts" || key.startsWith("controller.funnel.")) return "Funnel";
+  if (key.startsWith("controller.")) return "Controller";
+  if (key.startsWith("sampled.")) return "Digital loop";
+  return "Plant, actuator, disturbance";
+}
+
+function wanted(key) {
+  if (SKIP.test(key)) return false;
+  return (
+    key.startsWith("controller.") ||
+    /^actuator\.(slope|right|left|limit|lower|upper)$/.test(key) ||
+    key.startsWith("parameters.") ||
+    /^sampled\.(rate|noise_std)$/.test(key)
+  );
+}
+
+/** The slider's scale for a key of value `v`: the key table's range where finite. */
+function scaleOf(key, row, v) {
+  if (key === "sampled.rate") return { lo: 20, hi: 10000, log: true };
+  if (key.startsWith("sampled.noise_std")) return { lo: 0, hi: 0.01, log: false };
+  const lo = row.min;
+  const hi = row.max;
+  const finite = (x) => typeof x === "number" && Number.isFinite(x);
+  if (finite(lo) && finite(hi)) return { lo, hi, log: lo > 0 && hi / lo > 100 };
+  if (v > 0 && (!finite(lo) || lo >= 0)) return { lo: v / 10, hi: v * 10, log: true };
+  const w = Math.max(1, Math.abs(v));
+  return { lo: finite(lo) ? Math.max(lo, v - w) : v - w, hi: finite(hi) ? Math.min(hi, v + w) : v + w, log: false };
+}
+
+const STEPS = 1000;
+
+function toValue(s, p) {
+  const u = p / STEPS;
+  const v = s.log ? s.lo * Math.pow(s.hi / s.lo, u) : s.lo + u * (s.hi - s.lo);
+  return Number(v.toPrecision(4));
+}
+
+function toPosition(s, v) {
+  if (!Number.isFinite(v)) return 0;
+  const u = s.log ? Math.log(v / s.lo) / Math.log(s.hi / s.lo) : (v - s.lo) / (s.hi - s.lo);
+  return Math.round(Math.min(1, Math.max(0, u)) * STEPS);
+}
+
+function control(row, key, value) {
+  const box = element("div", "key");
+  box.dataset.key = key;
+  const id = "key-" + key.replace(/[^a-z0-9]/gi, "-");
+  const label = element("label", "", key);
+  label.htmlFor = id;
+  label.title = row.meaning;
+  const s = scaleOf(key, row, value);
+  const slider = element("input");
+  slider.type = "range";
+  slider.min = 0;
+  slider.max = STEPS;
+  slider.step = 1;
+  slider.value = toPosition(s, value);
+  slider.setAttribute("aria-label", key + " slider");
+  slider.dataset.key = key;
+  const field = element("input");
+  field.type = "text";
+  field.id = id;
+  field.value = String(value);
+  field.dataset.key = key;
+  field.setAttribute("aria-label", key);
+  slider.addEventListener("input", () => {
+    const v = toValue(s, Number(slider.value));
+    field.value = String(v);
+    page.set[key] = v;
+    page.inputAt = performance.now();
+    schedule();
+  });
+  field.addEventListener("change", () => {
+    const text = field.value.trim();
+    const v = Number(text);
+    page.set[key] = text !== "" && Number.isFinite(v) ? v : text;
+    if (Number.isFinite(v)) slider.value = toPosition(s, v);
+    page.inputAt = performance.now();
+    schedule();
+  });
+  const rowBox = element("div", "row");
+  rowBox.append(slider, field);
+  box.append(label, rowBox, element("div", "range", `${short(s.lo)} … ${short(s.hi)}${s.log ? " (log)" : ""} · ${row.range}`));
+  return box;
+}
+
+function buildControls() {
+  const box = $("controls");
+  box.textContent = "";
+  const groups = new Map(
+    ["Funnel", "Controller", "Plant, actuator, disturbance", "Digital loop"].map((g) => [g, []]),
+  );
+  let sampled = false;
+  for (const row of page.rows) {
+    if (row.key === "controller.kind") $("kind").value = row.value;
+    if (row.key === "sampled.rate") sampled = true;
+    if (!wanted(row.key)) continue;
+    const v = row.value;
+    const entries = Array.isArray(v) ? v.map((x, i) => [`${row.key}.${i}`, x]) : [[row.key, v]];
+    for (const [key, x] of entries) {
+      if (typeof x === "number") groups.get(groupOf(key)).push(control(row, key, x));
+    }
+  }
+  if (!sampled || "sampled.rate" in page.set) {
+    // A continuous scenario: a digital loop on demand (the keys of [sampled] appear with it).
+    const toggle = element("label", "", " sample the controller (a digital loop)");
+    const check = element("input");
+    check.type = "checkbox";
+    check.checked = "sampled.rate" in page.set;
+    toggle.prepend(check);
+    check.addEventListener("change", async () => {
+      if (check.checked) page.set["sampled.rate"] = 1000;
+      else for (const k of Object.keys(page.set)) if (k.startsWith("sampled.")) delete page.set[k];
+      await loadKeys();
+      schedule();
+    });
+    groups.get("Digital loop").unshift(toggle);
+  }
+  for (const [name, items] of groups) {
+    if (!items.length) continue;
+    const set = element("fieldset");
+    set.append(element("legend", "", name), ...items);
+    box.append(set);
+  }
+}
+
+// ---- runs ----
+
+let inFlight = null;
+let frame = null;
+
+function schedule() {
+  if (frame !== null) return;
+  frame = requestAnimationFrame(() => {
+    frame = null;
+    run();
+  });
+}
+
+/** The overrides every controller of a comparison takes: not the main law's own keys. */
+function commonSet() {
+  const out = {};
+  for (const [k, v] of Object.entries(page.set)) {
+    const own = k === "controller" || (k.startsWith("controller.") && !k.startsWith("controller.funnel.") && k !== "controller.ts");
+    if (!own) out[k] = v;
+  }
+  return out;
+}
+
+async function run() {
+  writeHash();
+  if (inFlight) inFlight.abort();
+  const ctl = new AbortController();
+  inFlight = ctl;
+  const started = page.inputAt ?? performance.now();
+  page.inputAt = null;
+  const asked = JSON.stringify(page.set);
+  status("running…");
+  let main;
+  let other = null;
+  try {
+    const calls = [post("/api/run", { scenario: page.scenario, set: page.set, page: page.id }, ctl.signal)];
+    if (page.compare) {
+      calls.push(
+        post(
+          "/api/compare",
+          { scenario: page.scenario, set: commonSet(), controllers: [page.compare], page: page.id + "-compare" },
+          ctl.signal,
+        ),
+      );
+    }
+    [main, other] = await Promise.all(calls);
+  } catch (e) {
+    if (e.name !== "AbortError") status("error: " + e);
+    return;
+  }
+  if (ctl !== inFlight || main.status === 409) return;
+  inFlight = null;
+  if (main.status !== 200) {
+    showError(main.body);
+    status("refused");
+    return;
+  }
+  clearError();
+  page.answer = main.body;
+  page.other = other && other.status === 200 ? other.body : null;
+  if (other && other.status !== 200) $("message").textContent = "compare: " + other.body.error;
+  draw();
+  showResult();
+  page.drawn = asked;
+  await new Promise((r) => requestAnimationFrame(() => r()));
+  page.lastRedrawMs = performance.now() - started;
+  page.runs += 1;
+  $("timing").textContent = `input to redrawn plots: ${page.lastRedrawMs.toFixed(0)} ms`;
+  status("done");
+}
+
+function showError(body) {
+  clearError();
+  $("message").textContent = body.error || "error";
+  $("outcome").textContent = "refused";
+  $("outcome").className = "failed";
+  // What is drawn is no longer this input's run: faded, and no metrics shown for it.
+  $("plots").classList.add("stale");
+  $("metrics").textContent = "";
+  $("provenance").textContent = page.answer ? "plots: the last run accepted, not this input" : "";
+  if (body.key) {
+    for (const k of document.querySelectorAll(".key")) {
+      const key = k.dataset.key;
+      if (key === body.key || key.startsWith(body.key + ".")) k.classList.add("error");
+    }
+  }
+}
+
+function clearError() {
+  $("message").textContent = "";
+  $("plots").classList.remove("stale");
+  for (const k of document.querySelectorAll(".key.error")) k.classList.remove("error");
+}
+
+function showResult() {
+  const a = page.answer;
+  $("outcome").textContent = a.describe;
+  $("outcome").className = a.outcome;
+  const left = a.funnel_left_at;
+  if (a.outcome === "left" && left !== null && left !== undefined) {
+    // The recorded sample where e first lay outside: its value and the bounds there (a run
+    // that stopped says its own in its reason, at the instant it stopped).
+    const c = a.columns;
+    let i = c.t.findIndex((t) => t >= left - 1e-12);
+    if (i < 0) i = c.t.length - 1;
+    $("outcome").textContent += ` · e = ${short(c.e[i])} against (${short(c.lower[i])}, ${short(c.upper[i])}) at t = ${short(c.t[i])}`;
+  }
+  if (a.reason) $("message").textContent = a.reason;
+  const table = $("metrics");
+  table.textContent = "";
+  for (const [name, value] of Object.entries(a.metrics || {})) {
+    const tr = element("tr");
+    tr.append(element("td", "", name), element("td", "", short(value)));
+    table.append(tr);
+  }
+  $("provenance").textContent = a.provenance;
+}
+
+// ---- plots ----
+
+const charts = {};
+const COLOURS = { main: "#1f77b4", bound: "#7f7f7f", other: "#d62728", second: "#2ca02c", mark: "#333333" };
+
+function chart(id, title, yLabel, series, data) {
+  const el = $(id);
+  const signature = JSON.stringify(series.map((s) => s.label));
+  const old = charts[id];
+  if (old && old.signature === signature) {
+    old.plot.setData(data);
+    return;
+  }
+  if (old) old.plot.destroy();
+  const opts = {
+    title,
+    width: Math.max(320, el.clientWidth || 640),
+    height: 200,
+    scales: { x: { time: false } },
+    axes: [{ label: "t (s)" }, { label: yLabel, size: 64 }],
+    series: [{ label: "t" }, ...series],
+    hooks: { draw: [markEnd] },
+  };
+  charts[id] = { signature, plot: new uPlot(opts, data, el) };
+}
+
+/** A dotted line where the run left its funnel or stopped, as the command line's figures. */
+function markEnd(u) {
+  const a = page.answer;
+  const t = a && (a.funnel_left_at ?? a.ended_at);
+  if (t === null || t === undefined) return;
+  const x = u.valToPos(t, "x", true);
+  const ctx = u.ctx;
+  ctx.save();
+  ctx.strokeStyle = COLOURS.mark;
+  ctx.setLineDash([3, 3]);
+  ctx.lineWidth = 1.5 * devicePixelRatio;
+  ctx.beginPath();
+  ctx.moveTo(x, u.bbox.top);
+  ctx.lineTo(x, u.bbox.top + u.bbox.height);
+  ctx.stroke();
+  ctx.restore();
+}
+
+function draw() {
+  const c = page.answer.columns;
+  const law = page.other && page.other.laws[0];
+  const overlay = (data, series, column, label) => {
+    if (!law) return [data, series];
+    return [uPlot.join([data, [law.t, law[column]]]), [...series, { label: `${label} (${law.name})`, stroke: COLOURS.other }]];
+  };
+  let [e, eSeries] = overlay(
+    [c.t, c.e, c.lower, c.upper],
+    [
+      { label: "e", stroke: COLOURS.main },
+      { label: "lower", stroke: COLOURS.bound, dash: [6, 4] },
+      { label: "upper", stroke: COLOURS.bound, dash: [6, 4] },
+    ],
+    "e",
+    "e",
+  );
+  page.plotted = { t: e[0], e: e[1], lower: e[2], upper: e[3] };
+  chart("plot-e", "e(t) and the funnel", "e", eSeries, e);
+  const [y, ySeries] = overlay(
+    [c.t, c.x1, c.yd],
+    [
+      { label: "y = x1", stroke: COLOURS.main },
+      { label: "y_d", stroke: COLOURS.bound, dash: [6, 4] },
+    ],
+    "x1",
+    "x1",
+  );
+  chart("plot-y", "output and reference", "y", ySeries, y);
+  const [u, uSeries] = overlay(
+    [c.t, c.u, c.mu],
+    [
+      { label: "u", stroke: COLOURS.main },
+      { label: "μ (before the actuator)", stroke: COLOURS.second },
+    ],
+    "u",
+    "u",
+  );
+  chart("plot-u", "control", "u", uSeries, u);
+  const f = c.fhat ? [c.t, c.fbar, c.fhat] : [c.t, c.fbar];
+  const fSeries = [{ label: "f̄", stroke: COLOURS.main }];
+  if (c.fhat) fSeries.push({ label: "f̂", stroke: COLOURS.other });
+  chart("plot-f", c.fhat ? "f̄ and its estimate f̂" : "f̄ (this law has no estimate)", "f", fSeries, f);
+}
+
+// ---- downloads ----
+
+function download(name, text, type) {
+  const a = element("a");
+  a.href = URL.createObjectURL(new Blob([text], { type }));
+  a.download = name;
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+function csv() {
+  const a = page.answer;
+  const names = a.names;
+  const lines = [names.join(",")];
+  const n = a.columns.t.length;
+  for (let i = 0; i < n; i++) lines.push(names.map((k) => String(a.columns[k][i])).join(","));
+  return lines.join("\n") + "\n";
+}
+
+// ---- start ----
+
+async function choose(kind) {
+  // Another kind: its own defaults, the scenario's funnel, t_s and slope (as a comparison does).
+  const value = (key) => (page.rows.find((r) => r.key === key) || {}).value;
+  const funnel = {};
+  for (const r of page.rows) if (r.key.startsWith("controller.funnel.")) funnel[r.key.slice(18)] = r.value;
+  const kept = {};
+  for (const [k, v] of Object.entries(page.set)) if (!k.startsWith("controller")) kept[k] = v;
+  kept.controller = { kind, ts: value("controller.ts"), slope: value("controller.slope"), funnel };
+  page.set = kept;
+  if (await loadKeys()) schedule();
+}
+
+async function init() {
+  const list = await (await fetch("/api/scenarios")).json();
+  const pick = $("scenario");
+  for (const s of list) {
+    const o = element("option", "", s.name);
+    o.value = s.name;
+    o.title = s.description || s.origin;
+    pick.append(o);
+  }
+  for (const k of KINDS) {
+    $("kind").append(Object.assign(element("option", "", k), { value: k }));
+    $("compare").append(Object.assign(element("option", "", k), { value: k }));
+  }
+  const h = readHash();
+  page.scenario = list.some((s) => s.name === h.scenario) ? h.scenario : list[0].name;
+  page.set = h.set;
+  page.compare = h.compare;
+  pick.value = page.scenario;
+  $("compare").value = page.compare;
+  pick.addEventListener("change", async () => {
+    page.scenario = pick.value;
+    page.set = {};
+    if (await loadKeys()) schedule();
+  });
+  $("kind").addEventListener("change", () => choose($("kind").value));
+  $("compare").addEventListener("change", () => {
+    page.compare = $("compare").value;
+    schedule();
+  });
+  $("reset").addEventListener("click", async () => {
+    page.set = {};
+    if (await loadKeys()) schedule();
+  });
+  $("download-toml").addEventListener("click", () => {
+    if (page.answer) download(`${page.scenario}.toml`, page.answer.scenario, "application/toml");
+  });
+  $("download-csv").addEventListener("click", () => {
+    if (page.answer) download(`${page.scenario}-trajectory.csv`, csv(), "text/csv");
+  });
+  if (!(await loadKeys())) {
+    // The URL's overrides are refused: say so, and offer the scenario as written.
+    const refused = page.set;
+    page.set = {};
+    await loadKeys();
+    page.set = refused;
+  }
+  run();
+}
+
+init();

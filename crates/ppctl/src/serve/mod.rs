@@ -1,0 +1,112 @@
+//! `ppctl serve`: a page on the user's own machine where moving a gain reruns the scenario and
+//! redraws $e(t)$ in its funnel (`docs/serve.md`).
+//!
+//! | file | what |
+//! |---|---|
+//! | [`mod.rs`](self) | the server: where it listens, its limits, its routes |
+//! | [`api`] | the JSON API over the library the command line uses |
+//! | [`assets`] | the page, its script and the vendored plotting library, embedded; the shipped scenarios |
+//!
+//! It listens on 127.0.0.1 only. Its limits: a request body of at most [`BODY_LIMIT`] bytes
+//! (else 413), at most [`CONCURRENT_RUNS`] runs at once (a request waits for a free one up to
+//! the time limit, else 503), a run cut at the time limit ([`TIME_LIMIT`] unless
+//! `--time-limit` says) with an error (503), and a run from a page superseded, and so cut, by
+//! the next run from the same page (409 for the one cut).
+
+mod api;
+mod assets;
+
+use anyhow::{Context, Result};
+use axum::extract::DefaultBodyLimit;
+use axum::routing::{get, post};
+use axum::Router;
+use std::collections::HashMap;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+/// The largest request body accepted, in bytes.
+pub const BODY_LIMIT: usize = 1 << 20;
+/// The most samples a run may record (a run of the paper's case records 3 001).
+pub const MAX_SAMPLES: usize = 200_000;
+/// Runs (or comparisons) at once; more wait.
+pub const CONCURRENT_RUNS: usize = 2;
+/// The longest a run may take, and a request wait for a free run, by default.
+pub const TIME_LIMIT: Duration = Duration::from_secs(10);
+
+/// What `ppctl serve` was asked to do.
+pub struct Options<'a> {
+    /// Scenario files to offer besides the shipped ones.
+    pub scenarios: &'a [PathBuf],
+    /// The port on 127.0.0.1 (0: any free one).
+    pub port: u16,
+    /// Open the page in the desktop's browser.
+    pub open: bool,
+    /// The longest a run may take.
+    pub time_limit: Duration,
+}
+
+/// What every request shares.
+pub(crate) struct State {
+    /// The scenarios offered.
+    pub catalogue: assets::Catalogue,
+    /// One permit a run.
+    pub runs: tokio::sync::Semaphore,
+    /// The cancel flag of each page's run in flight, by the page's id.
+    pub in_flight: Mutex<HashMap<String, Arc<AtomicBool>>>,
+    /// The longest a run may take, and a request wait for a free run.
+    pub time_limit: Duration,
+}
+
+/// The routes: the page and its files, and the API.
+pub(crate) fn router(state: Arc<State>) -> Router {
+    Router::new()
+        .route("/", get(assets::index))
+        .route("/app.js", get(assets::script))
+        .route("/style.css", get(assets::style))
+        .route("/vendor/uPlot.iife.min.js", get(assets::uplot_js))
+        .route("/vendor/uPlot.min.css", get(assets::uplot_css))
+        .route("/api/scenarios", get(api::scenarios))
+        .route("/api/keys", get(api::keys))
+        .route("/api/run", post(api::run))
+        .route("/api/compare", post(api::compare))
+        .layer(DefaultBodyLimit::max(BODY_LIMIT))
+        .with_state(state)
+}
+
+/// Serves until interrupted (Ctrl-C), printing the address first.
+pub fn serve(o: &Options) -> Result<()> {
+    let catalogue = assets::Catalogue::new(o.scenarios)?;
+    let state = Arc::new(State {
+        catalogue,
+        runs: tokio::sync::Semaphore::new(CONCURRENT_RUNS),
+        in_flight: Mutex::new(HashMap::new()),
+        time_limit: o.time_limit,
+    });
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .context("cannot start the server's runtime")?;
+    runtime.block_on(async move {
+        let listener = tokio::net::TcpListener::bind(("127.0.0.1", o.port))
+            .await
+            .map_err(|e| crate::BadInput(format!("cannot listen on 127.0.0.1:{}: {e}", o.port)))?;
+        let url = format!("http://{}/", listener.local_addr()?);
+        println!("ppctl serve: {url} (Ctrl-C to stop)");
+        use std::io::Write as _;
+        std::io::stdout().flush()?;
+        if o.open {
+            if let Err(e) = std::process::Command::new("xdg-open").arg(&url).spawn() {
+                eprintln!("warning: cannot open a browser ({e}); open {url} yourself");
+            }
+        }
+        axum::serve(listener, router(state))
+            .with_graceful_shutdown(async {
+                let _ = tokio::signal::ctrl_c().await;
+            })
+            .await
+            .context("the server stopped")
+    })
+}

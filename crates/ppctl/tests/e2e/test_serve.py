@@ -1,0 +1,164 @@
+"""`ppctl serve` in a real browser: Debian's Chromium (/usr/bin/chromium) driven by Playwright
+for Python with ``executable_path``, so nothing downloads a browser.
+
+Moves the t_s slider and checks that the plotted e(t) equals ``ppctl run --set
+controller.ts=…`` sample for sample; enters a bad value and checks the message; opens a view
+from its URL; saves screenshots (``PPCTL_SCREENSHOTS``, default ``target/screenshots``) and the
+times from a slider move to a redrawn plot (``serve-timing.json`` there).
+
+Run: ``python -m pytest crates/ppctl/tests/e2e`` after ``cargo build --release -p ppctl``
+(``PPCTL_BIN`` names another binary, ``CHROMIUM`` another browser).
+"""
+
+import csv
+import json
+import os
+import pathlib
+import re
+import statistics
+import subprocess
+
+import pytest
+from playwright.sync_api import sync_playwright
+
+REPO = pathlib.Path(__file__).resolve().parents[4]
+BIN = os.environ.get("PPCTL_BIN", str(REPO / "target" / "release" / "ppctl"))
+CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+SHOTS = pathlib.Path(os.environ.get("PPCTL_SCREENSHOTS", REPO / "target" / "screenshots"))
+# Chromium as root in a sandbox with a closed network (docs/serve.md).
+FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+@pytest.fixture(scope="module")
+def server():
+    p = subprocess.Popen([BIN, "serve", "--port", "0"], stdout=subprocess.PIPE, text=True)
+    line = p.stdout.readline()
+    match = re.search(r"http://\S+/", line)
+    assert match, f"no address in {line!r}"
+    yield match.group(0)
+    p.terminate()
+    p.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    with sync_playwright() as pw:
+        b = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
+        yield b
+        b.close()
+
+
+def open_page(browser, url):
+    page = browser.new_page(viewport={"width": 1440, "height": 900})
+    page.goto(url)
+    page.wait_for_function("window.ppctl && window.ppctl.runs >= 1", timeout=60_000)
+    return page
+
+
+def settle(page):
+    """Waits until the run drawn is the one of the page's current overrides."""
+    page.wait_for_function(
+        "JSON.stringify(window.ppctl.set) === window.ppctl.drawn"
+        " && document.getElementById('status').textContent === 'done'",
+        timeout=60_000,
+    )
+
+
+def cli_column(tmp, sets, name):
+    out = tmp / "cli"
+    args = [BIN, "run", str(REPO / "scenarios" / "paper-proposed.toml"), "--out", str(out),
+            "--no-plots"]
+    for s in sets:
+        args += ["--set", s]
+    done = subprocess.run(args, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    with open(out / "trajectory.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [float(r[name]) for r in rows], [float(r["t"]) for r in rows]
+
+
+def test_moving_the_ts_slider_redraws_what_ppctl_run_gives(server, browser, tmp_path):
+    page = open_page(browser, server + "#scenario=paper-proposed")
+    slider = page.locator('input[type=range][data-key="controller.ts"]')
+    field = page.locator('input[type=text][data-key="controller.ts"]')
+    assert field.input_value() == "15"
+    slider.focus()
+    for _ in range(30):
+        slider.press("ArrowLeft")
+    settle(page)
+    ts = field.input_value()
+    assert float(ts) < 15
+    plotted = page.evaluate("({t: ppctl.plotted.t, e: ppctl.plotted.e})")
+    e, t = cli_column(tmp_path, [f"controller.ts={ts}"], "e")
+    assert plotted["t"] == t
+    # JSON carries each double exactly (the shortest round-trip form), so equal, not close.
+    assert plotted["e"] == e
+    assert page.locator("#outcome").text_content().startswith("kept")
+    page.screenshot(path=str(SHOTS / "serve-ts.png"), full_page=True)
+
+    # The time of a slider move to a redrawn plot, one key press at a time.
+    times = []
+    for _ in range(8):
+        before = page.evaluate("ppctl.runs")
+        slider.press("ArrowRight")
+        page.wait_for_function(f"ppctl.runs > {before}", timeout=60_000)
+        settle(page)
+        times.append(page.evaluate("ppctl.lastRedrawMs"))
+    (SHOTS / "serve-timing.json").write_text(json.dumps(
+        {"scenario": "paper-proposed (RK4, dt 1e-4, 30 s)", "ms": times,
+         "median_ms": statistics.median(times)}, indent=1))
+    assert len(times) == 8
+
+
+def test_a_bad_value_is_refused_with_the_key_named(server, browser):
+    page = open_page(browser, server + "#scenario=paper-proposed")
+    field = page.locator('input[type=text][data-key="controller.ts"]')
+    field.fill("-2")
+    field.press("Enter")
+    page.wait_for_function(
+        "document.getElementById('message').textContent.includes('controller.ts')", timeout=30_000)
+    message = page.locator("#message").text_content()
+    assert "-2" in message, message
+    assert page.locator("#outcome").text_content() == "refused"
+    assert "error" in page.locator('.key[data-key="controller.ts"]').get_attribute("class")
+    # The last good run's plots stay, faded, and no metrics are shown for the refused input.
+    assert "stale" in page.locator("#plots").get_attribute("class")
+    assert page.locator("#metrics tr").count() == 0
+    page.screenshot(path=str(SHOTS / "serve-error.png"), full_page=True)
+    # A good value again clears it.
+    field.fill("12")
+    field.press("Enter")
+    settle(page)
+    assert page.locator("#message").text_content() == ""
+
+
+def test_the_url_reproduces_the_view_with_a_second_controller(server, browser):
+    view = server + '#scenario=third-order-chain&set={"controller.k.0":3}&compare=smc'
+    page = open_page(browser, view)
+    settle(page)
+    assert page.locator('input[type=text][data-key="controller.k.0"]').input_value() == "3"
+    assert page.evaluate("ppctl.other.laws[0].name") == "smc"
+    assert page.locator("#compare").input_value() == "smc"
+    # k1 = 3 makes the proposed law stop: the outcome says when, the message the error there.
+    outcome = page.locator("#outcome").text_content()
+    assert outcome.startswith("stopped at t = "), outcome
+    message = page.locator("#message").text_content()
+    assert "e = " in message and "is not inside" in message, message
+    page.screenshot(path=str(SHOTS / "serve-compare.png"), full_page=True)
+
+
+def test_another_controller_kind_runs_with_the_scenarios_funnel(server, browser):
+    page = open_page(browser, server + "#scenario=paper-proposed")
+    page.select_option("#kind", "pid")
+    page.wait_for_function("ppctl.answer && ppctl.answer.scenario.includes('kind = \"pid\"')",
+                           timeout=60_000)
+    settle(page)
+    # PID with its defaults leaves the paper's funnel from below (docs/comparison.md).
+    outcome = page.locator("#outcome").text_content()
+    assert outcome.startswith("left at t = "), outcome
+    assert " · e = " in outcome and "against (" in outcome, outcome
+    assert page.locator('input[type=text][data-key="controller.kp"]').count() == 1
+    assert page.locator('input[type=text][data-key="controller.ts"]').input_value() == "15"
+    page.screenshot(path=str(SHOTS / "serve-pid.png"), full_page=True)
