@@ -3,9 +3,9 @@
 //!
 //! | file | what |
 //! |---|---|
-//! | [`mod.rs`](self) | the server: where it listens, its limits, its routes |
-//! | [`api`] | the JSON API over the library the command line uses |
-//! | [`assets`] | the page, its script and the vendored plotting library, embedded; the shipped scenarios |
+//! | `mod.rs` | the server: where it listens, its limits, its routes |
+//! | `api.rs` | the JSON API over the library the command line uses |
+//! | `assets.rs` | the page, its script and the vendored plotting library, embedded; the shipped scenarios |
 //!
 //! It listens on 127.0.0.1 only. Its limits: a request body of at most [`BODY_LIMIT`] bytes
 //! (else 413), at most [`CONCURRENT_RUNS`] runs at once (a request waits for a free one up to

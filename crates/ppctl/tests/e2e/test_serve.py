@@ -98,18 +98,27 @@ def test_moving_the_ts_slider_redraws_what_ppctl_run_gives(server, browser, tmp_
     assert page.locator("#outcome").text_content().startswith("kept")
     page.screenshot(path=str(SHOTS / "serve-ts.png"), full_page=True)
 
-    # The time of a slider move to a redrawn plot, one key press at a time.
+    # The time of a slider move to a redrawn plot, one key press at a time, by RK4 (the
+    # scenario's) and by Dormand-Prince.
+    timing = {"rk4": moves(page, slider)}
+    page = open_page(browser, server + '#scenario=paper-proposed&set={"simulation.integrator":"dopri5"}')
+    timing["dopri5"] = moves(page, page.locator('input[type=range][data-key="controller.ts"]'))
+    summary = {k: {"ms": v, "median_ms": statistics.median(v)} for k, v in timing.items()}
+    summary["scenario"] = "paper-proposed, 30 s, 3001 samples; RK4 at dt 1e-4, or dopri5"
+    (SHOTS / "serve-timing.json").write_text(json.dumps(summary, indent=1))
+
+
+def moves(page, slider, n=8):
+    """The input-to-redraw time of `n` single moves of `slider`, in ms."""
+    slider.focus()
     times = []
-    for _ in range(8):
+    for _ in range(n):
         before = page.evaluate("ppctl.runs")
         slider.press("ArrowRight")
         page.wait_for_function(f"ppctl.runs > {before}", timeout=60_000)
         settle(page)
         times.append(page.evaluate("ppctl.lastRedrawMs"))
-    (SHOTS / "serve-timing.json").write_text(json.dumps(
-        {"scenario": "paper-proposed (RK4, dt 1e-4, 30 s)", "ms": times,
-         "median_ms": statistics.median(times)}, indent=1))
-    assert len(times) == 8
+    return times
 
 
 def test_a_bad_value_is_refused_with_the_key_named(server, browser):
