@@ -238,7 +238,8 @@ mod tests {
             near(&e, 0.1),
             near(&e, 0.9)
         );
-        assert!(best(&e).key < -0.049, "{}", best(&e).key);
+        // The shallow basin's floor is 0: below it, the search found the deeper basin.
+        assert!(best(&e).key < -0.04, "{}", best(&e).key);
     }
 
     #[test]

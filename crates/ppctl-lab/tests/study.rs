@@ -230,7 +230,11 @@ fn bare_controller_tables_give_what_compare_gives() {
     for i in 0..kinds.len() {
         let (study_run, _) = s.scenario(&s.design.point(i as u64)).unwrap();
         let compared = c.scenario(i).unwrap();
-        assert_eq!(study_run.spec, compared.spec, "{}", kinds[i]);
+        // The scenario's [compare] section (its `tune`) is not part of a run: a comparison
+        // takes it off the tree, a study's run carries it along unread.
+        let mut run = study_run.spec.clone();
+        run.compare = None;
+        assert_eq!(run, compared.spec, "{}", kinds[i]);
     }
 }
 

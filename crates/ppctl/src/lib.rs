@@ -7,6 +7,7 @@
 //! input (exit code 2), any other a failed run (exit code 1).
 
 pub mod compare;
+pub mod export;
 mod figures;
 mod output;
 mod plot;

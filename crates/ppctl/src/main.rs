@@ -25,6 +25,30 @@ fn stop_on_ctrl_c() -> &'static std::sync::atomic::AtomicBool {
     &STOP
 }
 
+/// What `ppctl export` writes.
+#[derive(Debug, Subcommand)]
+enum Export {
+    /// A co-simulation FMU of the scenario's controller: inputs x1..xn, output mu (before the
+    /// actuator), e, lower, upper, yd, fhat; every controller key a parameter.
+    Fmu {
+        /// The scenario (TOML).
+        scenario: PathBuf,
+        /// The FMU to write.
+        #[arg(long, default_value = "controller.fmu")]
+        out: PathBuf,
+        /// Override a key by its dotted path (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        sets: Vec<String>,
+        /// The FMI version.
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
+        fmi: u8,
+        /// The FMU's binary (default: libppctl_fmu.so beside ppctl; `cargo build --release -p
+        /// ppctl-fmu` makes it).
+        #[arg(long)]
+        binary: Option<PathBuf>,
+    },
+}
+
 /// The arguments of `ppctl tune` and `ppctl falsify`: one search, two goals.
 #[derive(Debug, clap::Args)]
 struct SearchArgs {
@@ -176,6 +200,11 @@ enum Command {
     /// The adversary: search a box of uncertain keys for a case that makes the controller leave
     /// its funnel (docs/tuning.md); worst.toml, evaluations, summary. Exit 1 if one is found.
     Falsify(SearchArgs),
+    /// Export a scenario's controller for another tool (docs/fmu.md).
+    Export {
+        #[command(subcommand)]
+        what: Export,
+    },
     /// An interactive page on 127.0.0.1: move a gain, watch the funnel (docs/serve.md). Offers
     /// the shipped scenarios and any given here; Ctrl-C stops it.
     Serve {
@@ -261,6 +290,22 @@ fn main() -> ExitCode {
         Command::Check { scenario, sets } => run::check(scenario, sets),
         Command::Tune(a) => search(ppctl_lab::tune::Mode::Tune, a),
         Command::Falsify(a) => search(ppctl_lab::tune::Mode::Falsify, a),
+        Command::Export {
+            what:
+                Export::Fmu {
+                    scenario,
+                    out,
+                    sets,
+                    fmi,
+                    binary,
+                },
+        } => ppctl::export::fmu(&ppctl::export::Options {
+            scenario,
+            sets,
+            out,
+            fmi: *fmi,
+            binary: binary.as_deref(),
+        }),
         Command::Serve {
             scenarios,
             port,

@@ -1,0 +1,19 @@
+//! # ppctl-fmu: a scenario's controller as an FMI 2.0 co-simulation FMU
+//!
+//! `ppctl export fmu SCENARIO.toml` packs this crate's `cdylib` (as
+//! `binaries/linux64/ppctl_fmu.so`), the scenario (`resources/scenario.toml`) and the
+//! [`model`]'s `modelDescription.xml` into an FMU. In the importing tool, the FMU reads the
+//! measured state and answers the controller's command $\mu$ (before the actuator, which belongs
+//! to the tool's plant model), $e$, the funnel and $y_d$; `docs/fmu.md` shows it in FMPy,
+//! OpenModelica and Simulink.
+//!
+//! | module | what |
+//! |---|---|
+//! | [`model`] | the variables (from the key table) and `modelDescription.xml` |
+//! | [`instance`] | one instance's life cycle, in safe Rust: the semantics of a sampled-data period |
+//! | `fmi2.rs` | the FMI 2.0 C functions over [`instance`]: the crate's only unsafe code |
+
+pub mod instance;
+pub mod model;
+
+mod fmi2;

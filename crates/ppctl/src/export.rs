@@ -1,0 +1,113 @@
+//! `ppctl export fmu`: a scenario's controller as an FMI 2.0 co-simulation FMU
+//! (`ppctl_fmu`, `docs/fmu.md`): `modelDescription.xml` from the key table, the FMU's binary
+//! (this build's `libppctl_fmu.so`, beside the `ppctl` binary unless `--binary` says), and the
+//! scenario, every default written out, under `resources/`.
+
+use crate::output::write_atomic;
+use crate::BadInput;
+use anyhow::{Context, Result};
+use ppctl_fmu::model::{Model, MODEL_IDENTIFIER, SCENARIO_FILE};
+use ppctl_lab::scenario::Scenario;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+/// What `ppctl export fmu` was asked to do.
+pub struct Options<'a> {
+    /// The scenario file.
+    pub scenario: &'a Path,
+    /// `--set` overrides.
+    pub sets: &'a [String],
+    /// The FMU to write.
+    pub out: &'a Path,
+    /// The FMI version: 2 (3 is refused, for now).
+    pub fmi: u8,
+    /// The FMU's binary, if not beside `ppctl`.
+    pub binary: Option<&'a Path>,
+}
+
+/// The platform folder and the binary's file name of this machine, as FMI 2.0 names them.
+fn platform() -> Result<(&'static str, &'static str)> {
+    match (std::env::consts::OS, std::env::consts::ARCH) {
+        ("linux", "x86_64") => Ok(("linux64", "libppctl_fmu.so")),
+        ("linux", "x86") => Ok(("linux32", "libppctl_fmu.so")),
+        ("macos", _) => Ok(("darwin64", "libppctl_fmu.dylib")),
+        ("windows", "x86_64") => Ok(("win64", "ppctl_fmu.dll")),
+        (os, arch) => Err(BadInput(format!("no FMI 2.0 platform for {os} on {arch}")).into()),
+    }
+}
+
+/// Writes the FMU.
+pub fn fmu(o: &Options) -> Result<()> {
+    if o.fmi != 2 {
+        return Err(BadInput(format!(
+            "--fmi {}: this version exports FMI 2.0 (--fmi 2), which every importing tool reads; \
+             FMI 3.0 is not yet written",
+            o.fmi
+        ))
+        .into());
+    }
+    let scenario = Scenario::load(o.scenario, o.sets)?;
+    // The FMU carries the resolved scenario: the same run whatever the defaults become.
+    let text = toml::to_string(&scenario.resolved_tree()).context("writing the scenario")?;
+    // Read back as the FMU will, so that the GUID and the variables are the FMU's own.
+    let carried = Scenario::from_tree(
+        ppctl_lab::scenario::parse_tree(&text, SCENARIO_FILE)?,
+        SCENARIO_FILE,
+    )?;
+    let model = Model::of(&carried, &carried.build()?, &text);
+    let (folder, file) = platform()?;
+    let binary: PathBuf = match o.binary {
+        Some(b) => b.to_path_buf(),
+        None => std::env::current_exe()
+            .context("cannot find the ppctl binary")?
+            .with_file_name(file),
+    };
+    let library = std::fs::read(&binary).map_err(|e| {
+        BadInput(format!(
+            "cannot read the FMU's binary {}: {e}; build it with `cargo build --release -p ppctl-fmu` \
+             (it lands beside ppctl), or name it with --binary",
+            binary.display()
+        ))
+    })?;
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    let xml = model.xml();
+    let entries: [(String, &[u8]); 3] = [
+        ("modelDescription.xml".into(), xml.as_bytes()),
+        (
+            format!("binaries/{folder}/{MODEL_IDENTIFIER}.{}", extension(file)),
+            &library,
+        ),
+        (format!("resources/{SCENARIO_FILE}"), text.as_bytes()),
+    ];
+    for (name, bytes) in entries {
+        zip.start_file(name.as_str(), options)?;
+        zip.write_all(bytes)?;
+    }
+    let archive = zip.finish()?.into_inner();
+    write_atomic(o.out, &archive)?;
+    let outputs: Vec<&str> = model
+        .variables
+        .iter()
+        .filter(|v| v.causality == ppctl_fmu::model::Causality::Output)
+        .map(|v| v.name.as_str())
+        .collect();
+    println!(
+        "wrote {}: FMI 2.0 co-simulation, inputs x1..x{}, outputs {}, {} parameters",
+        o.out.display(),
+        model.order,
+        outputs.join(", "),
+        model
+            .variables
+            .iter()
+            .filter(|v| v.causality == ppctl_fmu::model::Causality::Parameter)
+            .count()
+    );
+    Ok(())
+}
+
+/// `so`, `dylib` or `dll`.
+fn extension(file: &str) -> &str {
+    file.rsplit('.').next().unwrap_or("so")
+}
