@@ -232,6 +232,11 @@ impl Instance {
         Ok(())
     }
 
+    /// The FMU's time: the start time, then the end of the last step.
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
     /// The inputs as set, into `x`.
     fn read_inputs(&mut self) {
         let n = self.x.len();

@@ -1,4 +1,4 @@
-//! # ppctl-fmu: a scenario's controller as an FMI 2.0 co-simulation FMU
+//! # ppctl-fmu: a scenario's controller as an FMI co-simulation FMU (2.0 and 3.0)
 //!
 //! `ppctl export fmu SCENARIO.toml` packs this crate's `cdylib` (as
 //! `binaries/linux64/ppctl_fmu.so`), the scenario (`resources/scenario.toml`) and the
@@ -11,9 +11,10 @@
 //! |---|---|
 //! | [`model`] | the variables (from the key table) and `modelDescription.xml` |
 //! | [`instance`] | one instance's life cycle, in safe Rust: the semantics of a sampled-data period |
-//! | `fmi2.rs` | the FMI 2.0 C functions over [`instance`]: the crate's only unsafe code |
+//! | `fmi2.rs`, `fmi3.rs` | the FMI 2.0 and 3.0 C functions over [`instance`], one binary for both: the crate's only unsafe code |
 
 pub mod instance;
 pub mod model;
 
 mod fmi2;
+mod fmi3;

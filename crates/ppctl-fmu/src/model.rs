@@ -257,6 +257,79 @@ impl Model {
     }
 }
 
+impl Model {
+    /// The value reference of FMI 3.0's independent variable `time` (after every other).
+    pub fn time_vr(&self) -> u32 {
+        self.variables.len() as u32
+    }
+
+    /// `modelDescription.xml` for FMI 3.0 co-simulation: the same variables as Float64, and
+    /// the independent variable `time` that FMI 3.0 asks for.
+    pub fn xml3(&self) -> String {
+        let mut x = String::new();
+        let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+        let _ = writeln!(
+            x,
+            r#"<fmiModelDescription fmiVersion="3.0" modelName="{}" instantiationToken="{}" description="{}" generationTool="ppctl {}" variableNamingConvention="structured">"#,
+            escape(&format!("ppctl controller: {}", self.name)),
+            self.guid,
+            escape("A prescribed-performance controller exported by ppctl export fmu"),
+            env!("CARGO_PKG_VERSION")
+        );
+        let _ = writeln!(
+            x,
+            r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="false" canSerializeFMUState="false" hasEventMode="false"/>"#
+        );
+        let _ = writeln!(x, "  <ModelVariables>");
+        let _ = writeln!(
+            x,
+            r#"    <Float64 name="time" valueReference="{}" causality="independent" variability="continuous" description="the FMU's time"/>"#,
+            self.time_vr()
+        );
+        for v in &self.variables {
+            let (causality, variability, initial) = match v.causality {
+                Causality::Input => ("input", "continuous", ""),
+                Causality::Output => ("output", "continuous", ""),
+                Causality::Parameter => ("parameter", "fixed", r#" initial="exact""#),
+            };
+            let start = match v.causality {
+                Causality::Output => String::new(),
+                _ => format!(r#" start="{}""#, v.start),
+            };
+            let range = [("min", v.min), ("max", v.max)]
+                .iter()
+                .filter_map(|(k, b)| b.map(|b| format!(r#" {k}="{b}""#)))
+                .collect::<String>();
+            let _ = writeln!(
+                x,
+                r#"    <Float64 name="{}" valueReference="{}" causality="{causality}" variability="{variability}"{initial} description="{}"{start}{range}/>"#,
+                escape(&v.name),
+                v.vr,
+                escape(&v.description)
+            );
+        }
+        let _ = writeln!(x, "  </ModelVariables>");
+        let _ = writeln!(x, "  <ModelStructure>");
+        for v in self
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+        {
+            let _ = writeln!(x, r#"    <Output valueReference="{}"/>"#, v.vr);
+        }
+        for v in self
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+        {
+            let _ = writeln!(x, r#"    <InitialUnknown valueReference="{}"/>"#, v.vr);
+        }
+        let _ = writeln!(x, "  </ModelStructure>");
+        let _ = writeln!(x, "</fmiModelDescription>");
+        x
+    }
+}
+
 /// Whether the law of `built` estimates $\bar f$.
 fn has_fhat(built: &Built) -> bool {
     use ppctl_core::controller::Controller;

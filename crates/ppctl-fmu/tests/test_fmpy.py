@@ -20,6 +20,7 @@ import threading
 import pytest
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 REPO = pathlib.Path(__file__).resolve().parents[3]
@@ -38,6 +39,14 @@ def ppctl(*args):
 def fmu(tmp_path_factory):
     path = tmp_path_factory.mktemp("fmu") / "controller.fmu"
     done = ppctl("export", "fmu", str(SCENARIO), "--out", str(path))
+    assert done.returncode == 0, done.stderr
+    return path
+
+
+@pytest.fixture(scope="module")
+def fmu3(tmp_path_factory):
+    path = tmp_path_factory.mktemp("fmu3") / "controller3.fmu"
+    done = ppctl("export", "fmu", str(SCENARIO), "--fmi", "3", "--out", str(path))
     assert done.returncode == 0, done.stderr
     return path
 
@@ -173,3 +182,31 @@ def test_two_instances_in_parallel_give_the_results_of_each_alone(fmu):
     for t in threads:
         t.join()
     assert [loop.rows for loop in loops] == alone
+
+
+class Loop3(Loop):
+    """The same loop through the FMI 3.0 interface."""
+
+    def __init__(self, path, name):
+        md = read_model_description(str(path))
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.fmu = FMU3Slave(guid=md.guid, unzipDirectory=extract(str(path)),
+                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.fmu.instantiate()
+        self.fmu.enterInitializationMode(startTime=0.0)
+        self.x = [0.4, 0.0, 0.0]
+        self.inputs = [self.vr["x1"], self.vr["x2"], self.vr["x3"]]
+        self.fmu.setFloat64(self.inputs, self.x)
+        self.fmu.exitInitializationMode()
+        self.fmu.setReal = self.fmu.setFloat64
+        self.fmu.getReal = self.fmu.getFloat64
+        self.k = 0
+        self.rows = []
+
+
+def test_the_fmi_3_fmu_validates_and_gives_the_same_loop(fmu3, tmp_path):
+    assert validate_fmu(str(fmu3)) == []
+    md = read_model_description(str(fmu3))
+    assert md.fmiVersion == "3.0"
+    worst = assert_same(Loop3(fmu3, "three").run(), reference(tmp_path))
+    print(f"FMI 3.0: largest difference against ppctl run: {worst:.3e}")

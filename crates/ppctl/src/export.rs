@@ -1,4 +1,5 @@
-//! `ppctl export fmu`: a scenario's controller as an FMI 2.0 co-simulation FMU
+//! `ppctl export fmu`: a scenario's controller as an FMI 2.0 (or, with `--fmi 3`, 3.0)
+//! co-simulation FMU
 //! (`ppctl_fmu`, `docs/fmu.md`): `modelDescription.xml` from the key table, the FMU's binary
 //! (this build's `libppctl_fmu.so`, beside the `ppctl` binary unless `--binary` says), and the
 //! scenario, every default written out, under `resources/`.
@@ -19,32 +20,37 @@ pub struct Options<'a> {
     pub sets: &'a [String],
     /// The FMU to write.
     pub out: &'a Path,
-    /// The FMI version: 2 (3 is refused, for now).
+    /// The FMI version: 2 or 3.
     pub fmi: u8,
     /// The FMU's binary, if not beside `ppctl`.
     pub binary: Option<&'a Path>,
 }
 
-/// The platform folder and the binary's file name of this machine, as FMI 2.0 names them.
-fn platform() -> Result<(&'static str, &'static str)> {
-    match (std::env::consts::OS, std::env::consts::ARCH) {
-        ("linux", "x86_64") => Ok(("linux64", "libppctl_fmu.so")),
-        ("linux", "x86") => Ok(("linux32", "libppctl_fmu.so")),
-        ("macos", _) => Ok(("darwin64", "libppctl_fmu.dylib")),
-        ("windows", "x86_64") => Ok(("win64", "ppctl_fmu.dll")),
-        (os, arch) => Err(BadInput(format!("no FMI 2.0 platform for {os} on {arch}")).into()),
-    }
+/// The platform folder of this machine as FMI `fmi` names it, and the binary's file name.
+fn platform(fmi: u8) -> Result<(String, &'static str)> {
+    let file = match std::env::consts::OS {
+        "macos" => "libppctl_fmu.dylib",
+        "windows" => "ppctl_fmu.dll",
+        _ => "libppctl_fmu.so",
+    };
+    let folder = match (fmi, std::env::consts::OS, std::env::consts::ARCH) {
+        (2, "linux", "x86_64") => "linux64".to_string(),
+        (2, "linux", "x86") => "linux32".to_string(),
+        (2, "macos", _) => "darwin64".to_string(),
+        (2, "windows", "x86_64") => "win64".to_string(),
+        // FMI 3.0: <arch>-<os>, `x86_64-linux`, `aarch64-darwin`.
+        (3, os, arch) => format!("{arch}-{}", if os == "macos" { "darwin" } else { os }),
+        (_, os, arch) => {
+            return Err(BadInput(format!("no FMI {fmi}.0 platform for {os} on {arch}")).into())
+        }
+    };
+    Ok((folder, file))
 }
 
 /// Writes the FMU.
 pub fn fmu(o: &Options) -> Result<()> {
-    if o.fmi != 2 {
-        return Err(BadInput(format!(
-            "--fmi {}: this version exports FMI 2.0 (--fmi 2), which every importing tool reads; \
-             FMI 3.0 is not yet written",
-            o.fmi
-        ))
-        .into());
+    if o.fmi != 2 && o.fmi != 3 {
+        return Err(BadInput(format!("--fmi {}: 2 or 3", o.fmi)).into());
     }
     let scenario = Scenario::load(o.scenario, o.sets)?;
     // The FMU carries the resolved scenario: the same run whatever the defaults become.
@@ -55,7 +61,7 @@ pub fn fmu(o: &Options) -> Result<()> {
         SCENARIO_FILE,
     )?;
     let model = Model::of(&carried, &carried.build()?, &text);
-    let (folder, file) = platform()?;
+    let (folder, file) = platform(o.fmi)?;
     let binary: PathBuf = match o.binary {
         Some(b) => b.to_path_buf(),
         None => std::env::current_exe()
@@ -72,7 +78,11 @@ pub fn fmu(o: &Options) -> Result<()> {
     let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let options = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated);
-    let xml = model.xml();
+    let xml = if o.fmi == 3 {
+        model.xml3()
+    } else {
+        model.xml()
+    };
     let entries: [(String, &[u8]); 3] = [
         ("modelDescription.xml".into(), xml.as_bytes()),
         (
@@ -94,8 +104,9 @@ pub fn fmu(o: &Options) -> Result<()> {
         .map(|v| v.name.as_str())
         .collect();
     println!(
-        "wrote {}: FMI 2.0 co-simulation, inputs x1..x{}, outputs {}, {} parameters",
+        "wrote {}: FMI {}.0 co-simulation, inputs x1..x{}, outputs {}, {} parameters",
         o.out.display(),
+        o.fmi,
         model.order,
         outputs.join(", "),
         model

@@ -58,16 +58,40 @@ fn the_fmu_holds_its_description_its_binary_and_its_scenario() {
     assert_eq!(read("binaries/linux64/ppctl_fmu.so"), b"stand-in");
     let scenario = String::from_utf8(read("resources/scenario.toml")).unwrap();
     assert!(scenario.contains("ts = 12.0"), "{scenario}");
+    // FMI 3.0: the same variables as Float64, the independent `time`, the 3.0 platform name.
+    let out3 = dir.join("c3.fmu");
+    let o = ppctl(&[
+        "export",
+        "fmu",
+        scenarios().join("paper-proposed.toml").to_str().unwrap(),
+        "--fmi",
+        "3",
+        "--binary",
+        binary.to_str().unwrap(),
+        "--out",
+        out3.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&out3).unwrap()).unwrap();
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml")
+        .unwrap()
+        .read_to_string(&mut xml)
+        .unwrap();
+    assert!(xml.contains(r#"fmiVersion="3.0""#));
+    assert!(xml.contains(r#"<Float64 name="time""#) && xml.contains(r#"causality="independent""#));
+    assert!(xml.contains(r#"<Float64 name="mu""#));
+    assert!(zip.by_name("binaries/x86_64-linux/ppctl_fmu.so").is_ok());
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
-fn fmi_3_a_missing_binary_and_a_bad_scenario_exit_2() {
+fn another_fmi_version_a_missing_binary_and_a_bad_scenario_exit_2() {
     let dir = temp_dir("export", "bad");
     let paper = scenarios().join("paper-proposed.toml");
     let out = dir.join("c.fmu");
     let cases: [(&[&str], &str); 3] = [
-        (&["--fmi", "3"], "FMI 3.0 is not yet written"),
+        (&["--fmi", "4"], "4"),
         (
             &["--binary", "/nonexistent/lib.so"],
             "cargo build --release -p ppctl-fmu",
