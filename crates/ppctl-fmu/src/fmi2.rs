@@ -1,24 +1,15 @@
-//! The FMI 2.0 C functions, for co-simulation: each checks its pointers, hands the call to an
-//! [`Instance`], and logs an error through the importer's logger with the instance's name.
-//! Functions of model exchange and of FMU state answer `fmi2Error`, as the model description
-//! declares (`canGetAndSetFMUstate="false"`). The C types are those of `fmi2FunctionTypes.h`
-//! and `fmi2TypesPlatform.h`: the few this file needs, written out.
-//!
-//! A panic never crosses into the importer: every function runs its work under
-//! `catch_unwind` and answers `fmi2Fatal` if it panicked.
+//! The FMI 2.0 C functions, for co-simulation, over [`ffi`](crate::ffi): their C signatures
+//! and the variadic logger of `fmi2CallbackFunctions`. Model exchange, FMU state, the integer,
+//! boolean and string functions and the asynchronous status answer `fmi2Error`, logged, as the
+//! model description declares (`canGetAndSetFMUstate="false"`). The C types are those of
+//! `fmi2FunctionTypes.h`: the few this file needs, written out.
 
 #![allow(unsafe_code)]
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use crate::instance::{Instance, Phase};
-use crate::model::SCENARIO_FILE;
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use crate::ffi::{self, text, unsupported, Status, OK};
+use std::ffi::{c_char, c_int, c_uint, c_void, CString};
 
-type Status = c_int;
-const OK: Status = 0;
-const ERROR: Status = 3;
-const FATAL: Status = 4;
 const CO_SIMULATION: c_int = 1;
 
 type Logger =
@@ -34,65 +25,22 @@ pub struct CallbackFunctions {
     environment: *mut c_void,
 }
 
-/// What `fmi2Component` points to.
-struct Component {
-    name: CString,
-    logger: Option<Logger>,
-    environment: *mut c_void,
-    instance: Instance,
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
 }
 
-impl Component {
-    fn log(&self, status: Status, message: &str) {
-        let Some(logger) = self.logger else { return };
-        let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
-        let category = if status >= ERROR {
-            c"logError"
-        } else {
-            c"logInfo"
-        };
-        // SAFETY: the importer's logger, with the format "%s" and one C string for it.
-        unsafe {
-            logger(
-                self.environment,
-                self.name.as_ptr(),
-                status,
-                category.as_ptr(),
-                c"%s".as_ptr(),
-                text.as_ptr(),
-            );
-        }
-    }
-
-    /// `result` as a status, an error logged.
-    fn status(&mut self, result: Result<(), String>) -> Status {
-        match result {
-            Ok(()) => OK,
-            Err(message) => {
-                self.log(ERROR, &message);
-                ERROR
-            }
-        }
-    }
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
 }
 
-/// Runs `f` on the component behind `c`; a null pointer is an error, a panic fatal.
-unsafe fn with(c: *mut c_void, f: impl FnOnce(&mut Component) -> Status) -> Status {
-    if c.is_null() {
-        return ERROR;
-    }
-    // SAFETY: `c` came from fmi2Instantiate and is not freed (the importer's contract).
-    let component = unsafe { &mut *(c as *mut Component) };
-    catch_unwind(AssertUnwindSafe(|| f(component))).unwrap_or(FATAL)
-}
-
-/// The path of the resources folder from `fmuResourceLocation`, a `file:` URI.
+/// The resources folder from `fmuResourceLocation`, a `file:` URI, percent-decoded.
 fn resources(location: &str) -> String {
     let path = location
         .strip_prefix("file://")
         .or_else(|| location.strip_prefix("file:"))
         .unwrap_or(location);
-    // Percent-decoding: the bytes %XX of a URI path.
     let bytes = path.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
@@ -111,16 +59,6 @@ fn resources(location: &str) -> String {
 }
 
 #[no_mangle]
-pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
-    c"default".as_ptr()
-}
-
-#[no_mangle]
-pub extern "C" fn fmi2GetVersion() -> *const c_char {
-    c"2.0".as_ptr()
-}
-
-#[no_mangle]
 pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: *const c_char,
     fmu_type: c_int,
@@ -130,14 +68,6 @@ pub unsafe extern "C" fn fmi2Instantiate(
     _visible: c_int,
     _logging_on: c_int,
 ) -> *mut c_void {
-    let text = |p: *const c_char| {
-        if p.is_null() {
-            String::new()
-        } else {
-            // SAFETY: a C string of the importer's.
-            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-        }
-    };
     let (logger, environment) = if functions.is_null() {
         (None, std::ptr::null_mut())
     } else {
@@ -146,60 +76,33 @@ pub unsafe extern "C" fn fmi2Instantiate(
         (f.logger, f.environment)
     };
     let name = CString::new(text(instance_name)).unwrap_or_default();
-    let result = catch_unwind(|| {
-        if fmu_type != CO_SIMULATION {
-            return Err("this FMU is for co-simulation only".to_string());
-        }
-        let folder = resources(&text(resource_location));
-        let path = std::path::Path::new(&folder).join(SCENARIO_FILE);
-        let scenario = std::fs::read_to_string(&path)
-            .map_err(|e| format!("cannot read the FMU's scenario {}: {e}", path.display()))?;
-        let instance = Instance::new(&scenario, &path.display().to_string())?;
-        let wanted = text(guid);
-        if wanted != instance.model.guid {
-            return Err(format!(
-                "GUID {wanted} is not this FMU's ({}): its modelDescription.xml and its scenario differ",
-                instance.model.guid
-            ));
-        }
-        Ok(instance)
-    });
-    let message = match result {
-        Ok(Ok(instance)) => {
-            let component = Box::new(Component {
-                name,
-                logger,
-                environment,
-                instance,
-            });
-            return Box::into_raw(component) as *mut c_void;
-        }
-        Ok(Err(message)) => message,
-        Err(_) => "the FMU panicked while instantiating".to_string(),
-    };
-    if let Some(logger) = logger {
-        let text = CString::new(message).unwrap_or_default();
-        // SAFETY: as in Component::log.
+    // The environment pointer is the importer's, handed back to its logger only.
+    let environment = environment as usize;
+    let log = Box::new(move |status: Status, message: &str| {
+        let Some(logger) = logger else { return };
+        let (category, message) = ffi::c_message(status, message);
+        // SAFETY: the importer's logger, with the format "%s" and one C string for it.
         unsafe {
             logger(
-                environment,
+                environment as *mut c_void,
                 name.as_ptr(),
-                ERROR,
-                c"logError".as_ptr(),
+                status,
+                category.as_ptr(),
                 c"%s".as_ptr(),
-                text.as_ptr(),
+                message.as_ptr(),
             );
         }
+    });
+    if fmu_type != CO_SIMULATION {
+        log(ffi::ERROR, "this FMU is for co-simulation only");
+        return std::ptr::null_mut();
     }
-    std::ptr::null_mut()
+    ffi::instantiate(&resources(&text(resource_location)), &text(guid), log)
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: *mut c_void) {
-    if !c.is_null() {
-        // SAFETY: made by Box::into_raw in fmi2Instantiate, freed once (the importer's contract).
-        drop(unsafe { Box::from_raw(c as *mut Component) });
-    }
+    unsafe { ffi::free(c) }
 }
 
 #[no_mangle]
@@ -209,7 +112,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     _n: usize,
     _categories: *const *const c_char,
 ) -> Status {
-    unsafe { with(c, |_| OK) }
+    unsafe { ffi::with(c, |_| OK) }
 }
 
 #[no_mangle]
@@ -221,76 +124,27 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     _stop_defined: c_int,
     _stop: f64,
 ) -> Status {
-    unsafe {
-        with(c, |k| {
-            let r = k.instance.setup(start);
-            k.status(r)
-        })
-    }
+    unsafe { ffi::setup(c, start) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: *mut c_void) -> Status {
-    unsafe {
-        with(c, |k| {
-            let r = k.instance.enter_initialization();
-            k.status(r)
-        })
-    }
+    unsafe { ffi::enter_initialization(c) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> Status {
-    unsafe {
-        with(c, |k| {
-            let r = k.instance.exit_initialization();
-            if r.is_err() {
-                k.instance.phase = Phase::Terminated;
-            }
-            k.status(r)
-        })
-    }
+    unsafe { ffi::exit_initialization(c) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Terminate(c: *mut c_void) -> Status {
-    unsafe {
-        with(c, |k| {
-            k.instance.phase = Phase::Terminated;
-            OK
-        })
-    }
+    unsafe { ffi::terminate(c) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi2Reset(c: *mut c_void) -> Status {
-    unsafe {
-        with(c, |k| {
-            let r = k.instance.reset();
-            k.status(r)
-        })
-    }
-}
-
-/// `n` value references and values from C arrays.
-unsafe fn slices<'a, T>(
-    vr: *const c_uint,
-    n: usize,
-    values: *const T,
-) -> Option<(&'a [c_uint], &'a [T])> {
-    if n == 0 {
-        return Some((&[], &[]));
-    }
-    if vr.is_null() || values.is_null() {
-        return None;
-    }
-    // SAFETY: arrays of `n` entries of the importer's.
-    Some(unsafe {
-        (
-            std::slice::from_raw_parts(vr, n),
-            std::slice::from_raw_parts(values, n),
-        )
-    })
+    unsafe { ffi::reset(c) }
 }
 
 #[no_mangle]
@@ -300,19 +154,7 @@ pub unsafe extern "C" fn fmi2SetReal(
     n: usize,
     values: *const f64,
 ) -> Status {
-    unsafe {
-        with(c, |k| {
-            let Some((vr, values)) = slices(vr, n, values) else {
-                return ERROR;
-            };
-            for (&r, &v) in vr.iter().zip(values) {
-                if let Err(e) = k.instance.set_real(r, v) {
-                    return k.status(Err(e));
-                }
-            }
-            OK
-        })
-    }
+    unsafe { ffi::set_reals(c, vr, values, n) }
 }
 
 #[no_mangle]
@@ -322,22 +164,7 @@ pub unsafe extern "C" fn fmi2GetReal(
     n: usize,
     values: *mut f64,
 ) -> Status {
-    unsafe {
-        with(c, |k| {
-            if n > 0 && (vr.is_null() || values.is_null()) {
-                return ERROR;
-            }
-            for i in 0..n {
-                // SAFETY (of the enclosing block): arrays of `n` entries of the importer's.
-                let r = *vr.add(i);
-                match k.instance.get_real(r) {
-                    Ok(v) => *values.add(i) = v,
-                    Err(e) => return k.status(Err(e)),
-                }
-            }
-            OK
-        })
-    }
+    unsafe { ffi::get_reals(c, vr, values, n, false) }
 }
 
 #[no_mangle]
@@ -347,196 +174,29 @@ pub unsafe extern "C" fn fmi2DoStep(
     h: f64,
     _no_set_prior_state: c_int,
 ) -> Status {
-    unsafe {
-        with(c, |k| {
-            let r = k.instance.do_step(t, h);
-            k.status(r)
-        })
-    }
+    unsafe { ffi::do_step(c, t, h) }
 }
 
-/// A function this FMU does not offer: an error, logged.
-unsafe fn unsupported(c: *mut c_void, what: &str) -> Status {
-    unsafe {
-        with(c, |k| {
-            k.status(Err(format!("{what} is not supported by this FMU")))
-        })
-    }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    n: usize,
-    _v: *mut c_int,
-) -> Status {
-    if n == 0 {
-        OK
-    } else {
-        unsafe { unsupported(c, "fmi2GetInteger (it has no integer variable)") }
-    }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    n: usize,
-    _v: *mut c_int,
-) -> Status {
-    if n == 0 {
-        OK
-    } else {
-        unsafe { unsupported(c, "fmi2GetBoolean (it has no boolean variable)") }
-    }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    n: usize,
-    _v: *mut *const c_char,
-) -> Status {
-    if n == 0 {
-        OK
-    } else {
-        unsafe { unsupported(c, "fmi2GetString (it has no string variable)") }
-    }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    n: usize,
-    _v: *const c_int,
-) -> Status {
-    if n == 0 {
-        OK
-    } else {
-        unsafe { unsupported(c, "fmi2SetInteger (it has no integer variable)") }
-    }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    n: usize,
-    _v: *const c_int,
-) -> Status {
-    if n == 0 {
-        OK
-    } else {
-        unsafe { unsupported(c, "fmi2SetBoolean (it has no boolean variable)") }
-    }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    n: usize,
-    _v: *const *const c_char,
-) -> Status {
-    if n == 0 {
-        OK
-    } else {
-        unsafe { unsupported(c, "fmi2SetString (it has no string variable)") }
-    }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: *mut c_void, _s: *mut *mut c_void) -> Status {
-    unsafe { unsupported(c, "fmi2GetFMUstate") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: *mut c_void, _s: *mut c_void) -> Status {
-    unsafe { unsupported(c, "fmi2SetFMUstate") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: *mut c_void, _s: *mut *mut c_void) -> Status {
-    unsafe { unsupported(c, "fmi2FreeFMUstate") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-    c: *mut c_void,
-    _s: *mut c_void,
-    _size: *mut usize,
-) -> Status {
-    unsafe { unsupported(c, "fmi2SerializedFMUstateSize") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
-    c: *mut c_void,
-    _s: *mut c_void,
-    _b: *mut c_char,
-    _size: usize,
-) -> Status {
-    unsafe { unsupported(c, "fmi2SerializeFMUstate") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-    c: *mut c_void,
-    _b: *const c_char,
-    _size: usize,
-    _s: *mut *mut c_void,
-) -> Status {
-    unsafe { unsupported(c, "fmi2DeSerializeFMUstate") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-    c: *mut c_void,
-    _u: *const c_uint,
-    _nu: usize,
-    _z: *const c_uint,
-    _nz: usize,
-    _dv: *const f64,
-    _dz: *mut f64,
-) -> Status {
-    unsafe { unsupported(c, "fmi2GetDirectionalDerivative") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    _n: usize,
-    _o: *const c_int,
-    _v: *const f64,
-) -> Status {
-    unsafe { unsupported(c, "fmi2SetRealInputDerivatives") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-    c: *mut c_void,
-    _vr: *const c_uint,
-    _n: usize,
-    _o: *const c_int,
-    _v: *mut f64,
-) -> Status {
-    unsafe { unsupported(c, "fmi2GetRealOutputDerivatives") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2CancelStep(c: *mut c_void) -> Status {
-    unsafe { unsupported(c, "fmi2CancelStep (doStep is synchronous)") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(c: *mut c_void, _k: c_int, _v: *mut c_int) -> Status {
-    unsafe { unsupported(c, "fmi2GetStatus (doStep is synchronous)") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: *mut c_void, _k: c_int, _v: *mut f64) -> Status {
-    unsafe { unsupported(c, "fmi2GetRealStatus") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: *mut c_void, _k: c_int, _v: *mut c_int) -> Status {
-    unsafe { unsupported(c, "fmi2GetIntegerStatus") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: *mut c_void, _k: c_int, _v: *mut c_int) -> Status {
-    unsafe { unsupported(c, "fmi2GetBooleanStatus") }
-}
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(
-    c: *mut c_void,
-    _k: c_int,
-    _v: *mut *const c_char,
-) -> Status {
-    unsafe { unsupported(c, "fmi2GetStringStatus") }
-}
+unsupported!(
+    fmi2GetInteger,
+    fmi2GetBoolean,
+    fmi2GetString,
+    fmi2SetInteger,
+    fmi2SetBoolean,
+    fmi2SetString,
+    fmi2GetFMUstate,
+    fmi2SetFMUstate,
+    fmi2FreeFMUstate,
+    fmi2SerializedFMUstateSize,
+    fmi2SerializeFMUstate,
+    fmi2DeSerializeFMUstate,
+    fmi2GetDirectionalDerivative,
+    fmi2SetRealInputDerivatives,
+    fmi2GetRealOutputDerivatives,
+    fmi2CancelStep,
+    fmi2GetStatus,
+    fmi2GetRealStatus,
+    fmi2GetIntegerStatus,
+    fmi2GetBooleanStatus,
+    fmi2GetStringStatus,
+);

@@ -1,67 +1,15 @@
-//! The FMI 3.0 C functions, for co-simulation, over the same [`Instance`] as FMI 2.0: the same
-//! variables as `Float64`, and the independent variable `time`. Model exchange, scheduled
-//! execution, clocks, events, other types and FMU state answer `fmi3Error`, logged, as the
+//! The FMI 3.0 C functions, for co-simulation, over [`ffi`](crate::ffi): their C signatures,
+//! the `Float64` variables and the independent variable `time`. Model exchange, scheduled
+//! execution, clocks, events, the other types and FMU state answer `fmi3Error`, logged, as the
 //! model description declares. The C types are those of `fmi3FunctionTypes.h`, written out.
-//!
-//! A panic never crosses into the importer: every function runs its work under
-//! `catch_unwind` and answers `fmi3Fatal` if it panicked.
 
 #![allow(unsafe_code)]
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use crate::instance::{Instance, Phase};
-use crate::model::SCENARIO_FILE;
-use std::ffi::{c_char, c_int, c_uint, c_void, CStr, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
-
-type Status = c_int;
-const OK: Status = 0;
-const ERROR: Status = 3;
-const FATAL: Status = 4;
+use crate::ffi::{self, text, unsupported, Status, OK};
+use std::ffi::{c_char, c_uint, c_void};
 
 type LogMessage = unsafe extern "C" fn(*mut c_void, Status, *const c_char, *const c_char);
-
-/// What `fmi3Instance` points to.
-struct Component {
-    logger: Option<LogMessage>,
-    environment: *mut c_void,
-    instance: Instance,
-}
-
-impl Component {
-    fn log(&self, status: Status, message: &str) {
-        let Some(logger) = self.logger else { return };
-        let text = CString::new(message.replace('\0', " ")).unwrap_or_default();
-        let category = if status >= ERROR {
-            c"logError"
-        } else {
-            c"logInfo"
-        };
-        // SAFETY: the importer's callback, with C strings that outlive the call.
-        unsafe { logger(self.environment, status, category.as_ptr(), text.as_ptr()) };
-    }
-
-    fn status(&mut self, result: Result<(), String>) -> Status {
-        match result {
-            Ok(()) => OK,
-            Err(message) => {
-                self.log(ERROR, &message);
-                ERROR
-            }
-        }
-    }
-}
-
-/// Runs `f` on the component behind `c`; a null pointer is an error, a panic fatal.
-unsafe fn with(c: *mut c_void, f: impl FnOnce(&mut Component) -> Status) -> Status {
-    if c.is_null() {
-        return ERROR;
-    }
-    // SAFETY: `c` came from fmi3InstantiateCoSimulation and is not freed (the importer's
-    // contract).
-    let component = unsafe { &mut *(c as *mut Component) };
-    catch_unwind(AssertUnwindSafe(|| f(component))).unwrap_or(FATAL)
-}
 
 #[no_mangle]
 pub extern "C" fn fmi3GetVersion() -> *const c_char {
@@ -84,47 +32,23 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     log_message: Option<LogMessage>,
     _intermediate_update: *const c_void,
 ) -> *mut c_void {
-    let text = |p: *const c_char| {
-        if p.is_null() {
-            String::new()
-        } else {
-            // SAFETY: a C string of the importer's.
-            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
-        }
-    };
-    let result = catch_unwind(|| {
-        let path = std::path::Path::new(&text(resource_path)).join(SCENARIO_FILE);
-        let scenario = std::fs::read_to_string(&path)
-            .map_err(|e| format!("cannot read the FMU's scenario {}: {e}", path.display()))?;
-        let instance = Instance::new(&scenario, &path.display().to_string())?;
-        let wanted = text(token);
-        if wanted != instance.model.guid {
-            return Err(format!(
-                "instantiationToken {wanted} is not this FMU's ({}): its modelDescription.xml and \
-                 its scenario differ",
-                instance.model.guid
-            ));
-        }
-        Ok(instance)
+    // The environment pointer is the importer's, handed back to its logger only.
+    let environment = environment as usize;
+    let log = Box::new(move |status: Status, message: &str| {
+        let Some(logger) = log_message else { return };
+        let (category, message) = ffi::c_message(status, message);
+        // SAFETY: the importer's callback, with C strings that outlive the call.
+        unsafe {
+            logger(
+                environment as *mut c_void,
+                status,
+                category.as_ptr(),
+                message.as_ptr(),
+            )
+        };
     });
-    let message = match result {
-        Ok(Ok(instance)) => {
-            let component = Box::new(Component {
-                logger: log_message,
-                environment,
-                instance,
-            });
-            return Box::into_raw(component) as *mut c_void;
-        }
-        Ok(Err(message)) => message,
-        Err(_) => "the FMU panicked while instantiating".to_string(),
-    };
-    if let Some(logger) = log_message {
-        let text = CString::new(message).unwrap_or_default();
-        // SAFETY: as in Component::log.
-        unsafe { logger(environment, ERROR, c"logError".as_ptr(), text.as_ptr()) };
-    }
-    std::ptr::null_mut()
+    // FMI 3.0 gives the resources folder as a native path.
+    ffi::instantiate(&text(resource_path), &text(token), log)
 }
 
 #[no_mangle]
@@ -139,10 +63,7 @@ pub extern "C" fn fmi3InstantiateScheduledExecution() -> *mut c_void {
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(c: *mut c_void) {
-    if !c.is_null() {
-        // SAFETY: made by Box::into_raw, freed once (the importer's contract).
-        drop(unsafe { Box::from_raw(c as *mut Component) });
-    }
+    unsafe { ffi::free(c) }
 }
 
 #[no_mangle]
@@ -152,7 +73,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     _n: usize,
     _categories: *const *const c_char,
 ) -> Status {
-    unsafe { with(c, |_| OK) }
+    unsafe { ffi::with(c, |_| OK) }
 }
 
 #[no_mangle]
@@ -164,53 +85,30 @@ pub unsafe extern "C" fn fmi3EnterInitializationMode(
     _stop_defined: bool,
     _stop: f64,
 ) -> Status {
-    unsafe {
-        with(c, |k| {
-            let r = k
-                .instance
-                .setup(start)
-                .and_then(|()| k.instance.enter_initialization());
-            k.status(r)
-        })
+    match unsafe { ffi::setup(c, start) } {
+        OK => unsafe { ffi::enter_initialization(c) },
+        failed => failed,
     }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3ExitInitializationMode(c: *mut c_void) -> Status {
-    unsafe {
-        with(c, |k| {
-            let r = k.instance.exit_initialization();
-            if r.is_err() {
-                k.instance.phase = Phase::Terminated;
-            }
-            k.status(r)
-        })
-    }
+    unsafe { ffi::exit_initialization(c) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3EnterStepMode(c: *mut c_void) -> Status {
-    unsafe { with(c, |_| OK) }
+    unsafe { ffi::with(c, |_| OK) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Terminate(c: *mut c_void) -> Status {
-    unsafe {
-        with(c, |k| {
-            k.instance.phase = Phase::Terminated;
-            OK
-        })
-    }
+    unsafe { ffi::terminate(c) }
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3Reset(c: *mut c_void) -> Status {
-    unsafe {
-        with(c, |k| {
-            let r = k.instance.reset();
-            k.status(r)
-        })
-    }
+    unsafe { ffi::reset(c) }
 }
 
 #[no_mangle]
@@ -221,20 +119,10 @@ pub unsafe extern "C" fn fmi3SetFloat64(
     values: *const f64,
     n_values: usize,
 ) -> Status {
-    unsafe {
-        with(c, |k| {
-            if n_vr != n_values || (n_vr > 0 && (vr.is_null() || values.is_null())) {
-                return k.status(Err("fmi3SetFloat64: one value a value reference".into()));
-            }
-            for i in 0..n_vr {
-                // SAFETY (of the enclosing block): arrays of `n_vr` entries of the importer's.
-                if let Err(e) = k.instance.set_real(*vr.add(i), *values.add(i)) {
-                    return k.status(Err(e));
-                }
-            }
-            OK
-        })
+    if n_vr != n_values {
+        return unsafe { ffi::with(c, |k| k.status(Err("one value a value reference".into()))) };
     }
+    unsafe { ffi::set_reals(c, vr, values, n_vr) }
 }
 
 #[no_mangle]
@@ -245,28 +133,10 @@ pub unsafe extern "C" fn fmi3GetFloat64(
     values: *mut f64,
     n_values: usize,
 ) -> Status {
-    unsafe {
-        with(c, |k| {
-            if n_vr != n_values || (n_vr > 0 && (vr.is_null() || values.is_null())) {
-                return k.status(Err("fmi3GetFloat64: one value a value reference".into()));
-            }
-            let time = k.instance.model.time_vr();
-            for i in 0..n_vr {
-                // SAFETY (of the enclosing block): arrays of `n_vr` entries of the importer's.
-                let r = *vr.add(i);
-                let v = if r == time {
-                    Ok(k.instance.time())
-                } else {
-                    k.instance.get_real(r)
-                };
-                match v {
-                    Ok(v) => *values.add(i) = v,
-                    Err(e) => return k.status(Err(e)),
-                }
-            }
-            OK
-        })
+    if n_vr != n_values {
+        return unsafe { ffi::with(c, |k| k.status(Err("one value a value reference".into()))) };
     }
+    unsafe { ffi::get_reals(c, vr, values, n_vr, true) }
 }
 
 #[no_mangle]
@@ -281,36 +151,19 @@ pub unsafe extern "C" fn fmi3DoStep(
     early_return: *mut bool,
     last_successful_time: *mut f64,
 ) -> Status {
+    let status = unsafe { ffi::do_step(c, t, h) };
+    // SAFETY: the importer's out-parameters, where given.
     unsafe {
-        with(c, |k| {
-            let r = k.instance.do_step(t, h);
-            // SAFETY (of the enclosing block): the importer's out-parameters, where given.
-            for flag in [event_handling_needed, terminate_simulation, early_return] {
-                if !flag.is_null() {
-                    *flag = false;
-                }
-            }
-            if !last_successful_time.is_null() {
-                *last_successful_time = k.instance.time();
-            }
-            k.status(r)
-        })
-    }
-}
-
-/// Functions this FMU does not offer: each answers `fmi3Error`, logged with its name. Their
-/// arguments after the instance are not read, so they are not declared.
-macro_rules! unsupported {
-    ($($name:ident),* $(,)?) => {$(
-        #[no_mangle]
-        pub unsafe extern "C" fn $name(c: *mut c_void) -> Status {
-            unsafe {
-                with(c, |k| {
-                    k.status(Err(format!("{} is not supported by this FMU", stringify!($name))))
-                })
+        for flag in [event_handling_needed, terminate_simulation, early_return] {
+            if !flag.is_null() {
+                *flag = false;
             }
         }
-    )*};
+        if !last_successful_time.is_null() {
+            *last_successful_time = if status == OK { t + h } else { t };
+        }
+    }
+    status
 }
 
 unsupported!(

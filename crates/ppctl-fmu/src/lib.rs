@@ -11,10 +11,14 @@
 //! |---|---|
 //! | [`model`] | the variables (from the key table) and `modelDescription.xml` |
 //! | [`instance`] | one instance's life cycle, in safe Rust: the semantics of a sampled-data period |
-//! | `fmi2.rs`, `fmi3.rs` | the FMI 2.0 and 3.0 C functions over [`instance`], one binary for both: the crate's only unsafe code |
+//! | `ffi.rs` | what both C interfaces share: the component behind the importer's pointer, its log, the life cycle's calls |
+//! | `fmi2.rs`, `fmi3.rs` | the FMI 2.0 and 3.0 C functions over `ffi.rs`, one binary for both |
+//!
+//! Those three files are the crate's only unsafe code.
 
 pub mod instance;
 pub mod model;
 
+mod ffi;
 mod fmi2;
 mod fmi3;

@@ -210,25 +210,10 @@ impl Model {
         );
         let _ = writeln!(x, "  <ModelVariables>");
         for v in &self.variables {
-            let (causality, variability, initial) = match v.causality {
-                Causality::Input => ("input", "continuous", ""),
-                Causality::Output => ("output", "continuous", ""),
-                Causality::Parameter => ("parameter", "fixed", r#" initial="exact""#),
-            };
-            let start = match v.causality {
-                Causality::Output => String::new(),
-                _ => format!(r#" start="{}""#, v.start),
-            };
-            let range = [("min", v.min), ("max", v.max)]
-                .iter()
-                .filter_map(|(k, b)| b.map(|b| format!(r#" {k}="{b}""#)))
-                .collect::<String>();
+            let (attributes, value) = attributes(v);
             let _ = writeln!(
                 x,
-                r#"    <ScalarVariable name="{}" valueReference="{}" causality="{causality}" variability="{variability}"{initial} description="{}"><Real{start}{range}/></ScalarVariable>"#,
-                escape(&v.name),
-                v.vr,
-                escape(&v.description)
+                r#"    <ScalarVariable {attributes}><Real{value}/></ScalarVariable>"#
             );
         }
         let _ = writeln!(x, "  </ModelVariables>");
@@ -287,26 +272,8 @@ impl Model {
             self.time_vr()
         );
         for v in &self.variables {
-            let (causality, variability, initial) = match v.causality {
-                Causality::Input => ("input", "continuous", ""),
-                Causality::Output => ("output", "continuous", ""),
-                Causality::Parameter => ("parameter", "fixed", r#" initial="exact""#),
-            };
-            let start = match v.causality {
-                Causality::Output => String::new(),
-                _ => format!(r#" start="{}""#, v.start),
-            };
-            let range = [("min", v.min), ("max", v.max)]
-                .iter()
-                .filter_map(|(k, b)| b.map(|b| format!(r#" {k}="{b}""#)))
-                .collect::<String>();
-            let _ = writeln!(
-                x,
-                r#"    <Float64 name="{}" valueReference="{}" causality="{causality}" variability="{variability}"{initial} description="{}"{start}{range}/>"#,
-                escape(&v.name),
-                v.vr,
-                escape(&v.description)
-            );
+            let (attributes, value) = attributes(v);
+            let _ = writeln!(x, r#"    <Float64 {attributes}{value}/>"#);
         }
         let _ = writeln!(x, "  </ModelVariables>");
         let _ = writeln!(x, "  <ModelStructure>");
@@ -328,6 +295,34 @@ impl Model {
         let _ = writeln!(x, "</fmiModelDescription>");
         x
     }
+}
+
+/// A variable's attributes in either version's description: its name, value reference,
+/// causality, variability, initial and description; then its value's (`start`, `min`, `max`),
+/// which FMI 2.0 writes on an inner `<Real>` and FMI 3.0 on the variable itself.
+fn attributes(v: &Variable) -> (String, String) {
+    let (causality, variability, initial) = match v.causality {
+        Causality::Input => ("input", "continuous", ""),
+        Causality::Output => ("output", "continuous", ""),
+        Causality::Parameter => ("parameter", "fixed", r#" initial="exact""#),
+    };
+    let start = match v.causality {
+        Causality::Output => String::new(),
+        _ => format!(r#" start="{}""#, v.start),
+    };
+    let range: String = [("min", v.min), ("max", v.max)]
+        .iter()
+        .filter_map(|(k, b)| b.map(|b| format!(r#" {k}="{b}""#)))
+        .collect();
+    (
+        format!(
+            r#"name="{}" valueReference="{}" causality="{causality}" variability="{variability}"{initial} description="{}""#,
+            escape(&v.name),
+            v.vr,
+            escape(&v.description)
+        ),
+        format!("{start}{range}"),
+    )
 }
 
 /// Whether the law of `built` estimates $\bar f$.
