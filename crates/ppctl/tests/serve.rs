@@ -566,6 +566,170 @@ fn a_search_over_its_limits_is_refused_by_the_key_to_change() {
     assert_eq!(limits["limits"]["tune_budget"], 24, "{limits}");
 }
 
+/// `text` for a query string: every byte but a letter or a digit as `%XX`.
+fn query(text: &str) -> String {
+    text.bytes()
+        .map(|b| {
+            if b.is_ascii_alphanumeric() {
+                (b as char).to_string()
+            } else {
+                format!("%{b:02X}")
+            }
+        })
+        .collect()
+}
+
+/// Whether the declaration of the row `row` of a scenario's key table, among `declared` (every
+/// key of every kind), is flagged for a slider: the declaration of its path in its table, of
+/// the kind the scenario's `rows` read (`[controller], kind = "pid"` when `controller.kind`
+/// is `pid`). A parameter of `[parameters]` has no declaration and always has one.
+fn declared_slider(
+    row: &serde_json::Value,
+    rows: &[serde_json::Value],
+    declared: &[ppctl_lab::scenario::keys::KeyRow],
+) -> bool {
+    let (key, table) = (row["key"].as_str().unwrap(), row["table"].as_str().unwrap());
+    if table == "[parameters]" {
+        return true;
+    }
+    let value_of = |k: &str| rows.iter().find(|r| r["key"] == k).map(|r| &r["value"]);
+    let found: Vec<bool> = declared
+        .iter()
+        .filter(|d| d.key == key)
+        .filter(|d| match d.table.strip_prefix(table) {
+            Some("") => true,
+            Some(when) => {
+                // `, kind = "pid"`: the key `kind` of this table is `pid`.
+                let (by, kind) = when
+                    .trim_start_matches(", ")
+                    .split_once(" = ")
+                    .unwrap_or_else(|| panic!("{key}: table {:?}", d.table));
+                let section = table.trim_start_matches('[').trim_end_matches(']');
+                value_of(&format!("{section}.{by}"))
+                    .and_then(|v| v.as_str())
+                    .is_some_and(|v| format!("\"{v}\"") == kind)
+            }
+            None => false,
+        })
+        .map(|d| d.slider)
+        .collect();
+    assert_eq!(
+        found.len(),
+        1,
+        "{key} in {table}: {} declarations",
+        found.len()
+    );
+    found[0]
+}
+
+#[test]
+fn the_page_is_told_the_kinds_and_which_keys_get_a_slider_by_the_key_table() {
+    use ppctl_lab::scenario::controllers::KINDS;
+    let server = Server::start(&[]);
+    let (status, text) = server.request("GET", "/api/kinds", b"");
+    assert_eq!(status, 200, "{text}");
+    let kinds: Vec<serde_json::Value> = serde_json::from_str(&text).unwrap();
+    assert_eq!(kinds.len(), KINDS.len(), "{text}");
+    for (served, kind) in kinds.iter().zip(KINDS) {
+        assert_eq!(served["name"], kind.name);
+        assert_eq!(served["summary"], kind.summary);
+        assert_eq!(
+            served["orders"],
+            serde_json::json!([kind.orders.0, kind.orders.1])
+        );
+    }
+
+    // Every kind on scenarios of every actuator, with and without [sampled], with parameters,
+    // with each funnel transform and shape: a row's `slider` is its declaration's.
+    let declared = ppctl_lab::scenario::keys::every_key();
+    let mut sliders = std::collections::BTreeSet::new();
+    let mut answered = 0;
+    for scenario in [
+        "paper-proposed",
+        "one-link-expression",
+        "fourth-order-saturated",
+        "third-order-sampled",
+    ] {
+        for kind in KINDS {
+            for extra in [
+                serde_json::json!({}),
+                serde_json::json!({ "sampled.rate": 1000, "sampled.noise_std": 0.001 }),
+                serde_json::json!({ "controller.funnel.kind": "exponential" }),
+            ] {
+                let mut set = serde_json::json!({ "controller": { "kind": kind.name } });
+                set.as_object_mut()
+                    .unwrap()
+                    .extend(extra.as_object().unwrap().clone());
+                let path = format!(
+                    "/api/keys?scenario={scenario}&set={}",
+                    query(&set.to_string())
+                );
+                let (status, text) = server.request("GET", &path, b"");
+                if status != 200 {
+                    // A kind that does not fit the plant's order, or a funnel it does not take.
+                    assert!(
+                        scenario != "paper-proposed" || extra != serde_json::json!({}),
+                        "{}: {text}",
+                        kind.name
+                    );
+                    continue;
+                }
+                answered += 1;
+                let answer: serde_json::Value = serde_json::from_str(&text).unwrap();
+                let rows = answer["keys"].as_array().unwrap();
+                for row in rows {
+                    let served = row["slider"]
+                        .as_bool()
+                        .unwrap_or_else(|| panic!("no `slider` in {row}"));
+                    assert_eq!(
+                        served,
+                        declared_slider(row, rows, &declared),
+                        "{scenario}, {}, {extra}: {}",
+                        kind.name,
+                        row["key"]
+                    );
+                    if served {
+                        sliders.insert(row["key"].as_str().unwrap().to_string());
+                    }
+                }
+            }
+        }
+    }
+    assert!(answered >= 2 * KINDS.len(), "{answered} answered");
+    // What the page showed before the key table said it: the gains, the funnel, the
+    // dead-zone, the parameters and the digital loop, not initial states, limits or the fuzzy
+    // sets.
+    for key in [
+        "controller.ts",
+        "controller.k",
+        "controller.observer.c1",
+        "controller.kp",
+        "controller.funnel.lower0",
+        "controller.funnel.q0",
+        "controller.funnel.rate",
+        "actuator.slope",
+        "sampled.rate",
+        "sampled.noise_std",
+    ] {
+        assert!(sliders.contains(key), "{key}: {sliders:?}");
+    }
+    assert!(sliders.iter().any(|k| k.starts_with("parameters.")));
+    for key in [
+        "controller.slope",
+        "controller.w0",
+        "controller.observer.p1",
+        "controller.fuzzy.centres",
+        "controller.mu_max",
+        "controller.rho0",
+        "controller.funnel.order",
+        "actuator.max",
+        "plant.initial_state",
+        "simulation.dt",
+    ] {
+        assert!(!sliders.contains(key), "{key}");
+    }
+}
+
 #[test]
 fn only_its_own_page_may_drive_it_and_every_answer_is_json() {
     let server = Server::start(&[]);

@@ -204,6 +204,10 @@ pub struct Key {
     pub meaning: &'static str,
     /// The paper's equations it enters, or the source it follows.
     pub equation: &'static str,
+    /// Whether it is a key a user moves by hand to see what it does (a gain, a bandwidth, a
+    /// bound of the funnel): `ppctl serve`'s page gives it a slider (one for each entry of an
+    /// array).
+    pub slider: bool,
 }
 
 impl Key {
@@ -216,6 +220,7 @@ impl Key {
             range: Range::Any,
             meaning,
             equation: "",
+            slider: false,
         }
     }
 
@@ -271,6 +276,12 @@ impl Key {
     /// The paper's equations (or the source) it enters.
     pub const fn eq(mut self, equation: &'static str) -> Self {
         self.equation = equation;
+        self
+    }
+
+    /// A key to move by hand: the interactive page gives it a slider.
+    pub const fn slider(mut self) -> Self {
+        self.slider = true;
         self
     }
 

@@ -33,6 +33,9 @@ pub struct KeyRow {
     pub meaning: String,
     /// The paper's equations it enters, or its source.
     pub equation: String,
+    /// Whether the interactive page gives it a slider (one for each entry of an array): its
+    /// declaration's [`Key::slider`], and every parameter of `[parameters]`.
+    pub slider: bool,
     /// Its name within its table (`observer.c1`), as the Markdown tables name it.
     #[serde(skip)]
     name: String,
@@ -57,6 +60,7 @@ impl KeyRow {
             max,
             meaning: key.meaning.to_string(),
             equation: key.equation.to_string(),
+            slider: key.slider,
         }
     }
 }
@@ -198,6 +202,7 @@ pub fn of_scenario(resolved: &toml::Table) -> Vec<KeyRow> {
                     max: None,
                     meaning: "a parameter of the expressions".into(),
                     equation: String::new(),
+                    slider: true,
                     name: name.clone(),
                 }));
             }
@@ -337,6 +342,26 @@ mod tests {
         }
         assert!(rows.iter().any(|r| r.key == "controller.observer.p1"));
         assert!(rows.iter().any(|r| r.key == "controller.funnel.q0"));
+    }
+
+    #[test]
+    fn a_slider_is_on_numbers_only_and_every_kind_has_some() {
+        let rows = every_key();
+        for r in rows.iter().filter(|r| r.slider) {
+            assert!(
+                r.ty.ends_with("number") || r.ty.ends_with("numbers"),
+                "{}: {}",
+                r.key,
+                r.ty
+            );
+        }
+        for law in KINDS {
+            assert!(
+                law.own_keys().any(|k| k.slider),
+                "{}: no key to move",
+                law.name
+            );
+        }
     }
 
     #[test]

@@ -134,21 +134,25 @@ pub const ACTUATORS: &[(&str, &[Key])] = &[
     (
         "dead-zone",
         &[
-            Key::number("slope", 5.0, Range::Positive, "dead-zone slope $m$").eq("(2.2)"),
+            Key::number("slope", 5.0, Range::Positive, "dead-zone slope $m$")
+                .eq("(2.2)")
+                .slider(),
             Key::number(
                 "right",
                 6.0,
                 Range::NonNegative,
                 "right breakpoint $\\bar\\mu$: the zone is $(-\\underline\\mu, \\bar\\mu)$",
             )
-            .eq("(2.2)"),
+            .eq("(2.2)")
+            .slider(),
             Key::number(
                 "left",
                 6.0,
                 Range::NonNegative,
                 "left breakpoint $\\underline\\mu$",
             )
-            .eq("(2.2)"),
+            .eq("(2.2)")
+            .slider(),
         ],
     ),
     (
@@ -186,17 +190,17 @@ pub const FUNNEL_TRANSFORM: Key = Key::new(
 /// The funnel's bounds, by transform.
 pub const FUNNEL_BOUNDS: &[(&str, &[Key])] = &[
     ("log", &[
-        Key::number("lower0", 3.6, Range::Finite, "$l_0$ of $h_{low} = h(t; l_0, l_a, t^s)$, below `upper0`").eq("(2.8)"),
-        Key::number("lower_inf", -0.05, Range::Finite, "$l_a$, below `upper_inf`").eq("(2.8)"),
-        Key::number("upper0", 6.4, Range::Finite, "$k_0$ of $h_{up} = h(t; k_0, k_a, t^s)$").eq("(2.8)"),
-        Key::number("upper_inf", 0.05, Range::Finite, "$k_a$").eq("(2.8)"),
+        Key::number("lower0", 3.6, Range::Finite, "$l_0$ of $h_{low} = h(t; l_0, l_a, t^s)$, below `upper0`").eq("(2.8)").slider(),
+        Key::number("lower_inf", -0.05, Range::Finite, "$l_a$, below `upper_inf`").eq("(2.8)").slider(),
+        Key::number("upper0", 6.4, Range::Finite, "$k_0$ of $h_{up} = h(t; k_0, k_a, t^s)$").eq("(2.8)").slider(),
+        Key::number("upper_inf", 0.05, Range::Finite, "$k_a$").eq("(2.8)").slider(),
         Key::new("paper_ordering", Type::Bool,
             "enforce the paper's $l_a < l_0 < k_0$ and $l_a < k_a < k_0$ (both bounds decrease, Definition 2.1); `false` allows a rising lower bound, e.g. a symmetric funnel $-h < e < h$")
             .default(Lit::Bool(true)),
     ]),
     ("tan", &[
-        Key::number("q0", 5.9, Range::Positive, "$q_0$ of the symmetric bound: $q(0) = q_0 + q_\\infty$ for `fractional`, $q_0$ otherwise (a choice, `docs/method.md` §11)").eq("(4.3)"),
-        Key::number("q_inf", 0.05, Range::Positive, "$q_\\infty$").eq("(4.3)"),
+        Key::number("q0", 5.9, Range::Positive, "$q_0$ of the symmetric bound: $q(0) = q_0 + q_\\infty$ for `fractional`, $q_0$ otherwise (a choice, `docs/method.md` §11)").eq("(4.3)").slider(),
+        Key::number("q_inf", 0.05, Range::Positive, "$q_\\infty$").eq("(4.3)").slider(),
     ]),
 ];
 
@@ -228,7 +232,7 @@ pub const FUNNEL_SHAPES: &[(&str, &[Key])] = &[
     ),
     (
         "exponential",
-        &[Key::number("rate", 0.5, Range::Positive, "decay rate $a$")],
+        &[Key::number("rate", 0.5, Range::Positive, "decay rate $a$").slider()],
     ),
 ];
 
@@ -253,10 +257,10 @@ pub const FUZZY: &[Key] = &[
 /// `[sampled]`: present, the controller runs at a fixed rate.
 pub const SAMPLED: &[Key] = &[
     Key::new("rate", Type::Number, "controller rate (Hz), $T_s = 1/\\text{rate}$: at most `duration`, a whole number of `simulation.dt` (fixed-step methods), dividing `record_interval`")
-        .range(Range::Positive),
+        .range(Range::Positive).slider(),
     Key::new("noise_std", Type::Numbers(Len::OrderOrEmpty), "standard deviation of white Gaussian noise on each measured state; one number for every state")
         .default(Lit::Nums(&[]))
-        .range(Range::NonNegative),
+        .range(Range::NonNegative).slider(),
     Key::new("seed", Type::Integer, "noise seed: the same seed gives identical results")
         .default(Lit::Int(0))
         .range(Range::Integers(0, i64::MAX as u64)),

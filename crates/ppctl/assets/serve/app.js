@@ -5,10 +5,11 @@
 // JSON), `plotted` (the arrays given to the e(t) plot), `drawn` (the overrides of the run
 // drawn, as JSON), `runs` (runs drawn), `lastRedrawMs` (from the input that asked for the run
 // to the frame after it was drawn), `tuned` (the last /api/tune answer: the search "Tune" asked
-// for) and `tunedSet` (the overrides it gave the page, as JSON; null if it gave none).
+// for) and `tunedSet` (the overrides it gave the page, its values at four significant digits, as
+// JSON; null if it gave none). Which keys get a slider, and the controller kinds, are the
+// server's: `slider` on each row of /api/keys, and /api/kinds.
 "use strict";
 
-const KINDS = ["proposed", "qiu", "ppc-lc", "funnel", "adrc", "smc", "sta", "pid"];
 const page = {
   id: Math.random().toString(36).slice(2),
   scenario: "",
@@ -44,13 +45,18 @@ function element(tag, className, text) {
   return e;
 }
 
+/** `v` at four significant digits: a slider's value, a tuned gain's in its field. */
+function digits4(v) {
+  return Number(v.toPrecision(4));
+}
+
 /** A number for a label: four significant digits. */
 function short(v) {
   if (v === null || v === undefined) return "—";
   if (typeof v !== "number") return String(v);
   const a = Math.abs(v);
   if (a !== 0 && (a >= 1e5 || a < 1e-3)) return v.toExponential(3);
-  return String(Number(v.toPrecision(4)));
+  return String(digits4(v));
 }
 
 function status(text) {
@@ -129,28 +135,13 @@ async function loadKeysDropping() {
   }
 }
 
-// ---- the controls: one slider and field a number of the key table ----
-
-const SKIP = new RegExp(
-  "^controller\\.(kind|slope|w0|kappa0|mu_min|mu_max|tt|filter|rho0|psi0|rho_rate|psi_rate|" +
-    "funnel\\.(kind|transform|order|paper_ordering|.*_rate|l)|fuzzy\\..*|observer\\.(p1|q1))$",
-);
+// ---- the controls: one slider and field a number of each key the key table marks `slider` ----
 
 function groupOf(key) {
   if (key === "controller.ts" || key.startsWith("controller.funnel.")) return "Funnel";
   if (key.startsWith("controller.")) return "Controller";
   if (key.startsWith("sampled.")) return "Digital loop";
   return "Plant, actuator, disturbance";
-}
-
-function wanted(key) {
-  if (SKIP.test(key)) return false;
-  return (
-    key.startsWith("controller.") ||
-    /^actuator\.(slope|right|left|limit|lower|upper)$/.test(key) ||
-    key.startsWith("parameters.") ||
-    /^sampled\.(rate|noise_std)$/.test(key)
-  );
 }
 
 /** The slider's scale for a key of value `v`: the key table's range where finite. */
@@ -171,7 +162,7 @@ const STEPS = 1000;
 function toValue(s, p) {
   const u = p / STEPS;
   const v = s.log ? s.lo * Math.pow(s.hi / s.lo, u) : s.lo + u * (s.hi - s.lo);
-  return Number(v.toPrecision(4));
+  return digits4(v);
 }
 
 function toPosition(s, v) {
@@ -233,7 +224,7 @@ function buildControls() {
   for (const row of page.rows) {
     if (row.key === "controller.kind") $("kind").value = row.value;
     if (row.key === "sampled.rate") sampled = true;
-    if (!wanted(row.key)) continue;
+    if (!row.slider) continue;
     const v = row.value;
     const entries = Array.isArray(v) ? v.map((x, i) => [`${row.key}.${i}`, x]) : [[row.key, v]];
     for (const [key, x] of entries) {
@@ -404,9 +395,24 @@ function tunedLine(t) {
   );
 }
 
+/** A search's overrides `set` with each value it found (`values`, keyed `controller.k.0`) at
+ * four significant digits, as a slider would give it: a field shows 2.967, not
+ * 2.967496921053118, and the next run takes what the field shows. The other overrides are the
+ * page's own and stay as they were. */
+function rounded(set, values) {
+  const out = {};
+  for (const [k, v] of Object.entries(set)) {
+    if (typeof v === "number" && k in values) out[k] = digits4(v);
+    else if (Array.isArray(v)) out[k] = v.map((x, i) => (typeof x === "number" && `${k}.${i}` in values ? digits4(x) : x));
+    else out[k] = v;
+  }
+  return out;
+}
+
 /** "Tune": a search of the main gains from the current values and overrides (the server's
- * small budget); a feasible best goes into the overrides, so the fields show it, and runs. A
- * slider moved meanwhile supersedes the search (the server cuts it, 409). */
+ * small budget); a feasible best goes into the overrides (at four significant digits), so the
+ * fields show it, and runs. A slider moved meanwhile supersedes the search (the server cuts
+ * it, 409). */
 async function tune() {
   const button = $("tune");
   button.disabled = true;
@@ -446,7 +452,7 @@ async function tune() {
     status("tuned: none feasible");
     return;
   }
-  page.set = r.body.set;
+  page.set = rounded(r.body.set, r.body.values);
   page.tunedSet = JSON.stringify(page.set);
   if ((await loadKeys()) === true) await run();
 }
@@ -601,9 +607,12 @@ async function init() {
     o.title = s.description || s.origin;
     pick.append(o);
   }
-  for (const k of KINDS) {
-    $("kind").append(Object.assign(element("option", "", k), { value: k }));
-    $("compare").append(Object.assign(element("option", "", k), { value: k }));
+  // The controller kinds, as the server's registry lists them.
+  const kinds = await (await api("/api/kinds")).json();
+  for (const k of kinds) {
+    for (const select of [$("kind"), $("compare")]) {
+      select.append(Object.assign(element("option", "", k.name), { value: k.name, title: k.summary }));
+    }
   }
   const h = readHash();
   page.scenario = list.some((s) => s.name === h.scenario) ? h.scenario : list[0].name;

@@ -4,7 +4,8 @@
 //! | route | answer |
 //! |---|---|
 //! | `GET /api/scenarios` | `[{name, origin, description}]` |
-//! | `GET /api/keys?scenario=NAME&set=JSON` | `{keys, limits}`: `keys` what `ppctl keys --json` prints for it (with `--set`), `limits` the server's ([`limits::json`]) |
+//! | `GET /api/kinds` | `[{name, summary, orders: [lo, hi]}]`: the controller kinds of the registry ([`KINDS`]), in its order |
+//! | `GET /api/keys?scenario=NAME&set=JSON` | `{keys, limits}`: `keys` what `ppctl keys --json` prints for it (with `--set`; a row's `slider` says whether the page gives it one), `limits` the server's ([`limits::json`]) |
 //! | `POST /api/run` | `{outcome, describe, reason, funnel_left_at, ended_at, end_mark, stage, metrics, ts, provenance, names, columns: {t: […], e: […], …}, scenario}` (`names` in `trajectory.csv`'s order, `scenario` the resolved TOML, `ts` the funnel's $t_s$) |
 //! | `POST /api/compare` | `{rows, funnel: {t, lower, upper}, laws: [{name, outcome, describe, reason, funnel_left_at, ended_at, end_mark, stage, metrics, ts, t, e, x1, u}]}` |
 //! | `POST /api/tune` | `{values, set, budget, seed, evaluations, feasible_found, feasible, best, objective, objective_weights, violation, constraints, outcome, describe, iae, peak_abs_u, metrics}`: the search `ppctl tune SCENARIO.toml --budget N` makes ([`tune`]) |
@@ -30,6 +31,7 @@ use axum::http::StatusCode;
 use axum::Json;
 use ppctl_lab::compare::Comparison;
 use ppctl_lab::report::{self, Measured};
+use ppctl_lab::scenario::controllers::KINDS;
 use ppctl_lab::scenario::{parse_tree, Scenario, ScenarioError};
 use ppctl_sim::closed_loop::Stop;
 use ppctl_sim::SimError;
@@ -70,6 +72,19 @@ pub async fn scenarios(Shared(state): Shared<Arc<State>>) -> Answer {
                         .map(str::to_string)
                 });
             json!({ "name": e.name, "origin": e.origin, "description": description })
+        })
+        .collect();
+    Ok(Json(Value::Array(list)))
+}
+
+/// `GET /api/kinds`: the controller kinds a scenario may name, so that the page lists what the
+/// registry has rather than a list of its own.
+pub async fn kinds() -> Answer {
+    let list: Vec<Value> = KINDS
+        .iter()
+        .map(|k| {
+            let orders = [k.orders.0, k.orders.1];
+            json!({ "name": k.name, "summary": k.summary, "orders": orders })
         })
         .collect();
     Ok(Json(Value::Array(list)))

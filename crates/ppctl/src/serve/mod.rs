@@ -82,6 +82,7 @@ pub(crate) fn router(state: Arc<State>) -> Router {
         .route("/vendor/uPlot.iife.min.js", get(assets::uplot_js))
         .route("/vendor/uPlot.min.css", get(assets::uplot_css))
         .route("/api/scenarios", get(api::scenarios))
+        .route("/api/kinds", get(api::kinds))
         .route("/api/keys", get(api::keys))
         .route("/api/run", post(api::run))
         .route("/api/compare", post(api::compare))

@@ -3,8 +3,8 @@ for Python with ``executable_path``, so nothing downloads a browser.
 
 Moves the t_s slider and checks that the plotted e(t) equals ``ppctl run --set
 controller.ts=…`` sample for sample; enters a bad value and checks the message; opens a view
-from its URL; clicks "Tune" and checks that the fields take the gains found and the run of
-them is drawn; saves screenshots (``PPCTL_SCREENSHOTS``, default ``target/screenshots``) and the
+from its URL; clicks "Tune" and checks that the fields take the gains found (at four
+significant digits) and the run of them is drawn; saves screenshots (``PPCTL_SCREENSHOTS``, default ``target/screenshots``) and the
 times from a slider move to a redrawn plot (``serve-timing.json`` there).
 
 Run: ``python -m pytest crates/ppctl/tests/e2e`` after ``cargo build --release -p ppctl``
@@ -227,6 +227,24 @@ def test_another_controller_kind_runs_with_the_scenarios_funnel(server, browser)
     page.screenshot(path=str(SHOTS / "serve-pid.png"), full_page=True)
 
 
+def test_the_kinds_and_the_sliders_are_the_servers(server, browser):
+    page = open_page(browser, server + "#scenario=paper-proposed")
+    settle(page)
+    kinds = page.evaluate("(async () => (await (await api('/api/kinds')).json()).map(k => k.name))()")
+    assert "proposed" in kinds and "pid" in kinds, kinds
+    options = lambda select: page.evaluate(
+        f"[...document.querySelectorAll('{select} option')].map(o => o.value)")
+    assert options("#kind") == kinds
+    assert options("#compare") == [""] + kinds
+    # A slider for each number of each key the key table marks, and for no other.
+    sliders = page.evaluate("[...document.querySelectorAll('input[type=range]')].map(e => e.dataset.key)")
+    marked = page.evaluate("""ppctl.rows.filter(r => r.slider).flatMap(r => Array.isArray(r.value)
+        ? r.value.map((x, i) => [`${r.key}.${i}`, x]) : [[r.key, r.value]])
+        .filter(([, x]) => typeof x === "number").map(([k]) => k)""")
+    assert sorted(sliders) == sorted(marked), (sliders, marked)
+    assert "controller.k.0" in sliders and "controller.w0" not in sliders, sliders
+
+
 def test_tune_puts_the_gains_found_in_the_fields_and_draws_their_run(server, browser):
     page = open_page(browser, server + "#scenario=paper-proposed")
     settle(page)
@@ -238,14 +256,24 @@ def test_tune_puts_the_gains_found_in_the_fields_and_draws_their_run(server, bro
     settle(page)
     tuned = page.evaluate("ppctl.tuned")
     assert tuned["evaluations"] == 24 and tuned["feasible_found"], tuned
-    # Every field of a gain searched shows the value found, and the run drawn is of them: its
-    # metrics are the search's best's.
+    # Every field of a gain searched shows the value found at four significant digits (2.967,
+    # not 2.967496921053118), and the run drawn is of what the fields show: its metrics are
+    # the search's best's but for that rounding.
     for key, value in tuned["values"].items():
-        assert float(field(key).input_value()) == value, key
+        shown = field(key).input_value()
+        digits = re.sub(r"e.*$", "", shown).replace("-", "").replace(".", "").strip("0")
+        assert len(digits) <= 4, (key, shown)
+        assert abs(float(shown) - value) <= 5e-4 * abs(value), (key, shown, value)
     assert any(v != 5.0 for k, v in tuned["values"].items() if k.startswith("controller.k."))
-    assert page.evaluate("JSON.parse(ppctl.drawn)") == tuned["set"]
-    assert page.evaluate("ppctl.answer.metrics.iae") == tuned["iae"]
-    assert page.evaluate("ppctl.answer.metrics.peak_abs_u") == tuned["peak_abs_u"]
+    drawn = page.evaluate("JSON.parse(ppctl.drawn)")
+    assert drawn == page.evaluate("ppctl.set") and drawn.keys() == tuned["set"].keys(), drawn
+    for key, value in tuned["values"].items():
+        name, _, entry = key.rpartition(".")
+        taken = drawn[key] if key in drawn else drawn[name][int(entry)]
+        assert float(field(key).input_value()) == taken, key
+    for metric in ["iae", "peak_abs_u"]:
+        got = page.evaluate(f"ppctl.answer.metrics.{metric}")
+        assert abs(got - tuned[metric]) <= 1e-2 * abs(tuned[metric]), (metric, got, tuned[metric])
     line = page.locator("#tuned").text_content()
     assert line.startswith(f"tuned: {tuned['feasible']} of 24 feasible; iae "), line
     assert page.locator("#outcome").text_content() == "kept"

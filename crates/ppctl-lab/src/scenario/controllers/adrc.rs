@@ -23,10 +23,10 @@ pub static KIND: LawKind = LawKind {
 };
 
 const KEYS: &[Key] = &[
-    Key::number("omega_c", 1.9, Range::Positive, "controller bandwidth $\\omega_c$ (rad/s): $u_0$'s gains from $(s + \\omega_c)^n$"),
+    Key::number("omega_c", 1.9, Range::Positive, "controller bandwidth $\\omega_c$ (rad/s): $u_0$'s gains from $(s + \\omega_c)^n$").slider(),
     Key::new("omega_o", Type::Number, "observer bandwidth $\\omega_o$ (rad/s): the extended state observer's gains from $(s + \\omega_o)^{n+1}$")
         .rule("`5 × omega_c` (Gao's 3–10)", |c| toml::Value::Float(5.0 * c.num("controller.omega_c")))
-        .range(Range::Positive),
+        .range(Range::Positive).slider(),
 ];
 
 #[derive(serde::Deserialize)]

@@ -23,11 +23,11 @@ pub static KIND: LawKind = LawKind {
 };
 
 const KEYS: &[Key] = &[
-    Key::number("gain", 2.0, Range::Positive, "gain $g$ of $\\mu = -g\\,k_{n-1}e_{n-1}$"),
+    Key::number("gain", 2.0, Range::Positive, "gain $g$ of $\\mu = -g\\,k_{n-1}e_{n-1}$").slider(),
     Key::new("psi0", Type::NumbersOrInitial(Len::Inner), "$\\psi_{j,0}$ of the funnels $j = 1..n-1$ of $e_j = \\dot e_{j-1} + k_{j-1}e_{j-1}$; `\"initial\"`: twice each stage's initial $|e_j|$ (at least `psi_inf`)")
         .default(Lit::Str("initial"))
         .range(Range::Positive),
-    Key::numbers("psi_inf", Len::Inner, 0.5, Range::Positive, "$\\psi_{j,\\infty}$"),
+    Key::numbers("psi_inf", Len::Inner, 0.5, Range::Positive, "$\\psi_{j,\\infty}$").slider(),
     Key::numbers("psi_rate", Len::Inner, 0.5, Range::Positive, "decay rates $\\lambda_j$ (1/s)"),
 ];
 

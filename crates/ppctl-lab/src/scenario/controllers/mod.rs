@@ -145,7 +145,8 @@ pub const COMMON: &[Key] = &[
         toml::Value::Float(kind_of(c).ts)
     })
     .range(Range::Positive)
-    .eq("(2.8), (4.3)"),
+    .eq("(2.8), (4.3)")
+    .slider(),
     Key::new(
         "slope",
         super::key::Type::Number,

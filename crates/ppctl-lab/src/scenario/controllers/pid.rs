@@ -34,13 +34,13 @@ fn b0(c: &Context) -> f64 {
 const KEYS: &[Key] = &[
     Key::new("kp", Type::Number, "proportional gain $K_p$ of $v = K_p\\varepsilon + I + D$")
         .rule("$3\\omega^2/b_0$, $\\omega = 1.8$", |c| Value::Float(3.0 * BANDWIDTH * BANDWIDTH / b0(c)))
-        .range(Range::NonNegative),
+        .range(Range::NonNegative).slider(),
     Key::new("ki", Type::Number, "integral gain $K_i$")
         .rule("$\\omega^3/b_0$", |c| Value::Float(BANDWIDTH.powi(3) / b0(c)))
-        .range(Range::NonNegative),
+        .range(Range::NonNegative).slider(),
     Key::new("kd", Type::Number, "derivative gain $K_d$; needs `kp > 0`")
         .rule("$3\\omega/b_0$", |c| Value::Float(3.0 * BANDWIDTH / b0(c)))
-        .range(Range::NonNegative),
+        .range(Range::NonNegative).slider(),
     Key::number("filter", 10.0, Range::Positive, "$N$ of the derivative filter $T_f = T_d/N$, $T_d = K_d/K_p$"),
     Key::new("tt", Type::Number, "back-calculation time $T_t$ (s) of $\\dot I = K_i\\varepsilon + (\\mathrm{sat}(v) - v)/T_t$")
         .rule("$\\sqrt{T_iT_d}$ ($T_i = K_p/K_i$); $T_i$ without a derivative; `1` when nothing integrates", tracking_time)

@@ -23,11 +23,11 @@ pub static KIND: LawKind = LawKind {
 };
 
 const KEYS: &[Key] = &[
-    Key::numbers("k", Len::Order, 5.0, Range::Positive, "gains $k_1..k_n$ of $\\alpha_i = -k_i T(\\hat e_i)$, $T(s) = \\ln\\frac{1+s}{1-s}$"),
+    Key::numbers("k", Len::Order, 5.0, Range::Positive, "gains $k_1..k_n$ of $\\alpha_i = -k_i T(\\hat e_i)$, $T(s) = \\ln\\frac{1+s}{1-s}$").slider(),
     Key::new("rho0", Type::NumbersOrInitial(Len::Inner), "$\\rho_{i,0}$ of stages $2..n$, $\\hat e_i = (\\xi_i - \\alpha_{i-1})/\\rho_i$; `\"initial\"`: twice each stage's initial error (at least `rho_inf`)")
         .default(Lit::Str("initial"))
         .range(Range::Positive),
-    Key::numbers("rho_inf", Len::Inner, 2.0, Range::Positive, "$\\rho_{i,\\infty}$ of $\\rho_i = (\\rho_{i,0} - \\rho_{i,\\infty})e^{-l_i t} + \\rho_{i,\\infty}$"),
+    Key::numbers("rho_inf", Len::Inner, 2.0, Range::Positive, "$\\rho_{i,\\infty}$ of $\\rho_i = (\\rho_{i,0} - \\rho_{i,\\infty})e^{-l_i t} + \\rho_{i,\\infty}$").slider(),
     Key::numbers("rho_rate", Len::Inner, 0.5, Range::Positive, "decay rates $l_i$ (1/s)"),
 ];
 

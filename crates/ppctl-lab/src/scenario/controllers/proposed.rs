@@ -30,7 +30,8 @@ const KEYS: &[Key] = &[
         Range::Positive,
         "backstepping gains $k_1..k_n$",
     )
-    .eq("(3.1), (3.4), (3.7)"),
+    .eq("(3.1), (3.4), (3.7)")
+    .slider(),
     Key::numbers(
         "tau",
         Len::Inner,
@@ -38,7 +39,8 @@ const KEYS: &[Key] = &[
         Range::Positive,
         "command-filter bandwidths $\\tau_1..\\tau_{n-1}$ (1/s)",
     )
-    .eq("(3.2), (3.5)"),
+    .eq("(3.2), (3.5)")
+    .slider(),
     Key::number("w0", 0.0, Range::Finite, "observer state $w(0)$").eq("(2.17)"),
 ];
 
@@ -49,8 +51,11 @@ const OBSERVER: &[Key] = &[
         Range::Positive,
         "$c_1$ of the fixed-time observer",
     )
-    .eq("(2.17)"),
-    Key::number("observer.c2", 5.0, Range::Positive, "$c_2$").eq("(2.17)"),
+    .eq("(2.17)")
+    .slider(),
+    Key::number("observer.c2", 5.0, Range::Positive, "$c_2$")
+        .eq("(2.17)")
+        .slider(),
     Key::new("observer.p1", Type::Number, "$p_1 = w_1/w_2$")
         .default(Lit::Num(47.0 / 51.0))
         .range(Range::Open(0.0, 1.0))
@@ -65,7 +70,8 @@ const OBSERVER: &[Key] = &[
         Range::Positive,
         "leakage $\\gamma$ of the adaptive law",
     )
-    .eq("(2.19)"),
+    .eq("(2.19)")
+    .slider(),
 ];
 
 #[derive(serde::Deserialize)]

@@ -23,22 +23,28 @@ pub static KIND: LawKind = LawKind {
 };
 
 const KEYS: &[Key] = &[
-    Key::number("c1", 5.0, Range::Positive, "gain $c_1$").eq("(4.3)"),
-    Key::number("c2", 5.0, Range::Positive, "gain $c_2$").eq("(4.3)"),
+    Key::number("c1", 5.0, Range::Positive, "gain $c_1$")
+        .eq("(4.3)")
+        .slider(),
+    Key::number("c2", 5.0, Range::Positive, "gain $c_2$")
+        .eq("(4.3)")
+        .slider(),
     Key::number(
         "eta",
         0.5,
         Range::Closed(0.5, 1.0),
         "$\\eta$: the power is $2\\eta - 1$; $1/2$ gives the sign function",
     )
-    .eq("(4.3)"),
+    .eq("(4.3)")
+    .slider(),
     Key::number(
         "tau1",
         20.0,
         Range::Positive,
         "filter bandwidth $\\tau_1$ (1/s)",
     )
-    .eq("(4.3)"),
+    .eq("(4.3)")
+    .slider(),
     Key::number("kappa0", 0.0, Range::Finite, "$\\hat\\kappa(0)$").eq("(4.3)"),
 ];
 
@@ -49,14 +55,16 @@ const OBSERVER: &[Key] = &[
         Range::Positive,
         "$\\delta$ of Qiu's observer",
     )
-    .eq("(4.3)"),
+    .eq("(4.3)")
+    .slider(),
     Key::number(
         "observer.gamma",
         0.5,
         Range::Positive,
         "leakage $\\gamma$ of the adaptive law",
     )
-    .eq("(4.3)"),
+    .eq("(4.3)")
+    .slider(),
 ];
 
 #[derive(serde::Deserialize)]

@@ -44,7 +44,8 @@ const SURFACE: &[Key] = &[Key::number(
     1.0,
     Range::Positive,
     "$\\lambda$ of the surface $s = (d/dt + \\lambda)^{n-1}e$ (1/s)",
-)];
+)
+.slider()];
 
 const SMC_KEYS: &[Key] = &[
     Key::number(
@@ -52,13 +53,15 @@ const SMC_KEYS: &[Key] = &[
         50.0,
         Range::Positive,
         "switching gain $K$ of $\\mu = \\mu_{eq} - (K/b_0)\\,\\mathrm{sat}(s/\\Phi)$",
-    ),
+    )
+    .slider(),
     Key::number(
         "boundary",
         0.05,
         Range::Positive,
         "boundary-layer width $\\Phi$",
-    ),
+    )
+    .slider(),
 ];
 
 /// The perturbation-rate bound $L$ of the super-twisting gains' defaults.
@@ -73,7 +76,8 @@ const STA_KEYS: &[Key] = &[
     .rule("$1.5\\sqrt L$, $L = 46.3$", |_| {
         toml::Value::Float(1.5 * STA_RATE_BOUND.sqrt())
     })
-    .range(Range::Positive),
+    .range(Range::Positive)
+    .slider(),
     Key::new(
         "k2",
         Type::Number,
@@ -82,7 +86,8 @@ const STA_KEYS: &[Key] = &[
     .rule("$1.1L$, $L = 46.3$", |_| {
         toml::Value::Float(1.1 * STA_RATE_BOUND)
     })
-    .range(Range::Positive),
+    .range(Range::Positive)
+    .slider(),
 ];
 
 #[derive(serde::Deserialize)]
