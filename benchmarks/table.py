@@ -295,7 +295,13 @@ def version(ppctl):
     )
     if commit.returncode != 0:
         return f"`{text}`"
-    return f"`{text}`, the repository at {commit.stdout.strip()}"
+    dirty = subprocess.run(
+        ["git", "-C", str(REPO), "status", "--porcelain", "--untracked-files=no"],
+        capture_output=True,
+        text=True,
+    )
+    changed = " with changes not yet committed" if dirty.stdout.strip() else ""
+    return f"`{text}`, the repository at {commit.stdout.strip()}{changed}"
 
 
 def write(doc, body):

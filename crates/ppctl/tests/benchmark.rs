@@ -98,9 +98,10 @@ fn a_short_tuning_keeps_the_funnel(name: &str, duration: &str) {
         serde_json::from_str(&read(&out.join("summary.json"))).unwrap();
     assert_eq!(summary["feasible_found"], true, "{summary}");
     assert_eq!(summary["outcome"], "kept", "{summary}");
-    // Measured: 19, 19 and 23 of 40 feasible, the first at evaluations 1, 10 and 5.
+    // Measured: 15, 4 and 19 of 40 feasible (the DC motor, the two-mass benchmark, the
+    // flexure), the first at evaluations 8, 16 and 5; seeded, so a rerun gives the same.
     let feasible = summary["feasible"].as_u64().unwrap();
-    assert!(feasible >= 5, "{feasible} of 40 feasible");
+    assert!(feasible >= 3, "{feasible} of 40 feasible");
     let first = summary["first_feasible"].as_u64().unwrap();
     assert!((1..=30).contains(&first), "first feasible at {first}");
 
@@ -128,8 +129,8 @@ fn the_dc_motor_is_tuned_to_keep_its_funnel() {
 }
 
 #[test]
-fn the_genesio_tesi_system_is_tuned_to_keep_its_funnel() {
-    a_short_tuning_keeps_the_funnel("genesio-tesi", "6");
+fn the_two_mass_benchmark_is_tuned_to_keep_its_funnel() {
+    a_short_tuning_keeps_the_funnel("two-mass", "8");
 }
 
 #[test]

@@ -437,7 +437,7 @@ fn a_scenario_is_tuned_as_it_stands_to_a_design_that_keeps_its_funnel() {
         "--no-plots",
     ]);
     assert_eq!(o.status.code(), Some(1), "the defaults stop: {}", text(&o));
-    assert!(text(&o).contains("stopped at t = 1."), "{}", text(&o));
+    assert!(text(&o).contains("stopped at t = 0.925 s"), "{}", text(&o));
     assert!(
         text(&o).contains(&format!(
             "hint: `ppctl tune {scenario}` searches the proposed law's"

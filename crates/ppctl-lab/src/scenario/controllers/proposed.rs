@@ -22,25 +22,54 @@ pub static KIND: LawKind = LawKind {
     initial_widths: None,
 };
 
+/// The paper's backstepping gain, the default at order 2.
+pub const PAPER_GAIN: f64 = 5.0;
+/// The paper's filter bandwidth (1/s), the default at order 2.
+pub const PAPER_BANDWIDTH: f64 = 20.0;
+/// The backstepping gain from order 3 on: each stage of the filtered chain passes $\dot\zeta$
+/// on to the next, so the paper's gains multiply into a kick at $t = 0$ (method §9).
+pub const CHAIN_GAIN: f64 = 0.5;
+/// The filter bandwidth (1/s) from order 3 on: 200 times the stage gain, where the paper's
+/// example has 4, so each filter follows its stage's virtual control closely (method §9).
+pub const CHAIN_BANDWIDTH: f64 = 100.0;
+
+/// The paper's value at order 2, the chain's from order 3 on.
+fn by_order(n: usize, paper: f64, chain: f64) -> f64 {
+    if n <= 2 {
+        paper
+    } else {
+        chain
+    }
+}
+
+/// `value`, `len` times.
+fn each(len: usize, value: f64) -> toml::Value {
+    toml::Value::Array(vec![toml::Value::Float(value); len])
+}
+
 const KEYS: &[Key] = &[
-    Key::numbers(
+    Key::new(
         "k",
-        Len::Order,
-        5.0,
-        Range::Positive,
+        Type::Numbers(Len::Order),
         "backstepping gains $k_1..k_n$",
     )
-    .eq("(3.1), (3.4), (3.7)")
-    .slider(),
-    Key::numbers(
+    .rule(
+        "`5` each for $n = 2$ (the paper's), `0.5` each from $n = 3$ on ([method §9](method.md#defaults-for-a-plant-of-order-three-or-more))",
+        |c| each(c.n, by_order(c.n, PAPER_GAIN, CHAIN_GAIN)),
+    )
+    .range(Range::Positive)
+    .eq("(3.1), (3.4), (3.7)").slider(),
+    Key::new(
         "tau",
-        Len::Inner,
-        20.0,
-        Range::Positive,
+        Type::Numbers(Len::Inner),
         "command-filter bandwidths $\\tau_1..\\tau_{n-1}$ (1/s)",
     )
-    .eq("(3.2), (3.5)")
-    .slider(),
+    .rule(
+        "`20` for $n = 2$ (the paper's), `100` each from $n = 3$ on ([method §9](method.md#defaults-for-a-plant-of-order-three-or-more))",
+        |c| each(c.n.saturating_sub(1), by_order(c.n, PAPER_BANDWIDTH, CHAIN_BANDWIDTH)),
+    )
+    .range(Range::Positive)
+    .eq("(3.2), (3.5)").slider(),
     Key::number("w0", 0.0, Range::Finite, "observer state $w(0)$").eq("(2.17)"),
 ];
 
@@ -102,4 +131,51 @@ fn build(i: &LawInput) -> Result<AnyController<f64>, super::LawError> {
             .map_err(core("controller"))?
             .into(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::key::Default;
+
+    fn rule_text(name: &str) -> &'static str {
+        match KEYS.iter().find(|k| k.name == name).map(|k| k.default) {
+            Some(Default::Rule { text, .. }) => text,
+            _ => panic!("`{name}` has no rule"),
+        }
+    }
+
+    #[test]
+    fn the_rule_texts_say_the_values_the_rules_give() {
+        for (name, paper, chain) in [
+            ("k", PAPER_GAIN, CHAIN_GAIN),
+            ("tau", PAPER_BANDWIDTH, CHAIN_BANDWIDTH),
+        ] {
+            let text = rule_text(name);
+            assert!(text.contains(&format!("`{paper}`")), "{name}: {text}");
+            assert!(text.contains(&format!("`{chain}`")), "{name}: {text}");
+        }
+    }
+
+    /// The resolved `controller.KEY` of a proposed law on a chain of order `n` that gives no
+    /// gains.
+    fn resolved(n: usize, key: &str) -> toml::Value {
+        let zeros = vec!["0.0"; n].join(", ");
+        let text = format!(
+            "[plant]\nkind = \"chain\"\norder = {n}\nf = \"-x1\"\ninitial_state = [{zeros}]\n\
+             [controller]\nkind = \"proposed\"\n"
+        );
+        let scenario = crate::scenario::Scenario::parse(&text, "test.toml", &[]).unwrap();
+        crate::scenario::key::at(&scenario.resolved_tree(), &format!("controller.{key}"))
+            .unwrap()
+            .clone()
+    }
+
+    #[test]
+    fn order_two_keeps_the_papers_gains_and_order_three_on_takes_the_chains() {
+        assert_eq!(resolved(2, "k"), each(2, 5.0));
+        assert_eq!(resolved(2, "tau"), each(1, 20.0));
+        assert_eq!(resolved(3, "k"), each(3, 0.5));
+        assert_eq!(resolved(5, "tau"), each(4, 100.0));
+    }
 }
