@@ -12,10 +12,12 @@
 //! | [`report`] | a run measured: status, reason, metrics, the scenario resolved |
 //! | [`compare`] | one scenario run with several controllers, judged by the same funnel |
 //! | [`study`] | a scenario over grids and random draws of its keys: design, runs, summaries |
+//! | [`certify`] | a bound on the probability of leaving the funnel, with its confidence, from fresh samples |
 //! | [`search`] | the optimiser of tuning and falsification: seeded CMA-ES with restarts on the unit box |
 //! | [`tune`] | a scenario's keys chosen to minimise weighted metrics under constraints |
 //! | [`table`] | a table of typed columns and its CSV text: a study's runs |
 
+pub mod certify;
 pub mod compare;
 pub mod report;
 pub mod scenario;

@@ -552,6 +552,126 @@ fn study(
     .map_err(|e| command_error(py, &e))
 }
 
+/// `(k, n)` as a shard, refused as `--shard K/N` is unless $1 \le k \le n$.
+fn shard_of(py: Python<'_>, shard: Option<(i64, i64)>) -> PyResult<Option<ppctl::study::Shard>> {
+    match shard {
+        None => Ok(None),
+        Some((k, n)) if k >= 1 && k <= n => Ok(Some(ppctl::study::Shard {
+            k: k as u64,
+            n: n as u64,
+        })),
+        Some((k, n)) => Err(invalid(
+            py,
+            "(arguments)",
+            vec![Problem {
+                key: "shard".into(),
+                value: format!("({k}, {n})"),
+                message: "must be (K, N) with 1 <= K <= N".into(),
+            }],
+        )),
+    }
+}
+
+/// `ppctl study --shard K/N`: share `shard` = `(K, N)` of the study file `path` into the part
+/// folder `out`, for [`study_merge`].
+#[pyfunction]
+#[pyo3(signature = (path, out, shard, threads=None, set=None))]
+fn study_part(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    out: std::path::PathBuf,
+    shard: (i64, i64),
+    threads: Option<i64>,
+    set: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    let sets = set_strings(py, set)?;
+    let threads = at_least_one(py, "threads", threads, "every core")?;
+    let shard = shard_of(py, Some(shard))?;
+    py.detach(|| {
+        ppctl::study::study(&ppctl::study::Options {
+            path: &path,
+            out: &out,
+            threads,
+            resume: false,
+            plots: false,
+            shard,
+            keep_trajectories: 0,
+            sets: &sets,
+            stop: None,
+        })
+    })
+    .map_err(|e| command_error(py, &e))
+}
+
+/// `ppctl study merge`: the part folders `parts` joined into `out`.
+#[pyfunction]
+#[pyo3(signature = (parts, out, plots=false))]
+fn study_merge(
+    py: Python<'_>,
+    parts: Vec<std::path::PathBuf>,
+    out: std::path::PathBuf,
+    plots: bool,
+) -> PyResult<()> {
+    py.detach(|| ppctl::study::merge(&parts, &out, plots))
+        .map_err(|e| command_error(py, &e))
+}
+
+/// `ppctl certify` of the certify file `path` into `out`, or of share `shard` = `(K, N)` of it
+/// into a part folder: the certificate (`certificate.json`'s text), issued or refused, or None
+/// for a part.
+#[pyfunction]
+#[pyo3(signature = (path, out, threads=None, set=None, plots=false, shard=None))]
+fn certify(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    out: std::path::PathBuf,
+    threads: Option<i64>,
+    set: Option<&Bound<'_, PyAny>>,
+    plots: bool,
+    shard: Option<(i64, i64)>,
+) -> PyResult<Option<String>> {
+    let sets = set_strings(py, set)?;
+    let threads = at_least_one(py, "threads", threads, "every core")?;
+    let shard = shard_of(py, shard)?;
+    let certified = py
+        .detach(|| {
+            ppctl::certify::run(&ppctl::study::Options {
+                path: &path,
+                out: &out,
+                threads,
+                resume: false,
+                plots,
+                shard,
+                keep_trajectories: 0,
+                sets: &sets,
+                stop: None,
+            })
+        })
+        .map_err(|e| command_error(py, &e))?;
+    match certified {
+        ppctl::certify::Certified::Part(..) => Ok(None),
+        ppctl::certify::Certified::Done(c) => serde_json::to_string(&c)
+            .map(Some)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string())),
+    }
+}
+
+/// `ppctl certify merge`: the part folders `parts` joined into `out` and certified; the
+/// certificate's text.
+#[pyfunction]
+#[pyo3(signature = (parts, out, plots=false))]
+fn certify_merge(
+    py: Python<'_>,
+    parts: Vec<std::path::PathBuf>,
+    out: std::path::PathBuf,
+    plots: bool,
+) -> PyResult<String> {
+    let c = py
+        .detach(|| ppctl::certify::merged(&parts, &out, plots))
+        .map_err(|e| command_error(py, &e))?;
+    serde_json::to_string(&c).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
 /// A study's runs table (`runs.csv`'s text) and summary (`summary.json`'s text, without the
 /// wall time), without writing a file: the study file `path` with `set`, run on `threads`
 /// threads (None: every core).
@@ -735,6 +855,10 @@ fn _ppctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(compare_table, m)?)?;
     m.add_function(wrap_pyfunction!(study, m)?)?;
     m.add_function(wrap_pyfunction!(study_tables, m)?)?;
+    m.add_function(wrap_pyfunction!(study_part, m)?)?;
+    m.add_function(wrap_pyfunction!(study_merge, m)?)?;
+    m.add_function(wrap_pyfunction!(certify, m)?)?;
+    m.add_function(wrap_pyfunction!(certify_merge, m)?)?;
     m.add_function(wrap_pyfunction!(search, m)?)?;
     m.add_function(wrap_pyfunction!(search_tables, m)?)?;
     m.add_function(wrap_pyfunction!(reproduce, m)?)?;

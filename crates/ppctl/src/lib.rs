@@ -6,6 +6,7 @@
 //! [`ScenarioError`](ppctl_lab::scenario::ScenarioError) or a [`BadInput`] is the user's
 //! input (exit code 2), any other a failed run (exit code 1).
 
+pub mod certify;
 pub mod compare;
 pub mod export;
 mod figures;

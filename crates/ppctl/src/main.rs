@@ -5,7 +5,7 @@
 use clap::{Parser, Subcommand};
 use ppctl::{compare, reproduce, run, study, tune, BadInput};
 use ppctl_lab::scenario::ScenarioError;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// A flag Ctrl-C sets, so that a study stops taking runs and says how to resume; a second
@@ -141,34 +141,28 @@ enum Command {
         /// The study file (TOML).
         #[arg(required = true)]
         study: Option<PathBuf>,
-        /// Output directory (default: `studies/out/<study file stem>`, and for a shard
-        /// `…/part-K-of-N`).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Worker threads (default: every core).
-        #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
-        threads: Option<u16>,
-        /// Complete an interrupted study in its output folder, without redoing finished runs.
-        #[arg(long)]
-        resume: bool,
-        /// Write no figures.
-        #[arg(long)]
-        no_plots: bool,
         /// Keep the trajectories of the K worst runs (in `worst/run-<i>/trajectory.csv`).
         #[arg(long, value_name = "K", default_value_t = 0)]
         keep_trajectories: usize,
-        /// Run only share K of N (1 <= K <= N) into a part folder, for `ppctl study merge`.
-        /// Also taken from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT.
-        #[arg(long, value_name = "K/N")]
-        shard: Option<String>,
-        /// With Kubernetes' JOB_COMPLETION_INDEX (0-based) in the environment: the number of
-        /// shards N.
-        #[arg(long, value_name = "N")]
-        shards: Option<u64>,
-        /// Override a key by its dotted path: `study.…` keys change the study, others the
-        /// scenario of every run (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        sets: Vec<String>,
+        #[command(flatten)]
+        engine: EngineArgs,
+    },
+    /// Certify: N fresh samples of a study's distribution, then "with confidence 1 − β, a run
+    /// leaves its funnel with probability at most ε", or its refusal (docs/certify.md).
+    /// Exit 1 when refused.
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+    Certify {
+        /// `merge`: join the parts of a sharded certification and certify them.
+        #[command(subcommand)]
+        action: Option<CertifyAction>,
+        /// The certify file (TOML).
+        #[arg(required = true)]
+        file: Option<PathBuf>,
+        /// Print N and the work it means (from a few timed runs), and stop.
+        #[arg(long)]
+        dry_run: bool,
+        #[command(flatten)]
+        engine: EngineArgs,
     },
     /// Run one scenario with several controllers, each judged by the same funnel:
     /// comparison.csv, comparison.md, figures, and a folder a controller (see
@@ -251,6 +245,62 @@ enum Command {
     },
 }
 
+/// The study engine's flags, shared by `study` and `certify`.
+#[derive(Debug, clap::Args)]
+struct EngineArgs {
+    /// Output directory (default: `studies/out/<file stem>` for a study,
+    /// `certify/out/<file stem>` for a certification, and for a shard `…/part-K-of-N`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads (default: every core).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    /// Complete an interrupted run in its output folder, without redoing finished runs.
+    #[arg(long)]
+    resume: bool,
+    /// Write no figures.
+    #[arg(long)]
+    no_plots: bool,
+    /// Run only share K of N (1 <= K <= N) into a part folder, for `… merge`. Also taken
+    /// from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+    /// With Kubernetes' JOB_COMPLETION_INDEX (0-based) in the environment: the number of
+    /// shards N.
+    #[arg(long, value_name = "N")]
+    shards: Option<u64>,
+    /// Override a key by its dotted path: `study.…` keys change the study, `certify.…` the
+    /// certify file, others the scenario of every run (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
+}
+
+impl EngineArgs {
+    /// The study engine's options for `path`, its output folder by `default_out` unless
+    /// `--out` gives one.
+    fn options<'a>(
+        &'a self,
+        path: &'a Path,
+        out: &'a mut PathBuf,
+        default_out: fn(&Path, Option<study::Shard>) -> PathBuf,
+        keep_trajectories: usize,
+    ) -> anyhow::Result<study::Options<'a>> {
+        let shard = study::shard_from(self.shard.as_deref(), self.shards)?;
+        *out = self.out.clone().unwrap_or_else(|| default_out(path, shard));
+        Ok(study::Options {
+            path,
+            out,
+            threads: self.threads.map(usize::from),
+            resume: self.resume,
+            plots: !self.no_plots,
+            shard,
+            keep_trajectories,
+            sets: &self.sets,
+            stop: Some(stop_on_ctrl_c()),
+        })
+    }
+}
+
 #[derive(Debug, Subcommand)]
 enum StudyAction {
     /// Join the part folders of a sharded study into the files the unsharded study writes.
@@ -262,6 +312,22 @@ enum StudyAction {
         #[arg(long)]
         out: PathBuf,
         /// Write no figures.
+        #[arg(long)]
+        no_plots: bool,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum CertifyAction {
+    /// Join the part folders of a sharded certification and certify the whole.
+    Merge {
+        /// The part folders, one per shard.
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Write no figure.
         #[arg(long)]
         no_plots: bool,
     },
@@ -365,32 +431,40 @@ fn main() -> ExitCode {
         Command::Study {
             action: None,
             study,
-            out,
-            threads,
-            resume,
-            no_plots,
             keep_trajectories,
-            shard,
-            shards,
-            sets,
+            engine,
         } => {
             let path = study.as_deref().expect("clap requires the study file");
-            study::shard_from(shard.as_deref(), *shards).and_then(|shard| {
-                let out = out
-                    .clone()
-                    .unwrap_or_else(|| study::default_out(path, shard));
-                study::study(&study::Options {
-                    path,
-                    out: &out,
-                    threads: threads.map(usize::from),
-                    resume: *resume,
-                    plots: !no_plots,
-                    shard,
-                    keep_trajectories: *keep_trajectories,
-                    sets,
-                    stop: Some(stop_on_ctrl_c()),
+            let mut out = PathBuf::new();
+            engine
+                .options(path, &mut out, study::default_out, *keep_trajectories)
+                .and_then(|o| study::study(&o))
+        }
+        Command::Certify {
+            action:
+                Some(CertifyAction::Merge {
+                    parts,
+                    out,
+                    no_plots,
+                }),
+            ..
+        } => ppctl::certify::merge(parts, out, !no_plots),
+        Command::Certify {
+            action: None,
+            file,
+            dry_run,
+            engine,
+        } => {
+            let path = file.as_deref().expect("clap requires the certify file");
+            let mut out = PathBuf::new();
+            engine
+                .options(path, &mut out, ppctl::certify::default_out, 0)
+                .and_then(|o| {
+                    ppctl::certify::certify(&ppctl::certify::Options {
+                        engine: o,
+                        dry_run: *dry_run,
+                    })
                 })
-            })
         }
     };
     match result {

@@ -156,22 +156,14 @@ pub fn summary(study: &Study, records: &[RunRecord], wall_seconds: Option<f64>) 
         Vec::new()
     };
     let worst_of = |rs: &[&RunRecord]| {
-        worst_first(rs).into_iter().next().map(|r| {
-            let point = study.design.point(r.run);
-            let sets: Vec<String> = study
-                .replay_sets(&point)
-                .iter()
-                .map(|s| format!("--set '{s}'"))
-                .collect();
-            Worst {
-                run: r.run,
-                outcome: r.outcome_name(),
-                reason: r.reason.clone(),
-                values: values_of(r),
-                min_funnel_margin: metric(r, "min_funnel_margin"),
-                max_abs_error_after_ts: metric(r, "max_abs_error_after_ts"),
-                replay: format!("ppctl run {} {}", study.scenario_origin, sets.join(" ")),
-            }
+        worst_first(rs).into_iter().next().map(|r| Worst {
+            run: r.run,
+            outcome: r.outcome_name(),
+            reason: r.reason.clone(),
+            values: values_of(r),
+            min_funnel_margin: metric(r, "min_funnel_margin"),
+            max_abs_error_after_ts: metric(r, "max_abs_error_after_ts"),
+            replay: study.replay_command(&study.design.point(r.run)),
         })
     };
     let controllers = by_controller(&keys, records)

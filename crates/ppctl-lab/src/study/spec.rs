@@ -431,6 +431,16 @@ impl Study {
         sets
     }
 
+    /// The command line that runs `point` again: `ppctl run SCENARIO --set '…' …`.
+    pub fn replay_command(&self, point: &RunPoint) -> String {
+        let sets: Vec<String> = self
+            .replay_sets(point)
+            .iter()
+            .map(|s| format!("--set '{s}'"))
+            .collect();
+        format!("ppctl run {} {}", self.scenario_origin, sets.join(" "))
+    }
+
     /// Whether an override or an axis sets a key of `[actuator]`.
     fn varies_the_actuator(&self, values: &[(&str, &toml::Value)]) -> bool {
         let actuator_key = |k: &str| k == "actuator" || k.starts_with("actuator.");

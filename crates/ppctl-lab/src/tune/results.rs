@@ -165,6 +165,11 @@ pub struct Summary {
 pub struct StudySummary {
     /// The study file.
     pub study: String,
+    /// The seed the samples were drawn from (the study's `[study] seed`): `ppctl certify`
+    /// refuses to certify with it, since these samples chose the gains.
+    pub samples_seed: u64,
+    /// How many of the study's samples each candidate ran.
+    pub sample_count: usize,
     /// How the objective over the samples became one number.
     pub aggregate: super::Aggregate,
     /// The best candidate's samples, kept count and worst run.
@@ -211,6 +216,8 @@ pub fn summary(tune: &Tune, evaluations: &Evaluations) -> Summary {
         verdict: b.and_then(|b| b.value.verdict),
         study: tune.samples.as_ref().map(|s| StudySummary {
             study: s.origin.clone(),
+            samples_seed: s.study.design.seed,
+            sample_count: s.points.len(),
             aggregate: s.aggregate,
             samples: b.and_then(|b| b.value.samples),
         }),

@@ -31,6 +31,7 @@ __all__ = [
     "to_toml",
     "compare",
     "study",
+    "certify",
     "tune",
     "falsify",
     "reproduce",
@@ -415,6 +416,8 @@ def study(
     set: Overrides = None,
     out: Optional[Union[str, "os.PathLike[str]"]] = None,
     plots: bool = False,
+    client: Optional["Any"] = None,
+    shards: Optional[int] = None,
 ) -> Tuple["Any", Dict[str, Any]]:
     """Runs a study file, as ``ppctl study`` does (``docs/studies.md``): the scenario over grids
     of its keys and random draws, on ``threads`` worker threads (None: every core), with the
@@ -424,9 +427,24 @@ def study(
     ``set`` overrides keys: ``study.…`` keys change the study, others every run's scenario.
     With ``out`` the study's files go there as ``ppctl study`` writes them (``plots`` draws the
     figures too); without it nothing is written. Raises :class:`ScenarioError` for bad input.
+
+    With a Dask ``client`` (``dask.distributed.Client``), the study runs as ``shards`` shares
+    (default: one a worker), each on a worker in-process (the workers need the ``ppctl``
+    package and the study's files at the same paths), and the parts merge into exactly the
+    files one process writes.
     """
     import json
 
+    if client is not None:
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as scratch:
+            folder = os.fspath(out) if out is not None else os.path.join(scratch, "study")
+            parts = _on_cluster(client, "study", study, set, shards, threads, scratch)
+            _ppctl.study_merge(parts, folder, plots)
+            runs = _read_csv(os.path.join(folder, "runs.csv"))
+            with open(os.path.join(folder, "summary.json"), encoding="utf-8") as f:
+                return runs, json.load(f)
     if out is None:
         import io
 
@@ -438,6 +456,106 @@ def study(
     with open(os.path.join(folder, "summary.json"), encoding="utf-8") as f:
         summary = json.load(f)
     return runs, summary
+
+
+def certify(
+    file: Union[str, "os.PathLike[str]"],
+    threads: Optional[int] = None,
+    set: Overrides = None,
+    out: Optional[Union[str, "os.PathLike[str]"]] = None,
+    plots: bool = False,
+    client: Optional["Any"] = None,
+    shards: Optional[int] = None,
+) -> Tuple[Dict[str, Any], "Any"]:
+    """Certifies as ``ppctl certify`` does (``docs/certify.md``): N fresh samples of the
+    certify file's study, on ``threads`` worker threads (None: every core) with the GIL
+    released, then "with confidence 1 − β, a run leaves its funnel with probability at most ε"
+    issued or refused. Returns ``(certificate, runs)``: ``certificate.json`` as a dict
+    (``holds``, ``statement`` or ``refused``, ``samples``, ``violations``,
+    ``violation_interval``, ``smallest_margin``, ``check``, …) and ``runs.csv`` as a pandas
+    DataFrame.
+
+    A refused statement is a result (``certificate["holds"]`` is False), not an exception.
+    ``set`` overrides keys: ``certify.…`` the certify file, ``study.…`` the study, others every
+    run's scenario. With ``out`` the files of ``ppctl certify`` go there (``plots`` draws the
+    margins' figure); without it nothing is kept. With a Dask ``client`` the samples run as
+    ``shards`` shares on the cluster's workers, as for :func:`study`, and merge into exactly the
+    single process's certificate. Raises :class:`ScenarioError` for bad input.
+    """
+    import json
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = os.fspath(out) if out is not None else os.path.join(scratch, "certify")
+        if client is not None:
+            parts = _on_cluster(client, "certify", file, set, shards, threads, scratch)
+            text = _ppctl.certify_merge(parts, folder, plots)
+        else:
+            text = _ppctl.certify(os.fspath(file), folder, threads, set, plots, None)
+        runs = _read_csv(os.path.join(folder, "runs.csv"))
+        return json.loads(text), runs
+
+
+def _part_files(
+    kind: str, file: str, set: Overrides, share: Tuple[int, int], threads: Optional[int]
+) -> Dict[str, bytes]:
+    """On a worker: share ``share`` of a study or a certification, run in-process into a
+    scratch folder; its files, by name, to send back."""
+    import tempfile
+
+    from ppctl import _ppctl as lib
+
+    with tempfile.TemporaryDirectory() as scratch:
+        part = os.path.join(scratch, "part")
+        if kind == "certify":
+            lib.certify(file, part, threads, set, False, share)
+        else:
+            lib.study_part(file, part, share, threads, set)
+        files = {}
+        for name in sorted(os.listdir(part)):
+            path = os.path.join(part, name)
+            if os.path.isfile(path):
+                with open(path, "rb") as f:
+                    files[name] = f.read()
+        return files
+
+
+def _on_cluster(
+    client: "Any",
+    kind: str,
+    file: Union[str, "os.PathLike[str]"],
+    set: Overrides,
+    shards: Optional[int],
+    threads: Optional[int],
+    into: str,
+) -> List[str]:
+    """Runs ``shards`` shares (default: one a worker) of ``file`` on ``client``'s workers and
+    writes each one's files into a part folder under ``into``; the part folders, in order."""
+    n = shards if shards is not None else max(1, len(client.scheduler_info()["workers"]))
+    if n < 1:
+        raise ScenarioError(
+            f"shards = {n}: must be at least 1",
+            problems=[Problem("shards", str(n), "must be at least 1")],
+        )
+    path = os.path.abspath(os.fspath(file))
+    futures = client.map(
+        _part_files,
+        [kind] * n,
+        [path] * n,
+        [set] * n,
+        [(k, n) for k in range(1, n + 1)],
+        [threads] * n,
+        pure=False,
+    )
+    parts = []
+    for (k, files) in zip(range(1, n + 1), client.gather(futures)):
+        part = os.path.join(into, f"part-{k}-of-{n}")
+        os.makedirs(part, exist_ok=True)
+        for name, data in files.items():
+            with open(os.path.join(part, name), "wb") as f:
+                f.write(data)
+        parts.append(part)
+    return parts
 
 
 def _search(

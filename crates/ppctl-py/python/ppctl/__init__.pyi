@@ -108,8 +108,18 @@ def study(
     set: Overrides = ...,
     out: Optional[Union[str, os.PathLike[str]]] = ...,
     plots: bool = ...,
-    seed: Optional[int] = ...,
+    client: Optional[Any] = ...,
+    shards: Optional[int] = ...,
 ) -> Tuple[Any, Dict[str, Any]]: ...
+def certify(
+    file: Union[str, os.PathLike[str]],
+    threads: Optional[int] = ...,
+    set: Overrides = ...,
+    out: Optional[Union[str, os.PathLike[str]]] = ...,
+    plots: bool = ...,
+    client: Optional[Any] = ...,
+    shards: Optional[int] = ...,
+) -> Tuple[Dict[str, Any], Any]: ...
 def tune(
     file: Union[str, os.PathLike[str]],
     budget: Optional[int] = ...,

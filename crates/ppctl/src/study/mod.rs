@@ -26,6 +26,7 @@ mod shard;
 use plots::write_figures;
 use ppctl_lab::study::results::metric;
 use results::{keep_worst, write_results};
+pub(crate) use shard::gather;
 pub use shard::{merge, shard_from, Shard};
 
 /// What `study.json` says: which study the folder holds.
@@ -97,10 +98,53 @@ pub struct Options<'a> {
 /// Runs the study.
 pub fn study(o: &Options) -> Result<()> {
     let study = Study::load(o.path, o.sets)?;
-    let total = study.design.total();
     let started = std::time::Instant::now();
+    let (records, envelope) = match execute(&study, o)? {
+        Executed::Part(s, runs) => {
+            println!(
+                "wrote {}: part {}/{} of the study, {runs} runs; join the parts with `ppctl study merge`",
+                o.out.display(),
+                s.k,
+                s.n,
+            );
+            return Ok(());
+        }
+        Executed::All(records, envelope) => (records, envelope),
+    };
+    write_results(
+        &study,
+        &records,
+        &envelope,
+        o.out,
+        o.plots,
+        Some(started.elapsed().as_secs_f64()),
+    )?;
+    keep_worst(&study, &records, o.keep_trajectories, o.out)?;
+    let kept = records.iter().filter(|r| r.funnel_kept()).count();
+    println!(
+        "wrote {}: {} runs, funnel kept in {}",
+        o.out.display(),
+        records.len(),
+        kept
+    );
+    Ok(())
+}
+
+/// What [`execute`] leaves: a shard's part folder complete, or every run of the study.
+pub(crate) enum Executed {
+    /// The share, and how many runs it holds.
+    Part(Shard, usize),
+    /// Every run, by run index, and their envelopes.
+    All(Vec<RunRecord>, Envelopes),
+}
+
+/// The study engine: runs the runs of `study` (of `o.shard`'s share, if given) that `o.out`'s
+/// journal does not hold yet, in parallel, appending each to the journal as it finishes. An
+/// interrupted run (`o.stop`) ends with the error that says how to resume.
+pub(crate) fn execute(study: &Study, o: &Options) -> Result<Executed> {
+    let total = study.design.total();
     let manifest = Manifest {
-        study_hash: study_hash(&study),
+        study_hash: study_hash(study),
         ppctl_version: env!("CARGO_PKG_VERSION").into(),
         runs: total,
         shard: o.shard,
@@ -114,7 +158,7 @@ pub fn study(o: &Options) -> Result<()> {
     create_dir(o.out)?;
     let journal_path = o.out.join("runs.jsonl");
     let done = prepare_folder(o, &manifest, &journal_path)?;
-    let grid = envelope_grid(&study)?;
+    let grid = envelope_grid(study)?;
 
     let mine = |i: &u64| o.shard.is_none_or(|s| s.holds(*i));
     let todo: Vec<u64> = (0..total)
@@ -151,7 +195,7 @@ pub fn study(o: &Options) -> Result<()> {
                     if o.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
                         return;
                     }
-                    let record = run_point(&study, &study.design.point(i), &grid);
+                    let record = run_point(study, &study.design.point(i), &grid);
                     // The receiver only goes away on a write error, which is reported there.
                     let _ = tx.send(record);
                 });
@@ -181,7 +225,7 @@ pub fn study(o: &Options) -> Result<()> {
         );
     }
 
-    let mut envelope = Envelopes::new(&study)?;
+    let mut envelope = Envelopes::new(study)?;
     let records = read_journal(&journal_path, Some(&mut envelope))?;
     let expected = (0..total).filter(|i| mine(i)).count();
     if records.len() != expected {
@@ -192,33 +236,10 @@ pub fn study(o: &Options) -> Result<()> {
             expected
         );
     }
-    if let Some(s) = o.shard {
-        println!(
-            "wrote {}: part {}/{} of the study, {} runs; join the parts with `ppctl study merge`",
-            o.out.display(),
-            s.k,
-            s.n,
-            records.len()
-        );
-        return Ok(());
-    }
-    write_results(
-        &study,
-        &records,
-        &envelope,
-        o.out,
-        o.plots,
-        Some(started.elapsed().as_secs_f64()),
-    )?;
-    keep_worst(&study, &records, o.keep_trajectories, o.out)?;
-    let kept = records.iter().filter(|r| r.funnel_kept()).count();
-    println!(
-        "wrote {}: {} runs, funnel kept in {}",
-        o.out.display(),
-        total,
-        kept
-    );
-    Ok(())
+    Ok(match o.shard {
+        Some(s) => Executed::Part(s, records.len()),
+        None => Executed::All(records, envelope),
+    })
 }
 
 /// Checks what `out` already holds and returns the runs finished there.

@@ -71,9 +71,64 @@ pub fn shard_from(flag: Option<&str>, shards: Option<u64>) -> Result<Option<Shar
     Ok(Some(shard))
 }
 
+/// Every share of one study, each complete, read from its part folder.
+pub(crate) struct Gathered {
+    /// The study, as the parts' manifests carry it.
+    pub(crate) study: Study,
+    /// Every run, by run index.
+    pub(crate) records: Vec<RunRecord>,
+    /// The envelopes of every run.
+    pub(crate) envelope: Envelopes,
+    /// The study's manifest, as the unsharded study writes it.
+    manifest: Manifest,
+    /// The part folders, in the order given.
+    parts: Vec<std::path::PathBuf>,
+}
+
+impl Gathered {
+    /// Writes `study.json` and the parts' journals joined into `out`, as the unsharded study
+    /// leaves them.
+    pub(crate) fn write_journal(&self, out: &Path) -> Result<()> {
+        create_dir(out)?;
+        write_atomic(
+            &out.join("study.json"),
+            serde_json::to_string_pretty(&self.manifest)?.as_bytes(),
+        )?;
+        // The parts' journals one after the other, line by line.
+        crate::output::write_atomic_with(&out.join("runs.jsonl"), |tmp| {
+            let mut joined = std::io::BufWriter::new(std::fs::File::create(tmp)?);
+            for dir in &self.parts {
+                let mut part = std::fs::File::open(dir.join("runs.jsonl"))?;
+                std::io::copy(&mut part, &mut joined)?;
+            }
+            joined.flush()?;
+            Ok(())
+        })?;
+        Ok(())
+    }
+}
+
 /// `ppctl study merge`: checks that `parts` are every share of one study, each complete, and
 /// writes into `out` the files the unsharded study writes.
 pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<()> {
+    let g = gather(parts, "ppctl study")?;
+    g.write_journal(out)?;
+    write_results(&g.study, &g.records, &g.envelope, out, plots, None)?;
+    println!(
+        "wrote {}: {} runs from {} parts",
+        out.display(),
+        g.records.len(),
+        g.parts.len()
+    );
+    Ok(())
+}
+
+/// Reads `parts`, checks that they are every share of one study, each complete (`command`
+/// names the command that completes one), and gathers their runs.
+pub(crate) fn gather(parts: &[std::path::PathBuf], command: &str) -> Result<Gathered> {
+    if parts.is_empty() {
+        return Err(BadInput("no part folders given".into()).into());
+    }
     let mut manifests = Vec::new();
     for dir in parts {
         let path = dir.join("study.json");
@@ -141,7 +196,7 @@ pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<()
         let expected = (0..first.runs).filter(|&i| shard.holds(i)).count();
         if part.len() != expected || part.iter().any(|r| !shard.holds(r.run)) {
             return Err(BadInput(format!(
-                "{} holds {} of the {} runs of share {}/{n}: finish it first (ppctl study … --shard {}/{n} --resume)",
+                "{} holds {} of the {} runs of share {}/{n}: finish it first ({command} … --shard {}/{n} --resume)",
                 dir.display(),
                 part.len(),
                 expected,
@@ -153,7 +208,6 @@ pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<()
         records.extend(part);
     }
     records.sort_by_key(|r| r.run);
-    create_dir(out)?;
     let manifest = Manifest {
         study_hash: first.study_hash.clone(),
         ppctl_version: first.ppctl_version.clone(),
@@ -162,25 +216,11 @@ pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<()
         part: None,
         definition: first.definition.clone(),
     };
-    write_atomic(
-        &out.join("study.json"),
-        serde_json::to_string_pretty(&manifest)?.as_bytes(),
-    )?;
-    // The parts' journals one after the other, line by line.
-    crate::output::write_atomic_with(&out.join("runs.jsonl"), |tmp| {
-        let mut joined = std::io::BufWriter::new(std::fs::File::create(tmp)?);
-        for (dir, _, _) in &manifests {
-            let mut part = std::fs::File::open(dir.join("runs.jsonl"))?;
-            std::io::copy(&mut part, &mut joined)?;
-        }
-        joined.flush()?;
-        Ok(())
-    })?;
-    write_results(&study, &records, &envelope, out, plots, None)?;
-    println!(
-        "wrote {}: {} runs from {n} parts",
-        out.display(),
-        records.len()
-    );
-    Ok(())
+    Ok(Gathered {
+        study,
+        records,
+        envelope,
+        manifest,
+        parts: manifests.iter().map(|(d, _, _)| (*d).clone()).collect(),
+    })
 }

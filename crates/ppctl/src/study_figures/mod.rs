@@ -192,6 +192,54 @@ pub fn histograms(dir: &Folder, stem: &str, metrics: &[(&str, &[f64])]) -> anyho
     save(dir, stem, fig)
 }
 
+/// Writes `stem.svg` and `stem.png` into `dir`: the histogram of a certificate's margins, the
+/// funnel's bound (0) and the `smallest` margin of a pass marked.
+pub fn margins(
+    dir: &Folder,
+    stem: &str,
+    name: &str,
+    values: &[f64],
+    smallest: Option<f64>,
+) -> anyhow::Result<()> {
+    let mut panel = histogram_panel(name, values);
+    // The bound at 0 is in view, however far above it the margins lie; an inset shows the
+    // margins' own spread when 0 squeezes them.
+    if let Some((lo, hi)) = panel.x_range {
+        let span = (hi.max(0.0) - lo.min(0.0)).max(f64::MIN_POSITIVE);
+        panel.x_range = Some((lo.min(0.0) - 0.03 * span, hi.max(0.0) + 0.03 * span));
+        if lo > 0.0 && hi - lo < 0.2 * span {
+            panel.inset = Some(plot::Inset {
+                title: "the margins' own range".into(),
+                x_range: (lo, hi),
+                y_range: panel.y_range,
+                place: ((0.35, 0.75), (0.25, 0.8)),
+            });
+        }
+    }
+    panel.legend = Some(plot::Corner::UpperLeft);
+    panel = panel.with_vline(
+        0.0,
+        "0: the funnel's bound",
+        Style::solid(palette::RED).width(2),
+    );
+    if let Some(m) = smallest {
+        panel = panel.with_vline(
+            m,
+            format!("smallest margin of a pass: {}", plot::number_label(m)),
+            Style::dashed(palette::BLACK).width(2),
+        );
+    }
+    let fig = Figure {
+        title: Some(format!(
+            "Margins of the certificate's passes ({})",
+            runs_label(&[(name, values)])
+        )),
+        panels: vec![panel],
+        layout: (1, 1),
+    };
+    save(dir, stem, fig)
+}
+
 /// 5 %, 50 % and 95 % quantiles of a metric at one axis value.
 pub type Quantiles = (f64, f64, f64);
 
