@@ -62,3 +62,43 @@ fn a_scenario_lists_the_keys_of_its_kinds_with_their_values() {
         .iter()
         .all(|r| r.value.is_some() || r.key == "name" || r.key == "description"));
 }
+
+/// Every list of kinds is the registry's: the key table's `[controller], kind = "…"` groups
+/// (what `ppctl keys` and the page read), the core's kinds, each kind's tuning boxes. (The
+/// page's menu as served and the FMU export are held to it in `crates/ppctl/tests`.)
+#[test]
+fn every_list_of_kinds_is_the_registrys() {
+    use ppctl_lab::scenario::controllers::KINDS;
+    let registry: Vec<&str> = KINDS.iter().map(|k| k.name).collect();
+    let mut in_the_key_table: Vec<String> = Vec::new();
+    for row in every_key() {
+        if let Some(kind) = row
+            .table
+            .strip_prefix("[controller], kind = \"")
+            .and_then(|rest| rest.strip_suffix('"'))
+        {
+            if !in_the_key_table.iter().any(|k| k == kind) {
+                in_the_key_table.push(kind.to_string());
+            }
+        }
+    }
+    assert_eq!(in_the_key_table, registry, "the key table's kinds");
+    assert_eq!(
+        ppctl_core::controller::KINDS,
+        registry.as_slice(),
+        "the core's kinds"
+    );
+    for kind in KINDS {
+        assert_eq!(
+            ppctl_lab::tune::comparison::main_gains(kind.name),
+            kind.main_gains,
+            "{}",
+            kind.name
+        );
+        assert!(
+            !kind.main_gains.is_empty(),
+            "{} has tuning boxes",
+            kind.name
+        );
+    }
+}

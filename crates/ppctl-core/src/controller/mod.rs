@@ -405,47 +405,26 @@ pub(crate) fn check_lengths<F: Real>(
     Ok(())
 }
 
-/// Any of the controllers, chosen at run time (a scenario file names one).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum AnyController<F> {
-    /// (3.1)–(3.7).
-    Proposed(ProposedController<F>),
-    /// Qiu's (4.3).
-    Qiu(QiuController<F>),
-    /// Low-complexity prescribed performance control.
-    PpcLc(LowComplexityController<F>),
-    /// Funnel control.
-    Funnel(FunnelController<F>),
-    /// Linear active disturbance rejection control.
-    Adrc(AdrcController<F>),
-    /// Sliding mode with a boundary layer.
-    Smc(SlidingModeController<F>),
-    /// The super-twisting algorithm.
-    Sta(SuperTwistingController<F>),
-    /// PID with a filtered derivative and anti-windup.
-    Pid(PidController<F>),
-}
-
-/// `$body` with `$c` bound to the controller inside whichever variant `$any` holds.
-macro_rules! each {
-    ($any:expr, $c:ident => $body:expr) => {
-        match $any {
-            AnyController::Proposed($c) => $body,
-            AnyController::Qiu($c) => $body,
-            AnyController::PpcLc($c) => $body,
-            AnyController::Funnel($c) => $body,
-            AnyController::Adrc($c) => $body,
-            AnyController::Smc($c) => $body,
-            AnyController::Sta($c) => $body,
-            AnyController::Pid($c) => $body,
+/// [`AnyController`], the `each!` match over its variants, the `From` impls, [`KINDS`] and
+/// [`AnyController::kind`], all from one list of `Variant(Type) = "kind"` with the variant's
+/// doc: a kind is one line of it. (`$d` passes a `$` to the inner macro's own variables.)
+macro_rules! any_controller {
+    ($d:tt $($(#[$doc:meta])* $variant:ident($ty:ident) = $kind:literal),* $(,)?) => {
+        /// Any of the controllers, chosen at run time (a scenario file names one).
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub enum AnyController<F> {
+            $($(#[$doc])* $variant($ty<F>),)*
         }
-    };
-}
 
-/// The `From` impls, [`KINDS`] and [`AnyController::kind`], from one list of
-/// `Variant(Type) = "kind"`: a variant missing from it leaves `kind`'s match incomplete.
-macro_rules! kinds {
-    ($($variant:ident($ty:ident) = $kind:literal),* $(,)?) => {
+        /// `$body` with `$c` bound to the controller inside whichever variant `$any` holds.
+        macro_rules! each {
+            ($d any:expr, $d c:ident => $d body:expr) => {
+                match $d any {
+                    $(AnyController::$variant($d c) => $d body,)*
+                }
+            };
+        }
+
         $(impl<F> From<$ty<F>> for AnyController<F> {
             fn from(c: $ty<F>) -> Self {
                 AnyController::$variant(c)
@@ -467,14 +446,22 @@ macro_rules! kinds {
     };
 }
 
-kinds!(
+any_controller!($
+    /// (3.1)–(3.7).
     Proposed(ProposedController) = "proposed",
+    /// Qiu's (4.3).
     Qiu(QiuController) = "qiu",
+    /// Low-complexity prescribed performance control.
     PpcLc(LowComplexityController) = "ppc-lc",
+    /// Funnel control.
     Funnel(FunnelController) = "funnel",
+    /// Linear active disturbance rejection control.
     Adrc(AdrcController) = "adrc",
+    /// Sliding mode with a boundary layer.
     Smc(SlidingModeController) = "smc",
+    /// The super-twisting algorithm.
     Sta(SuperTwistingController) = "sta",
+    /// PID with a filtered derivative and anti-windup.
     Pid(PidController) = "pid",
 );
 

@@ -6,7 +6,7 @@
 //! |---|---|
 //! | [`bound`] | $N$ from $\varepsilon$, $\beta$, $k$; the Clopper–Pearson interval |
 //! | [`spec`] | the certify file, checked; the study of the $N$ samples |
-//! | [`certificate`] | the violations, the numerical check, the statement or its refusal |
+//! | [`certificate`](mod@certificate) | the violations, the numerical check, the statement or its refusal |
 //!
 //! `docs/certify.md` documents the file and what `ppctl certify` writes.
 

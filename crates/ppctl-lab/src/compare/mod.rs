@@ -499,10 +499,11 @@ mod tests {
     #[test]
     fn every_kind_by_default_and_qiu_only_for_n_2() {
         let c = Comparison::parse(PAPER, "paper", None, &[]).unwrap();
-        assert_eq!(
-            names(&c),
-            ["proposed", "qiu", "ppc-lc", "funnel", "adrc", "smc", "sta", "pid"]
-        );
+        let every: Vec<&str> = crate::scenario::controllers::KINDS
+            .iter()
+            .map(|k| k.name)
+            .collect();
+        assert_eq!(names(&c), every, "every kind, in the registry's order");
         let third = include_str!("../../../../scenarios/third-order-chain.toml");
         let c = Comparison::parse(third, "third", None, &[]).unwrap();
         assert!(!names(&c).contains(&"qiu"));

@@ -183,10 +183,21 @@ pub enum Default {
     /// A rule over the keys read before it: `text` says it for the key table.
     Rule {
         /// The rule in words, for the key table.
-        text: &'static str,
+        text: RuleText,
         /// The rule.
         rule: fn(&Context) -> Value,
     },
+}
+
+/// A rule in words: fixed, or written from the values the rule uses (the kinds' default
+/// $t_s$, a law's constants), so that the key table cannot say another value than the rule
+/// gives.
+#[derive(Debug, Clone, Copy)]
+pub enum RuleText {
+    /// These words.
+    Fixed(&'static str),
+    /// The words this writes.
+    Written(fn() -> String),
 }
 
 /// One key of a scenario.
@@ -257,7 +268,20 @@ impl Key {
 
     /// The default derived by `rule`, said in words by `text`.
     pub const fn rule(mut self, text: &'static str, rule: fn(&Context) -> Value) -> Self {
-        self.default = Default::Rule { text, rule };
+        self.default = Default::Rule {
+            text: RuleText::Fixed(text),
+            rule,
+        };
+        self
+    }
+
+    /// The default derived by `rule`, said in the words `text` writes from the values the
+    /// rule uses.
+    pub const fn rule_written(mut self, text: fn() -> String, rule: fn(&Context) -> Value) -> Self {
+        self.default = Default::Rule {
+            text: RuleText::Written(text),
+            rule,
+        };
         self
     }
 
@@ -313,7 +337,14 @@ impl Key {
         match self.default {
             Default::Required => "required".into(),
             Default::Absent => "none".into(),
-            Default::Rule { text, .. } => text.into(),
+            Default::Rule {
+                text: RuleText::Fixed(text),
+                ..
+            } => text.into(),
+            Default::Rule {
+                text: RuleText::Written(text),
+                ..
+            } => text(),
             Default::Value(lit) => match lit {
                 Lit::Num(v) => format!("`{}`", number_text(v)),
                 Lit::Int(v) => format!("`{v}`"),

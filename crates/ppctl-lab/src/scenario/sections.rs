@@ -171,9 +171,10 @@ pub const FUNNEL_KIND: Key = Key::new(
     Type::Choice(&["polynomial", "fractional", "exponential"]),
     "`polynomial` (2.8)/(2.13), `fractional` (Qiu's $q(t)$ (4.3), with `transform = \"tan\"` only), `exponential` $(\\rho_0 - \\rho_\\infty)e^{-at} + \\rho_\\infty$",
 )
-.rule("`fractional` qiu, `polynomial` every other kind", |c| {
-    Value::String(super::controllers::kind_of(c).funnel.0.into())
-})
+.rule_written(
+    || super::controllers::by_kind(|k| format!("`{}`", k.funnel.0)),
+    |c| Value::String(super::controllers::kind_of(c).funnel.0.into()),
+)
 .eq("(2.8), (2.13), (4.3)");
 
 /// `[controller.funnel] transform`.
@@ -182,9 +183,10 @@ pub const FUNNEL_TRANSFORM: Key = Key::new(
     Type::Choice(&["log", "tan"]),
     "`log` (2.11): the asymmetric funnel $h_{low} < e < h_{up}$; `tan` (4.3): the symmetric $|e| < q(t)$",
 )
-.rule("`tan` qiu, `log` every other kind", |c| {
-    Value::String(super::controllers::kind_of(c).funnel.1.into())
-})
+.rule_written(
+    || super::controllers::by_kind(|k| format!("`{}`", k.funnel.1)),
+    |c| Value::String(super::controllers::kind_of(c).funnel.1.into()),
+)
 .eq("(2.11), (4.3)");
 
 /// The funnel's bounds, by transform.

@@ -12,7 +12,7 @@
 //! ```
 //!
 //! Without an objective, the comparison's `rank_by` metric is minimised (maximised for the
-//! funnel's margin and distance). Each kind's searched keys are [`MAIN_GAINS`], on a log scale,
+//! funnel's margin and distance). Each kind's searched keys are its [`main_gains`], on a log scale,
 //! one dimension per entry of an array; an entry's other keys and overrides stay as given, and
 //! the scenario's `ts`, `slope` and funnel are never searched (every law is judged by the same
 //! funnel and knows the same nominal plant).
@@ -21,49 +21,14 @@ use super::{Mode, Searched, Tune};
 use crate::compare::{larger_is_better, Comparison};
 use crate::scenario::{Problem, ScenarioError};
 
-/// A kind's searched keys: `(key, min, max)`, each on a log scale.
-pub type Gains = &'static [(&'static str, f64, f64)];
+pub use crate::scenario::controllers::Gains;
 
-/// The keys of each kind that `--tune` searches, with their bounds (a log scale): the gains
-/// that set its speed and effort, not the funnel every law shares.
-pub const MAIN_GAINS: &[(&str, Gains)] = &[
-    (
-        "proposed",
-        &[
-            ("k", 0.01, 50.0),
-            ("tau", 1.0, 1000.0),
-            ("observer.c1", 0.5, 500.0),
-            ("observer.c2", 0.5, 500.0),
-        ],
-    ),
-    (
-        "qiu",
-        &[("c1", 0.5, 50.0), ("c2", 0.5, 50.0), ("tau1", 5.0, 200.0)],
-    ),
-    ("ppc-lc", &[("k", 0.05, 500.0), ("rho_inf", 0.1, 10.0)]),
-    ("funnel", &[("gain", 0.01, 200.0), ("psi_inf", 0.1, 10.0)]),
-    ("adrc", &[("omega_c", 0.2, 200.0), ("omega_o", 1.0, 2000.0)]),
-    ("smc", &[("lambda", 0.1, 100.0), ("gain", 1.0, 5e4)]),
-    (
-        "sta",
-        &[
-            ("lambda", 0.1, 100.0),
-            ("k1", 0.5, 1000.0),
-            ("k2", 0.5, 1e5),
-        ],
-    ),
-    (
-        "pid",
-        &[("kp", 0.1, 1e4), ("ki", 0.01, 1e4), ("kd", 0.01, 1000.0)],
-    ),
-];
-
-/// The main gains of `kind` (none for a kind not listed).
+/// The main gains of `kind` (none for a kind not registered): its [`LawKind`]'s
+/// `main_gains`.
+///
+/// [`LawKind`]: crate::scenario::controllers::LawKind
 pub fn main_gains(kind: &str) -> Gains {
-    MAIN_GAINS
-        .iter()
-        .find(|(k, _)| *k == kind)
-        .map_or(&[], |(_, g)| g)
+    crate::scenario::controllers::find(kind).map_or(&[], |k| k.main_gains)
 }
 
 /// The objective that ranks as `[compare] rank_by = metric` does: the metric, minimised

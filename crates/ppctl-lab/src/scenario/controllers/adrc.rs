@@ -20,6 +20,7 @@ pub static KIND: LawKind = LawKind {
     check: no_checks,
     build,
     initial_widths: None,
+    main_gains: &[("omega_c", 0.2, 200.0), ("omega_o", 1.0, 2000.0)],
 };
 
 const KEYS: &[Key] = &[

@@ -20,6 +20,7 @@ pub static KIND: LawKind = LawKind {
     check: no_checks,
     build,
     initial_widths: Some("psi0"),
+    main_gains: &[("gain", 0.01, 200.0), ("psi_inf", 0.1, 10.0)],
 };
 
 const KEYS: &[Key] = &[

@@ -105,6 +105,35 @@ pub struct LawKind {
     /// Its key of inner widths that `"initial"` fits to the initial state (ppc-lc's `rho0`,
     /// funnel control's `psi0`), if it has one.
     pub initial_widths: Option<&'static str>,
+    /// The keys that set its speed and effort, which `ppctl tune SCENARIO` and `compare
+    /// --tune` search: `(key, min, max)`, each on a log scale, one dimension per entry of an
+    /// array; never the funnel every law shares.
+    pub main_gains: Gains,
+}
+
+/// A kind's main gains: `(key, min, max)`, each on a log scale.
+pub type Gains = &'static [(&'static str, f64, f64)];
+
+/// A default of every kind in words, from `value` of each: the most common value as "every
+/// other kind", the others by name (`` `10` qiu, `15` every other kind ``).
+pub fn by_kind(value: fn(&LawKind) -> String) -> String {
+    let values: Vec<String> = KINDS.iter().map(|k| value(k)).collect();
+    let most = values
+        .iter()
+        .max_by_key(|v| values.iter().filter(|w| w == v).count())
+        .cloned()
+        .unwrap_or_default();
+    let mut others: Vec<String> = Vec::new();
+    for (k, v) in KINDS.iter().zip(&values) {
+        if *v != most {
+            others.push(format!("{v} {}", k.name));
+        }
+    }
+    if others.is_empty() {
+        format!("{most} every kind")
+    } else {
+        format!("{}, {most} every other kind", others.join(", "))
+    }
 }
 
 impl LawKind {
@@ -141,9 +170,10 @@ pub const COMMON: &[Key] = &[
         super::key::Type::Number,
         "preset time $t^s$ of the funnel (s)",
     )
-    .rule("`10` qiu, `15` every other kind", |c| {
-        toml::Value::Float(kind_of(c).ts)
-    })
+    .rule_written(
+        || by_kind(|k| format!("`{}`", k.ts)),
+        |c| toml::Value::Float(kind_of(c).ts),
+    )
     .range(Range::Positive)
     .eq("(2.8), (4.3)")
     .slider(),

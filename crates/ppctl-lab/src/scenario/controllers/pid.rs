@@ -22,6 +22,7 @@ pub static KIND: LawKind = LawKind {
     check,
     build,
     initial_widths: None,
+    main_gains: &[("kp", 0.1, 1e4), ("ki", 0.01, 1e4), ("kd", 0.01, 1000.0)],
 };
 
 /// The bandwidth $\omega$ of the default gains.
@@ -33,7 +34,7 @@ fn b0(c: &Context) -> f64 {
 
 const KEYS: &[Key] = &[
     Key::new("kp", Type::Number, "proportional gain $K_p$ of $v = K_p\\varepsilon + I + D$")
-        .rule("$3\\omega^2/b_0$, $\\omega = 1.8$", |c| Value::Float(3.0 * BANDWIDTH * BANDWIDTH / b0(c)))
+        .rule_written(|| format!("$3\\omega^2/b_0$, $\\omega = {BANDWIDTH}$"), |c| Value::Float(3.0 * BANDWIDTH * BANDWIDTH / b0(c)))
         .range(Range::NonNegative).slider(),
     Key::new("ki", Type::Number, "integral gain $K_i$")
         .rule("$\\omega^3/b_0$", |c| Value::Float(BANDWIDTH.powi(3) / b0(c)))

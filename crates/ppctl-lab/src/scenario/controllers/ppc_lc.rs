@@ -20,6 +20,7 @@ pub static KIND: LawKind = LawKind {
     check: no_checks,
     build,
     initial_widths: Some("rho0"),
+    main_gains: &[("k", 0.05, 500.0), ("rho_inf", 0.1, 10.0)],
 };
 
 const KEYS: &[Key] = &[

@@ -20,6 +20,12 @@ pub static KIND: LawKind = LawKind {
     check: check_fuzzy,
     build,
     initial_widths: None,
+    main_gains: &[
+        ("k", 0.01, 50.0),
+        ("tau", 1.0, 1000.0),
+        ("observer.c1", 0.5, 500.0),
+        ("observer.c2", 0.5, 500.0),
+    ],
 };
 
 /// The paper's backstepping gain, the default at order 2.
@@ -42,6 +48,14 @@ fn by_order(n: usize, paper: f64, chain: f64) -> f64 {
     }
 }
 
+/// The words of a rule that gives `paper` at order 2 and `chain` from order 3 on.
+fn rule_text(paper: f64, chain: f64) -> String {
+    format!(
+        "`{}` each for $n = 2$ (the paper's), `{}` each from $n = 3$ on ([method §9](method.md#defaults-for-a-plant-of-order-three-or-more))",
+        paper, chain
+    )
+}
+
 /// `value`, `len` times.
 fn each(len: usize, value: f64) -> toml::Value {
     toml::Value::Array(vec![toml::Value::Float(value); len])
@@ -53,23 +67,30 @@ const KEYS: &[Key] = &[
         Type::Numbers(Len::Order),
         "backstepping gains $k_1..k_n$",
     )
-    .rule(
-        "`5` each for $n = 2$ (the paper's), `0.5` each from $n = 3$ on ([method §9](method.md#defaults-for-a-plant-of-order-three-or-more))",
+    .rule_written(
+        || rule_text(PAPER_GAIN, CHAIN_GAIN),
         |c| each(c.n, by_order(c.n, PAPER_GAIN, CHAIN_GAIN)),
     )
     .range(Range::Positive)
-    .eq("(3.1), (3.4), (3.7)").slider(),
+    .eq("(3.1), (3.4), (3.7)")
+    .slider(),
     Key::new(
         "tau",
         Type::Numbers(Len::Inner),
         "command-filter bandwidths $\\tau_1..\\tau_{n-1}$ (1/s)",
     )
-    .rule(
-        "`20` for $n = 2$ (the paper's), `100` each from $n = 3$ on ([method §9](method.md#defaults-for-a-plant-of-order-three-or-more))",
-        |c| each(c.n.saturating_sub(1), by_order(c.n, PAPER_BANDWIDTH, CHAIN_BANDWIDTH)),
+    .rule_written(
+        || rule_text(PAPER_BANDWIDTH, CHAIN_BANDWIDTH),
+        |c| {
+            each(
+                c.n.saturating_sub(1),
+                by_order(c.n, PAPER_BANDWIDTH, CHAIN_BANDWIDTH),
+            )
+        },
     )
     .range(Range::Positive)
-    .eq("(3.2), (3.5)").slider(),
+    .eq("(3.2), (3.5)")
+    .slider(),
     Key::number("w0", 0.0, Range::Finite, "observer state $w(0)$").eq("(2.17)"),
 ];
 
@@ -136,26 +157,6 @@ fn build(i: &LawInput) -> Result<AnyController<f64>, super::LawError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::key::Default;
-
-    fn rule_text(name: &str) -> &'static str {
-        match KEYS.iter().find(|k| k.name == name).map(|k| k.default) {
-            Some(Default::Rule { text, .. }) => text,
-            _ => panic!("`{name}` has no rule"),
-        }
-    }
-
-    #[test]
-    fn the_rule_texts_say_the_values_the_rules_give() {
-        for (name, paper, chain) in [
-            ("k", PAPER_GAIN, CHAIN_GAIN),
-            ("tau", PAPER_BANDWIDTH, CHAIN_BANDWIDTH),
-        ] {
-            let text = rule_text(name);
-            assert!(text.contains(&format!("`{paper}`")), "{name}: {text}");
-            assert!(text.contains(&format!("`{chain}`")), "{name}: {text}");
-        }
-    }
 
     /// The resolved `controller.KEY` of a proposed law on a chain of order `n` that gives no
     /// gains.

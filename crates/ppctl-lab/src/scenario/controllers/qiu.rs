@@ -20,6 +20,7 @@ pub static KIND: LawKind = LawKind {
     check: check_fuzzy,
     build,
     initial_widths: None,
+    main_gains: &[("c1", 0.5, 50.0), ("c2", 0.5, 50.0), ("tau1", 5.0, 200.0)],
 };
 
 const KEYS: &[Key] = &[

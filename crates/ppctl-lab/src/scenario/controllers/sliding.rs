@@ -22,6 +22,7 @@ pub static SMC: LawKind = LawKind {
     check: no_checks,
     build: build_smc,
     initial_widths: None,
+    main_gains: &[("lambda", 0.1, 100.0), ("gain", 1.0, 5e4)],
 };
 
 /// The super-twisting algorithm.
@@ -37,6 +38,11 @@ pub static STA: LawKind = LawKind {
     check: no_checks,
     build: build_sta,
     initial_widths: None,
+    main_gains: &[
+        ("lambda", 0.1, 100.0),
+        ("k1", 0.5, 1000.0),
+        ("k2", 0.5, 1e5),
+    ],
 };
 
 const SURFACE: &[Key] = &[Key::number(
@@ -73,9 +79,10 @@ const STA_KEYS: &[Key] = &[
         Type::Number,
         "$k_1$ of $\\mu = \\mu_{eq} + (-k_1|s|^{1/2}\\mathrm{sign}\\,s + v)/b_0$",
     )
-    .rule("$1.5\\sqrt L$, $L = 46.3$", |_| {
-        toml::Value::Float(1.5 * STA_RATE_BOUND.sqrt())
-    })
+    .rule_written(
+        || format!("$1.5\\sqrt L$, $L = {STA_RATE_BOUND}$"),
+        |_| toml::Value::Float(1.5 * STA_RATE_BOUND.sqrt()),
+    )
     .range(Range::Positive)
     .slider(),
     Key::new(
@@ -83,9 +90,10 @@ const STA_KEYS: &[Key] = &[
         Type::Number,
         "$k_2$ of $\\dot v = -k_2\\,\\mathrm{sign}\\,s$",
     )
-    .rule("$1.1L$, $L = 46.3$", |_| {
-        toml::Value::Float(1.1 * STA_RATE_BOUND)
-    })
+    .rule_written(
+        || format!("$1.1L$, $L = {STA_RATE_BOUND}$"),
+        |_| toml::Value::Float(1.1 * STA_RATE_BOUND),
+    )
     .range(Range::Positive)
     .slider(),
 ];
