@@ -10,6 +10,7 @@
 //! |---|---|
 //! | [`scenario`] | scenario files: TOML, `--set` overrides, the key table, validation, building the loop |
 //! | [`report`] | a run measured: status, reason, metrics, the scenario resolved |
+//! | [`controller_table`] | the `[controller]` table of each law that shares a scenario: compare's entries, a study's runs, a tuning's candidates |
 //! | [`compare`] | one scenario run with several controllers, judged by the same funnel |
 //! | [`study`] | a scenario over grids and random draws of its keys: design, runs, summaries |
 //! | [`certify`] | a bound on the probability of leaving the funnel, with its confidence, from fresh samples |
@@ -19,6 +20,7 @@
 
 pub mod certify;
 pub mod compare;
+pub mod controller_table;
 pub mod report;
 pub mod scenario;
 pub mod search;

@@ -35,8 +35,8 @@ mod ranking;
 
 pub use ranking::{csv, larger_is_better, rank, verdict, Row, COLUMNS, DEFAULT_RANK_BY};
 
+use crate::controller_table::{nominal, table_for};
 use crate::report::{self, CouldNotStart, Measured};
-use crate::scenario::controllers::{nominal, table_for};
 use crate::scenario::{
     apply_sets, parse_tree, Built, ControllerKind, Problem, Scenario, ScenarioError,
 };

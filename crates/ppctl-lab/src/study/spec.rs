@@ -23,7 +23,8 @@
 
 use super::axis::{Axis, AxisSpec};
 use super::design::{Design, RunPoint, Sampling};
-use crate::scenario::controllers::{find, nominal, table_for};
+use crate::controller_table::{nominal, table_for};
+use crate::scenario::controllers::find;
 use crate::scenario::{apply_set, apply_sets, set_value, Built, Problem, Scenario, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -3,7 +3,8 @@
 //! the key named, before any run.
 
 use super::{evaluate, Aggregate, Dimension, Mode, Samples, Scale, Tune};
-use crate::scenario::controllers::{find, nominal, table_for};
+use crate::controller_table::{nominal, table_for};
+use crate::scenario::controllers::find;
 use crate::scenario::keys::of_scenario;
 use crate::scenario::{parse_tree, Problem, Scenario, ScenarioError};
 use crate::study::axis::{Axis, Distribution};
