@@ -202,11 +202,6 @@ impl Tune {
             file: origin.to_string(),
             problems,
         };
-        let problem = |key: &str, value: String, message: &str| Problem {
-            key: key.into(),
-            value,
-            message: message.into(),
-        };
         let section = mode.section();
         let count = |key: &str, default: usize, least: usize| match tune.get(key) {
             None => Ok(default),
@@ -254,42 +249,7 @@ impl Tune {
                 FALSIFY_STARTS
             }),
         };
-        let metric_names = Metrics::NAMES.join(", ");
-        let is_metric = |m: &str| Metrics::NAMES.contains(&m);
-        let mut objective = BTreeMap::new();
-        match tune.get("objective") {
-            _ if mode == Mode::Falsify => {
-                objective.insert("min_funnel_distance".to_string(), 1.0);
-            }
-            None => {
-                objective.insert("iae".to_string(), 1.0);
-            }
-            Some(toml::Value::Table(t)) if !t.is_empty() => {
-                for (m, w) in t {
-                    let key = format!("{section}.objective.{m}");
-                    match w.as_float().or(w.as_integer().map(|i| i as f64)) {
-                        _ if !is_metric(m) => problems.push(problem(
-                            &key,
-                            w.to_string(),
-                            &format!("is not a metric; one of: {metric_names}"),
-                        )),
-                        Some(w) if w.is_finite() => {
-                            objective.insert(m.clone(), w);
-                        }
-                        _ => problems.push(problem(
-                            &key,
-                            w.to_string(),
-                            "the weight must be a finite number",
-                        )),
-                    }
-                }
-            }
-            Some(v) => problems.push(problem(
-                &format!("{section}.objective"),
-                v.to_string(),
-                "must be a table of weights by metric: { iae = 1.0, peak_abs_u = 0.01 }",
-            )),
-        }
+        let objective = objective_of(mode, tune, &mut problems);
         let nominal = Scenario::from_tree(base.clone(), &scenario_origin)?;
         let resolved = nominal.resolved_tree();
         let rows = of_scenario(&resolved);
@@ -375,65 +335,8 @@ impl Tune {
                 }
             },
         };
-        // Where a tuning starts: the scenario's values, the box's centre, or given values.
-        let start = match (mode, tune.get("start")) {
-            (Mode::Falsify, _) => None,
-            (Mode::Tune, None) => {
-                Some(super::point_of(&dimensions, &resolved, &toml::Table::new()))
-            }
-            (Mode::Tune, Some(toml::Value::String(s))) if s == "scenario" => {
-                Some(super::point_of(&dimensions, &resolved, &toml::Table::new()))
-            }
-            (Mode::Tune, Some(toml::Value::String(s))) if s == "centre" => {
-                Some(super::StartPoint::centre(&dimensions))
-            }
-            (Mode::Tune, Some(toml::Value::Table(given))) => {
-                for (key, v) in given {
-                    let searched = dimensions.iter().any(|d| {
-                        d.key == *key
-                            || d.key
-                                .strip_prefix(key.as_str())
-                                .is_some_and(|r| r.starts_with('.'))
-                    });
-                    let numbers = v.as_float().or(v.as_integer().map(|i| i as f64)).is_some()
-                        || v.as_array().is_some_and(|a| {
-                            a.iter().all(|x| {
-                                x.as_float().or(x.as_integer().map(|i| i as f64)).is_some()
-                            })
-                        });
-                    if !searched || !numbers {
-                        problems.push(problem(
-                            &format!("{section}.start.\"{key}\""),
-                            v.to_string(),
-                            "must be a number (or an array of numbers) of a searched key",
-                        ));
-                    }
-                }
-                Some(super::point_of(&dimensions, &resolved, given))
-            }
-            (Mode::Tune, Some(v)) => {
-                problems.push(problem(
-                    &format!("{section}.start"),
-                    v.to_string(),
-                    "must be \"scenario\" (its values, the default), \"centre\" (of the box) or a table of values by key",
-                ));
-                None
-            }
-        };
-        let step = match tune.get("step") {
-            None => STEP,
-            Some(v) => match v.as_float().or(v.as_integer().map(|i| i as f64)) {
-                Some(x) if x > 0.0 && x <= 1.0 => x,
-                _ => {
-                    problems.push(problem(
-                        &format!("{section}.step"),
-                        v.to_string(),
-                        "must be a number in (0, 1]: the first step in units of the box's side",
-                    ));
-                    STEP
-                }
-            },
-        };
+        let start = start_of(mode, tune, &dimensions, &resolved, &mut problems);
+        let step = step_of(section, tune, &mut problems);
         let study_origin = study.as_ref().map(|(s, _)| s.origin.clone());
         let samples = match (mode, study) {
             (Mode::Tune, Some((study, mut points))) => {
@@ -454,39 +357,13 @@ impl Tune {
             }
             _ => None,
         };
-        let mut allowed: Vec<&str> = match mode {
-            Mode::Tune => vec![
-                "seed",
-                "budget",
-                "set",
-                "objective",
-                "parameters",
-                "constraints",
-                "start",
-                "step",
-            ],
-            Mode::Falsify => vec!["seed", "budget", "set", "starts", "vary"],
-        };
-        if samples.is_some() {
-            allowed.extend(["samples", "aggregate"]);
-        }
-        if study_origin.is_some() {
-            allowed.push("controller");
-        }
-        for key in tune.keys() {
-            if !allowed.contains(&key.as_str()) {
-                let study_only = ["samples", "aggregate", "controller"].contains(&key.as_str());
-                problems.push(problem(
-                    &format!("{section}.{key}"),
-                    String::new(),
-                    &if study_only {
-                        format!("is a key of a search over a study's samples (study = \"…\"); [{section}] here takes {}", allowed.join(", "))
-                    } else {
-                        format!("is not a key of [{section}] ({})", allowed.join(", "))
-                    },
-                ));
-            }
-        }
+        unknown_keys(
+            mode,
+            tune,
+            samples.is_some(),
+            study_origin.is_some(),
+            &mut problems,
+        );
         if !problems.is_empty() {
             return Err(invalid(problems));
         }
@@ -514,6 +391,178 @@ impl Tune {
             tune.scenario(&point)?.build()?;
         }
         Ok(tune)
+    }
+}
+
+/// `[tune] objective`: the weights by metric (IAE alone by default); a falsification's is the
+/// funnel's distance, whatever the file says.
+fn objective_of(
+    mode: Mode,
+    tune: &toml::Table,
+    problems: &mut Vec<Problem>,
+) -> BTreeMap<String, f64> {
+    let metric_names = Metrics::NAMES.join(", ");
+    let is_metric = |m: &str| Metrics::NAMES.contains(&m);
+    let section = mode.section();
+    let mut objective = BTreeMap::new();
+    match tune.get("objective") {
+        _ if mode == Mode::Falsify => {
+            objective.insert("min_funnel_distance".to_string(), 1.0);
+        }
+        None => {
+            objective.insert("iae".to_string(), 1.0);
+        }
+        Some(toml::Value::Table(t)) if !t.is_empty() => {
+            for (m, w) in t {
+                let key = format!("{section}.objective.{m}");
+                match w.as_float().or(w.as_integer().map(|i| i as f64)) {
+                    _ if !is_metric(m) => problems.push(problem(
+                        &key,
+                        w.to_string(),
+                        &format!("is not a metric; one of: {metric_names}"),
+                    )),
+                    Some(w) if w.is_finite() => {
+                        objective.insert(m.clone(), w);
+                    }
+                    _ => problems.push(problem(
+                        &key,
+                        w.to_string(),
+                        "the weight must be a finite number",
+                    )),
+                }
+            }
+        }
+        Some(v) => problems.push(problem(
+            &format!("{section}.objective"),
+            v.to_string(),
+            "must be a table of weights by metric: { iae = 1.0, peak_abs_u = 0.01 }",
+        )),
+    }
+    objective
+}
+
+/// `[tune] start`: where a tuning begins (the scenario's values, the box's centre, or values
+/// given by key); a falsification has none.
+fn start_of(
+    mode: Mode,
+    tune: &toml::Table,
+    dimensions: &[Dimension],
+    resolved: &toml::Table,
+    problems: &mut Vec<Problem>,
+) -> Option<super::StartPoint> {
+    let section = mode.section();
+    match (mode, tune.get("start")) {
+        (Mode::Falsify, _) => None,
+        (Mode::Tune, None) => Some(super::point_of(dimensions, resolved, &toml::Table::new())),
+        (Mode::Tune, Some(toml::Value::String(s))) if s == "scenario" => {
+            Some(super::point_of(dimensions, resolved, &toml::Table::new()))
+        }
+        (Mode::Tune, Some(toml::Value::String(s))) if s == "centre" => {
+            Some(super::StartPoint::centre(dimensions))
+        }
+        (Mode::Tune, Some(toml::Value::Table(given))) => {
+            for (key, v) in given {
+                let searched = dimensions.iter().any(|d| {
+                    d.key == *key
+                        || d.key
+                            .strip_prefix(key.as_str())
+                            .is_some_and(|r| r.starts_with('.'))
+                });
+                let numbers = v.as_float().or(v.as_integer().map(|i| i as f64)).is_some()
+                    || v.as_array().is_some_and(|a| {
+                        a.iter()
+                            .all(|x| x.as_float().or(x.as_integer().map(|i| i as f64)).is_some())
+                    });
+                if !searched || !numbers {
+                    problems.push(problem(
+                        &format!("{section}.start.\"{key}\""),
+                        v.to_string(),
+                        "must be a number (or an array of numbers) of a searched key",
+                    ));
+                }
+            }
+            Some(super::point_of(dimensions, resolved, given))
+        }
+        (Mode::Tune, Some(v)) => {
+            problems.push(problem(
+                &format!("{section}.start"),
+                v.to_string(),
+                "must be \"scenario\" (its values, the default), \"centre\" (of the box) or a table of values by key",
+            ));
+            None
+        }
+    }
+}
+
+/// `[tune] step`: the local runs' first step, in units of the box's side.
+fn step_of(section: &str, tune: &toml::Table, problems: &mut Vec<Problem>) -> f64 {
+    match tune.get("step") {
+        None => STEP,
+        Some(v) => match v.as_float().or(v.as_integer().map(|i| i as f64)) {
+            Some(x) if x > 0.0 && x <= 1.0 => x,
+            _ => {
+                problems.push(problem(
+                    &format!("{section}.step"),
+                    v.to_string(),
+                    "must be a number in (0, 1]: the first step in units of the box's side",
+                ));
+                STEP
+            }
+        },
+    }
+}
+
+/// Refuses the keys of `[tune]` (or `[falsify]`) that its mode does not read; the keys of a
+/// search over a study's samples are allowed only there.
+fn unknown_keys(
+    mode: Mode,
+    tune: &toml::Table,
+    over_samples: bool,
+    over_study: bool,
+    problems: &mut Vec<Problem>,
+) {
+    let section = mode.section();
+    let mut allowed: Vec<&str> = match mode {
+        Mode::Tune => vec![
+            "seed",
+            "budget",
+            "set",
+            "objective",
+            "parameters",
+            "constraints",
+            "start",
+            "step",
+        ],
+        Mode::Falsify => vec!["seed", "budget", "set", "starts", "vary"],
+    };
+    if over_samples {
+        allowed.extend(["samples", "aggregate"]);
+    }
+    if over_study {
+        allowed.push("controller");
+    }
+    for key in tune.keys() {
+        if !allowed.contains(&key.as_str()) {
+            let study_only = ["samples", "aggregate", "controller"].contains(&key.as_str());
+            problems.push(problem(
+                &format!("{section}.{key}"),
+                String::new(),
+                &if study_only {
+                    format!("is a key of a search over a study's samples (study = \"…\"); [{section}] here takes {}", allowed.join(", "))
+                } else {
+                    format!("is not a key of [{section}] ({})", allowed.join(", "))
+                },
+            ));
+        }
+    }
+}
+
+/// A problem with `key`.
+fn problem(key: &str, value: String, message: &str) -> Problem {
+    Problem {
+        key: key.into(),
+        value,
+        message: message.into(),
     }
 }
 
