@@ -12,6 +12,18 @@ fn scratch(name: &str) -> PathBuf {
     dir
 }
 
+/// Every kind of the registry that fits a plant of order `n`, sorted: what compare runs by
+/// default.
+fn kinds_of_order(n: usize) -> Vec<&'static str> {
+    let mut names: Vec<&str> = ppctl_lab::scenario::controllers::KINDS
+        .iter()
+        .filter(|k| k.fits(n))
+        .map(|k| k.name)
+        .collect();
+    names.sort_unstable();
+    names
+}
+
 /// `comparison.csv` as rows of named cells.
 fn rows(dir: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
     let csv = std::fs::read_to_string(dir.join("comparison.csv")).unwrap();
@@ -45,15 +57,11 @@ fn every_controller_runs_on_the_paper_case_and_each_gets_its_folder() {
         "simulation.dt=5e-4",
     ]);
     assert!(o.status.success(), "{}", text(&o));
-    let names = [
-        "proposed", "qiu", "ppc-lc", "funnel", "adrc", "smc", "sta", "pid",
-    ];
+    let names = kinds_of_order(2);
     let rows = rows(&out);
     let mut listed: Vec<&str> = rows.iter().map(|r| r["controller"].as_str()).collect();
     listed.sort_unstable();
-    let mut sorted = names;
-    sorted.sort_unstable();
-    assert_eq!(listed, sorted);
+    assert_eq!(listed, names);
     // Best first: ranks ascend, every law that kept the funnel before any other, and those
     // by IAE, the default criterion.
     let ranks: Vec<usize> = rows.iter().map(|r| r["rank"].parse().unwrap()).collect();
@@ -219,7 +227,7 @@ fn compare_runs_every_kind_on_a_users_own_plant() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let csv = std::fs::read_to_string(out.join("comparison.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 9, "{csv}");
+    assert_eq!(csv.lines().count(), 1 + kinds_of_order(2).len(), "{csv}");
     let qiu = std::fs::read_to_string(out.join("qiu").join("metrics.json")).unwrap();
     assert!(qiu.contains("\"transform\": \"log\""), "{qiu}");
 }
