@@ -24,6 +24,7 @@
 //! [`Controller::term_label`] (each type's doc has the table), and recorded under those names.
 
 mod adrc;
+mod blf;
 mod funnel_control;
 mod pid;
 mod ppc_lc;
@@ -32,6 +33,7 @@ mod qiu;
 mod sliding;
 
 pub use adrc::AdrcController;
+pub use blf::BarrierLyapunovController;
 pub use funnel_control::FunnelController;
 pub use pid::PidController;
 pub use ppc_lc::LowComplexityController;
@@ -463,6 +465,8 @@ any_controller!($
     Sta(SuperTwistingController) = "sta",
     /// PID with a filtered derivative and anti-windup.
     Pid(PidController) = "pid",
+    /// Barrier-Lyapunov-function backstepping.
+    Blf(BarrierLyapunovController) = "blf",
 );
 
 impl<F: Real> Controller<F> for AnyController<F> {
@@ -563,6 +567,9 @@ mod tests {
                 .unwrap()
                 .into(),
             "pid" => PidController::new(2, 2.0, 1.2, 1.1, 10.0, 1.0, Some((-20.0, 20.0)), f, 5.0)
+                .unwrap()
+                .into(),
+            "blf" => BarrierLyapunovController::new(&[5.0, 5.0], 1, 46.8, 0.05, f, 5.0)
                 .unwrap()
                 .into(),
             other => panic!("no example of the kind {other}"),

@@ -4,6 +4,7 @@
 //! `ppctl-core`, a module here, one line in [`KINDS`], and its section in `docs/`.
 
 mod adrc;
+mod blf;
 mod funnel;
 mod pid;
 mod ppc_lc;
@@ -29,6 +30,7 @@ pub static KINDS: &[&LawKind] = &[
     &sliding::SMC,
     &sliding::STA,
     &pid::KIND,
+    &blf::KIND,
 ];
 
 /// What building a law gets: the plant's order, the kind's resolved keys, the scenario's
