@@ -114,3 +114,39 @@ fn another_fmi_version_a_missing_binary_and_a_bad_scenario_exit_2() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Every registered kind exports by the registry alone: the paper's scenario with its whole
+/// `[controller]` table replaced by a bare one of that kind (its defaults, the paper's funnel).
+#[test]
+fn every_registered_kind_exports() {
+    let dir = temp_dir("export", "kinds");
+    let binary = dir.join("libppctl_fmu.so");
+    std::fs::write(&binary, b"stand-in").unwrap();
+    for kind in ppctl_lab::scenario::controllers::KINDS {
+        let out = dir.join(format!("{}.fmu", kind.name));
+        let o = ppctl(&[
+            "export",
+            "fmu",
+            scenarios().join("paper-proposed.toml").to_str().unwrap(),
+            "--set",
+            &format!("controller={{ kind = \"{}\" }}", kind.name),
+            "--binary",
+            binary.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}: {}", kind.name, text(&o));
+        let mut zip = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
+        let mut scenario = String::new();
+        zip.by_name("resources/scenario.toml")
+            .unwrap()
+            .read_to_string(&mut scenario)
+            .unwrap();
+        assert!(
+            scenario.contains(&format!("kind = \"{}\"", kind.name)),
+            "{}: {scenario}",
+            kind.name
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
