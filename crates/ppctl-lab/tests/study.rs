@@ -212,14 +212,20 @@ fn the_self_contained_form_gives_the_same_runs() {
 /// one function makes both tables, so every kind takes the scenario's `ts`, slope and funnel.
 #[test]
 fn bare_controller_tables_give_what_compare_gives() {
-    let kinds = [
-        "proposed", "qiu", "ppc-lc", "funnel", "adrc", "smc", "sta", "pid",
-    ];
+    // Every kind of the registry: the paper's plant (n = 2) fits them all.
+    let kinds: Vec<&str> = ppctl_lab::scenario::controllers::KINDS
+        .iter()
+        .map(|k| k.name)
+        .collect();
     let tables: String = kinds
         .iter()
         .map(|k| format!("[controllers.{k}]\nkind = \"{k}\"\n"))
         .collect();
-    let grid = kinds.map(|k| format!("\"{k}\"")).join(", ");
+    let grid = kinds
+        .iter()
+        .map(|k| format!("\"{k}\""))
+        .collect::<Vec<_>>()
+        .join(", ");
     let text = format!(
         "scenario = \"paper-proposed.toml\"\n{tables}[study]\nruns = 1\n[study.vary]\n\"controller\" = {{ grid = [{grid}] }}\n"
     );
