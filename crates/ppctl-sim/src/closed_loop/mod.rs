@@ -480,8 +480,9 @@ mod tests {
     use crate::signal::{NoDisturbance, Sinusoid};
     use ppctl_core::actuator::Saturation;
     use ppctl_core::controller::{
-        AdrcController, AnyController, FunnelController, LowComplexityController, PidController,
-        ProposedController, QiuController, SlidingModeController, SuperTwistingController, KINDS,
+        AdrcController, AnyController, BarrierLyapunovController, FunnelController,
+        LowComplexityController, PidController, ProposedController, QiuController,
+        SlidingModeController, SuperTwistingController, KINDS,
     };
     use ppctl_core::fuzzy::{GaussianBasis, RuleBase};
     use ppctl_core::observer::FixedTimeObserver;
@@ -776,6 +777,9 @@ mod tests {
                     .unwrap()
                     .into(),
                 PidController::new(n, 1.0, 1.0, 1.0, 10.0, 1.0, None, funnel, 5.0)
+                    .unwrap()
+                    .into(),
+                BarrierLyapunovController::new(&ones, 2, 1.0, 0.1, funnel, 5.0)
                     .unwrap()
                     .into(),
             ];
