@@ -480,8 +480,10 @@ fn compare(
             out: &out,
             plots,
             tune,
+            feedback: &ppctl::Silent,
         })
     })
+    .map(drop)
     .map_err(|e| command_error(py, &e))
 }
 
@@ -547,8 +549,10 @@ fn study(
             keep_trajectories: 0,
             sets: &sets,
             stop: None,
+            feedback: &ppctl::Silent,
         })
     })
+    .map(drop)
     .map_err(|e| command_error(py, &e))
 }
 
@@ -598,8 +602,10 @@ fn study_part(
             keep_trajectories: 0,
             sets: &sets,
             stop: None,
+            feedback: &ppctl::Silent,
         })
     })
+    .map(drop)
     .map_err(|e| command_error(py, &e))
 }
 
@@ -613,6 +619,7 @@ fn study_merge(
     plots: bool,
 ) -> PyResult<()> {
     py.detach(|| ppctl::study::merge(&parts, &out, plots))
+        .map(drop)
         .map_err(|e| command_error(py, &e))
 }
 
@@ -645,12 +652,13 @@ fn certify(
                 keep_trajectories: 0,
                 sets: &sets,
                 stop: None,
+                feedback: &ppctl::Silent,
             })
         })
         .map_err(|e| command_error(py, &e))?;
     match certified {
-        ppctl::certify::Certified::Part(..) => Ok(None),
-        ppctl::certify::Certified::Done(c) => serde_json::to_string(&c)
+        ppctl::certify::Certified::Part { .. } => Ok(None),
+        ppctl::certify::Certified::Done { certificate, .. } => serde_json::to_string(&certificate)
             .map(Some)
             .map_err(|e| PyRuntimeError::new_err(e.to_string())),
     }
@@ -741,7 +749,7 @@ fn search(
     let budget = at_least_one(py, "budget", budget, "the file's")?;
     let summary = py
         .detach(|| {
-            ppctl::tune::search_files(&ppctl::tune::Options {
+            ppctl::tune::search(&ppctl::tune::Options {
                 mode,
                 path: &path,
                 out: &out,
@@ -751,7 +759,9 @@ fn search(
                 seed,
                 plots,
                 sets: &sets,
+                feedback: &ppctl::Silent,
             })
+            .map(|searched| searched.summary)
         })
         .map_err(|e| command_error(py, &e))?;
     serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))
@@ -824,8 +834,13 @@ fn at_least_one(
 /// `ppctl reproduce`: the paper's Section 4 into `out`.
 #[pyfunction]
 fn reproduce(py: Python<'_>, out: std::path::PathBuf) -> PyResult<()> {
-    py.detach(|| ppctl::reproduce::reproduce(&out))
-        .map_err(|e| command_error(py, &e))
+    py.detach(|| {
+        let reproduced = ppctl::reproduce::reproduce(&out)?;
+        reproduced
+            .failure
+            .map_or(Ok(()), |why| Err(anyhow::Error::msg(why)))
+    })
+    .map_err(|e| command_error(py, &e))
 }
 
 /// A scenario given as TOML text or a dict, as TOML text (not resolved: a `[compare]` section

@@ -11,24 +11,15 @@
 use crate::output::{create_dir, write_atomic};
 use crate::study::{self, Executed, Shard};
 use crate::BadInput;
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use ppctl_lab::certify::certificate::{shown, MARGIN};
 use ppctl_lab::certify::{certificate, numerical_check, Certificate, Certification, Header};
 use ppctl_lab::study::results::{metric, runs_table};
 use ppctl_lab::study::{run_point, RunRecord, Study};
-use std::path::Path;
-
-/// Options of `ppctl certify`: the study engine's (`plots` draws the margins' figure;
-/// `keep_trajectories` is not read), and `--dry-run`.
-pub struct Options<'a> {
-    /// The certify file, the output folder, threads, resume, shard, overrides, Ctrl-C.
-    pub engine: study::Options<'a>,
-    /// Print $N$ and the work it means, and stop.
-    pub dry_run: bool,
-}
+use std::path::{Path, PathBuf};
 
 /// The default output folder: `certify/out/<file stem>`, and for a shard `…/part-K-of-N`.
-pub fn default_out(path: &Path, shard: Option<Shard>) -> std::path::PathBuf {
+pub fn default_out(path: &Path, shard: Option<Shard>) -> PathBuf {
     let stem = path
         .file_stem()
         .map_or_else(|| "certify".into(), |s| s.to_string_lossy().into_owned());
@@ -43,45 +34,94 @@ pub fn default_out(path: &Path, shard: Option<Shard>) -> std::path::PathBuf {
 const TIMED_RUNS: u64 = 4;
 
 /// What [`run`] leaves.
+#[derive(Debug)]
 pub enum Certified {
-    /// A shard's part folder, complete: its share and how many runs it holds.
-    Part(Shard, usize),
+    /// A shard's part folder, complete.
+    Part {
+        /// The share.
+        shard: Shard,
+        /// Runs it holds.
+        runs: usize,
+        /// The part folder.
+        out: PathBuf,
+    },
     /// Every sample run: the certificate, issued or refused, and its files written.
-    Done(Box<Certificate>),
+    Done {
+        /// The certificate.
+        certificate: Box<Certificate>,
+        /// The output folder.
+        out: PathBuf,
+    },
 }
 
-/// `ppctl certify`: prints $N$, runs the certification (or, with `--dry-run`, a few runs to
-/// time it) and prints the statement; `Err` (exit 1) when the statement is refused.
-pub fn certify(o: &Options) -> Result<()> {
-    let (e, cert) = (
-        &o.engine,
-        Certification::load(o.engine.path, o.engine.sets)?,
-    );
+impl Certified {
+    /// Why `ppctl certify` fails (exit 1) though its files are written: the statement was
+    /// refused. None for a statement issued, or a part.
+    pub fn failure(&self) -> Option<String> {
+        match self {
+            Self::Done { certificate: c, .. } if c.statement.is_none() => Some(format!(
+                "refused: {}",
+                c.refused
+                    .as_deref()
+                    .unwrap_or("the statement does not hold")
+            )),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Certified {
+    /// What `ppctl certify` prints at its end: the samples and violations with their interval,
+    /// and the statement, or the first violations of a refusal; for a part, how to join the
+    /// parts.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (c, out) = match self {
+            Self::Part { shard, runs, out } => {
+                return writeln!(
+                    f,
+                    "wrote {}: part {}/{} of the certification, {runs} runs; join the parts with `ppctl certify merge PART… --out DIR`",
+                    out.display(),
+                    shard.k,
+                    shard.n
+                )
+            }
+            Self::Done { certificate, out } => (certificate, out),
+        };
+        writeln!(
+            f,
+            "wrote {}: {} samples, {} violations (Clopper–Pearson at 1 − β: [{}, {}])",
+            out.display(),
+            c.samples,
+            c.violations.len(),
+            shown(c.violation_interval.0),
+            shown(c.violation_interval.1)
+        )?;
+        if let Some(s) = &c.statement {
+            return writeln!(f, "{s}");
+        }
+        for v in c.violations.iter().take(10) {
+            writeln!(f, "  violation: run {} {} — {}", v.run, v.outcome, v.replay)?;
+        }
+        if c.violations.len() > 10 {
+            writeln!(f, "  … {} more in certificate.md", c.violations.len() - 10)?;
+        }
+        Ok(())
+    }
+}
+
+/// The line `ppctl certify` prints before any run: ε, β, the failures allowed $k$, the
+/// samples $N$ they need, and the seed.
+pub fn headline(cert: &Certification, path: &Path) -> String {
     let c = &cert.section;
-    println!(
+    format!(
         "{}: ε = {}, β = {}, k = {}: N = {} samples, seed {}",
-        e.path.display(),
+        path.display(),
         shown(c.epsilon),
         shown(c.beta),
         cert.failures,
         cert.samples,
         c.seed
-    );
-    if o.dry_run {
-        return dry_run(&cert);
-    }
-    match run_certification(&cert, e)? {
-        Certified::Part(s, runs) => {
-            println!(
-                "wrote {}: part {}/{} of the certification, {runs} runs; join the parts with `ppctl certify merge PART… --out DIR`",
-                e.out.display(),
-                s.k,
-                s.n
-            );
-            Ok(())
-        }
-        Certified::Done(c) => report(&c, e.out),
-    }
+    )
 }
 
 /// Runs the certification of `o.path` into `o.out` on the study engine and writes its
@@ -92,27 +132,32 @@ pub fn run(o: &study::Options) -> Result<Certified> {
     run_certification(&cert, o)
 }
 
-fn run_certification(cert: &Certification, o: &study::Options) -> Result<Certified> {
+/// [`run`] of a certification already read.
+pub fn run_certification(cert: &Certification, o: &study::Options) -> Result<Certified> {
+    let out = o.out.to_path_buf();
     Ok(match study::execute(&cert.study, o)? {
-        Executed::Part(s, runs) => {
+        Executed::Part(shard, runs) => {
             write_header(cert, o.out)?;
-            Certified::Part(s, runs)
+            Certified::Part { shard, runs, out }
         }
-        Executed::All(records, _) => {
-            Certified::Done(Box::new(finish(cert, &records, o.out, o.plots)?))
-        }
+        Executed::All(records, _) => Certified::Done {
+            certificate: Box::new(finish(cert, &records, o.out, o.plots)?),
+            out,
+        },
     })
 }
 
 /// `ppctl certify merge`: the parts of a sharded certification joined, and certified as the
-/// unsharded run would be; `Err` (exit 1) when the statement is refused.
-pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<()> {
-    let c = merged(parts, out, plots)?;
-    report(&c, out)
+/// unsharded run would be; the statement's refusal is [`Certified::failure`].
+pub fn merge(parts: &[PathBuf], out: &Path, plots: bool) -> Result<Certified> {
+    Ok(Certified::Done {
+        certificate: Box::new(merged(parts, out, plots)?),
+        out: out.to_path_buf(),
+    })
 }
 
 /// The certificate of the parts joined into `out`, its files written.
-pub fn merged(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<Certificate> {
+pub fn merged(parts: &[PathBuf], out: &Path, plots: bool) -> Result<Certificate> {
     let g = study::gather(parts, "ppctl certify")?;
     let mut header: Option<Header> = None;
     for dir in parts {
@@ -228,38 +273,9 @@ fn worst_toml(study: &Study, run: u64) -> Result<String> {
     ))
 }
 
-/// Prints the statement, or fails with its refusal.
-fn report(c: &Certificate, out: &Path) -> Result<()> {
-    println!(
-        "wrote {}: {} samples, {} violations (Clopper–Pearson at 1 − β: [{}, {}])",
-        out.display(),
-        c.samples,
-        c.violations.len(),
-        shown(c.violation_interval.0),
-        shown(c.violation_interval.1)
-    );
-    match (&c.statement, &c.refused) {
-        (Some(s), _) => {
-            println!("{s}");
-            Ok(())
-        }
-        (None, why) => {
-            for v in c.violations.iter().take(10) {
-                println!("  violation: run {} {} — {}", v.run, v.outcome, v.replay);
-            }
-            if c.violations.len() > 10 {
-                println!("  … {} more in certificate.md", c.violations.len() - 10);
-            }
-            bail!(
-                "refused: {}",
-                why.as_deref().unwrap_or("the statement does not hold")
-            )
-        }
-    }
-}
-
-/// `--dry-run`: $N$, and the work it means from a few timed runs.
-fn dry_run(cert: &Certification) -> Result<()> {
+/// `--dry-run`: $N$, and the work it means from a few timed runs, in the line the command
+/// prints; nothing is written.
+pub fn dry_run(cert: &Certification) -> Result<String> {
     let study = &cert.study;
     let grid = ppctl_lab::study::envelope_grid(study)?;
     let timed = TIMED_RUNS.min(cert.samples);
@@ -271,14 +287,13 @@ fn dry_run(cert: &Certification) -> Result<()> {
     // machine that is not busy.
     let each = started.elapsed().as_secs_f64() / timed.max(1) as f64;
     let threads = rayon::current_num_threads();
-    println!(
+    Ok(format!(
         "dry run: {} runs; the first {timed} took {:.3} s each on one thread, so about {} of CPU in all, {} on {threads} threads; nothing written",
         cert.samples,
         each,
         duration(each * cert.samples as f64),
         duration(each * cert.samples as f64 / threads as f64),
-    );
-    Ok(())
+    ))
 }
 
 /// Seconds in words: `42 s`, `3.5 min`, `2.1 h`, `4.0 days`.

@@ -47,8 +47,39 @@ fn platform(fmi: u8) -> Result<(String, &'static str)> {
     Ok((folder, file))
 }
 
+/// What `ppctl export fmu` wrote.
+#[derive(Debug)]
+pub struct Exported {
+    /// The FMU.
+    pub out: PathBuf,
+    /// Its FMI version: 2 or 3.
+    pub fmi: u8,
+    /// The plant's order: the inputs are x1..xn.
+    pub order: usize,
+    /// The names of its outputs.
+    pub outputs: Vec<String>,
+    /// How many parameters it has.
+    pub parameters: usize,
+}
+
+impl std::fmt::Display for Exported {
+    /// What `ppctl export fmu` prints: the file, its FMI version, inputs, outputs and
+    /// parameters.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "wrote {}: FMI {}.0 co-simulation, inputs x1..x{}, outputs {}, {} parameters",
+            self.out.display(),
+            self.fmi,
+            self.order,
+            self.outputs.join(", "),
+            self.parameters
+        )
+    }
+}
+
 /// Writes the FMU.
-pub fn fmu(o: &Options) -> Result<()> {
+pub fn fmu(o: &Options) -> Result<Exported> {
     if o.fmi != 2 && o.fmi != 3 {
         return Err(BadInput(format!("--fmi {}: 2 or 3", o.fmi)).into());
     }
@@ -97,25 +128,17 @@ pub fn fmu(o: &Options) -> Result<()> {
     }
     let archive = zip.finish()?.into_inner();
     write_atomic(o.out, &archive)?;
-    let outputs: Vec<&str> = model
-        .variables
-        .iter()
-        .filter(|v| v.causality == ppctl_fmu::model::Causality::Output)
-        .map(|v| v.name.as_str())
-        .collect();
-    println!(
-        "wrote {}: FMI {}.0 co-simulation, inputs x1..x{}, outputs {}, {} parameters",
-        o.out.display(),
-        o.fmi,
-        model.order,
-        outputs.join(", "),
-        model
-            .variables
-            .iter()
-            .filter(|v| v.causality == ppctl_fmu::model::Causality::Parameter)
-            .count()
-    );
-    Ok(())
+    let of =
+        |c: ppctl_fmu::model::Causality| model.variables.iter().filter(move |v| v.causality == c);
+    Ok(Exported {
+        out: o.out.to_path_buf(),
+        fmi: o.fmi,
+        order: model.order,
+        outputs: of(ppctl_fmu::model::Causality::Output)
+            .map(|v| v.name.clone())
+            .collect(),
+        parameters: of(ppctl_fmu::model::Causality::Parameter).count(),
+    })
 }
 
 /// `so`, `dylib` or `dll`.

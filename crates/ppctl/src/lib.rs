@@ -1,6 +1,11 @@
 //! The library of the `ppctl` command line: each command as a function that writes its
-//! folder, so that the Python package (`crates/ppctl-py`) runs `reproduce`, `compare` and
-//! `study` by the same code as the binary. `src/main.rs` parses the flags and calls these.
+//! folder and returns what it found, so that the Python package (`crates/ppctl-py`) runs
+//! `reproduce`, `compare`, `study`, `certify` and `tune` by the same code as the binary.
+//! `src/main.rs` parses the flags, calls these and prints their results.
+//!
+//! The library prints nothing. A command returns its result as data (its `Display` is the
+//! text the command line prints), and tells a [`Feedback`] its warnings and its progress while
+//! it works. Only the front ends print: `src/main.rs`, the server (`serve`) and Python.
 //!
 //! Errors are `anyhow` chains; one that holds a
 //! [`ScenarioError`](ppctl_lab::scenario::ScenarioError) or a [`BadInput`] is the user's
@@ -9,6 +14,7 @@
 pub mod certify;
 pub mod compare;
 pub mod export;
+pub mod feedback;
 mod figures;
 mod output;
 mod plot;
@@ -20,6 +26,8 @@ pub mod study;
 mod study_figures;
 mod table;
 pub mod tune;
+
+pub use feedback::{Feedback, Silent};
 
 /// An error that is the user's input, not a failed run: exit code 2.
 #[derive(Debug)]

@@ -1,12 +1,78 @@
 //! `ppctl`: reproduce the paper, run scenarios, compare controllers, run studies, plot.
 //!
+//! The command line's front end: it parses the flags, calls the library (`src/lib.rs`) and
+//! prints what it returns, its results on standard output and its warnings, notes and progress
+//! on standard error.
+//!
 //! Exit codes: 0 success, 1 a run failed, 2 bad input (a scenario, a flag, an output folder).
 
 use clap::{Parser, Subcommand};
-use ppctl::{compare, reproduce, run, study, tune, BadInput};
+use ppctl::{compare, reproduce, run, study, tune, BadInput, Feedback};
 use ppctl_lab::scenario::ScenarioError;
+use std::fmt::Display;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::{Mutex, PoisonError};
+
+/// The command line's [`Feedback`]: warnings and notes on standard error, and there a progress
+/// bar of each stage of long work (the rate and the time left) when it is a terminal.
+#[derive(Default)]
+struct Terminal {
+    bar: Mutex<Option<indicatif::ProgressBar>>,
+}
+
+impl Terminal {
+    fn bar(&self) -> std::sync::MutexGuard<'_, Option<indicatif::ProgressBar>> {
+        self.bar.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+impl Feedback for Terminal {
+    fn warning(&self, text: &str) {
+        eprintln!("warning: {text}");
+    }
+
+    fn note(&self, text: &str) {
+        eprintln!("{text}");
+    }
+
+    fn start(&self, units: &str, len: u64, done: u64) {
+        use std::io::IsTerminal;
+        let bar = if std::io::stderr().is_terminal() {
+            let bar = indicatif::ProgressBar::new(len);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(&format!(
+                    "{{bar:40}} {{pos}}/{{len}} {units}  {{per_sec}}  eta {{eta}}"
+                ))
+                .expect("a valid template"),
+            );
+            bar
+        } else {
+            indicatif::ProgressBar::hidden()
+        };
+        bar.inc(done);
+        *self.bar() = Some(bar);
+    }
+
+    fn advance(&self) {
+        if let Some(bar) = &*self.bar() {
+            bar.inc(1);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = self.bar().take() {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// Prints a command's result on standard output, then ends as the result says: an error
+/// (exit 1) with `failure` if it is one.
+fn print_result(result: impl Display, failure: Option<String>) -> anyhow::Result<()> {
+    print!("{result}");
+    failure.map_or(Ok(()), |why| Err(anyhow::Error::msg(why)))
+}
 
 /// A flag Ctrl-C sets, so that a study stops taking runs and says how to resume; a second
 /// Ctrl-C ends the process at once (the journal keeps every finished run either way).
@@ -79,9 +145,13 @@ struct SearchArgs {
 }
 
 /// Runs `ppctl tune` or `ppctl falsify`.
-fn search(mode: ppctl_lab::tune::Mode, a: &SearchArgs) -> anyhow::Result<()> {
+fn search(
+    mode: ppctl_lab::tune::Mode,
+    a: &SearchArgs,
+    feedback: &dyn Feedback,
+) -> anyhow::Result<()> {
     let out = a.out.clone().unwrap_or_else(|| tune::default_out(&a.file));
-    tune::search(&tune::Options {
+    let searched = tune::search(&tune::Options {
         mode,
         path: &a.file,
         out: &out,
@@ -91,7 +161,45 @@ fn search(mode: ppctl_lab::tune::Mode, a: &SearchArgs) -> anyhow::Result<()> {
         seed: a.seed,
         plots: !a.no_plots,
         sets: &a.sets,
-    })
+        feedback,
+    })?;
+    print_result(&searched, searched.failure())
+}
+
+/// Runs `ppctl run`: the verification's line, then the run's, and the hint of a run that did
+/// not keep its funnel.
+fn run_scenario(
+    scenario: &Path,
+    sets: &[String],
+    out: Option<&Path>,
+    plots: bool,
+    verify_threshold: Option<f64>,
+    feedback: &dyn Feedback,
+) -> anyhow::Result<()> {
+    let ran = run::run(scenario, sets, out, plots, verify_threshold, feedback)?;
+    match &ran.verification {
+        Some(v) if v.passed => println!("{v}"),
+        Some(v) => eprintln!("warning: {v}"),
+        None => {}
+    }
+    print!("{ran}");
+    let failure = ran.failure();
+    if let (Some(_), Some(hint)) = (&failure, &ran.hint) {
+        eprintln!("hint: {hint}");
+    }
+    print_result("", failure)
+}
+
+/// Runs `ppctl certify`: $N$ first, then a dry run's estimate or the certification's result.
+fn certify(o: &study::Options, dry_run: bool) -> anyhow::Result<()> {
+    let cert = ppctl_lab::certify::Certification::load(o.path, o.sets)?;
+    println!("{}", ppctl::certify::headline(&cert, o.path));
+    if dry_run {
+        println!("{}", ppctl::certify::dry_run(&cert)?);
+        return Ok(());
+    }
+    let certified = ppctl::certify::run_certification(&cert, o)?;
+    print_result(&certified, certified.failure())
 }
 
 /// Prescribed-performance control of uncertain nonlinear systems.
@@ -284,6 +392,7 @@ impl EngineArgs {
         out: &'a mut PathBuf,
         default_out: fn(&Path, Option<study::Shard>) -> PathBuf,
         keep_trajectories: usize,
+        feedback: &'a dyn Feedback,
     ) -> anyhow::Result<study::Options<'a>> {
         let shard = study::shard_from(self.shard.as_deref(), self.shards)?;
         *out = self.out.clone().unwrap_or_else(|| default_out(path, shard));
@@ -297,6 +406,7 @@ impl EngineArgs {
             keep_trajectories,
             sets: &self.sets,
             stop: Some(stop_on_ctrl_c()),
+            feedback,
         })
     }
 }
@@ -342,8 +452,11 @@ fn positive_f64(s: &str) -> Result<f64, String> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    let terminal = Terminal::default();
     let result = match &cli.command {
-        Command::Reproduce { out } => reproduce::reproduce(out),
+        Command::Reproduce { out } => {
+            reproduce::reproduce(out).and_then(|r| print_result(&r, r.failure.clone()))
+        }
         Command::Run {
             scenario,
             out,
@@ -351,16 +464,20 @@ fn main() -> ExitCode {
             no_plots,
             verify,
             verify_threshold,
-        } => run::run(
+        } => run_scenario(
             scenario,
             sets,
             out.as_deref(),
             !no_plots,
             verify.then_some(*verify_threshold),
+            &terminal,
         ),
-        Command::Check { scenario, sets } => run::check(scenario, sets),
-        Command::Tune(a) => search(ppctl_lab::tune::Mode::Tune, a),
-        Command::Falsify(a) => search(ppctl_lab::tune::Mode::Falsify, a),
+        Command::Check { scenario, sets } => run::check(scenario, sets, &terminal).map(|s| {
+            println!("# {}: valid; every key with its value:", s.origin);
+            print!("{}", s.to_toml());
+        }),
+        Command::Tune(a) => search(ppctl_lab::tune::Mode::Tune, a, &terminal),
+        Command::Falsify(a) => search(ppctl_lab::tune::Mode::Falsify, a, &terminal),
         Command::Export {
             what:
                 Export::Fmu {
@@ -376,7 +493,8 @@ fn main() -> ExitCode {
             out,
             fmi: *fmi,
             binary: binary.as_deref(),
-        }),
+        })
+        .and_then(|e| print_result(e, None)),
         Command::Serve {
             scenarios,
             port,
@@ -399,7 +517,14 @@ fn main() -> ExitCode {
             sets,
             json,
             markdown,
-        } => run::keys(scenario.as_deref(), sets, *json, *markdown),
+        } => {
+            let format = match (json, markdown) {
+                (true, _) => run::KeysFormat::Json,
+                (_, true) => run::KeysFormat::Markdown,
+                _ => run::KeysFormat::Plain,
+            };
+            run::keys(scenario.as_deref(), sets, format).map(|text| print!("{text}"))
+        }
         Command::Compare {
             scenario,
             controllers,
@@ -418,7 +543,9 @@ fn main() -> ExitCode {
                 .clone()
                 .unwrap_or_else(|| compare::default_out(scenario)),
             plots: !no_plots,
-        }),
+            feedback: &terminal,
+        })
+        .and_then(|c| print_result(c, None)),
         Command::Study {
             action:
                 Some(StudyAction::Merge {
@@ -427,7 +554,7 @@ fn main() -> ExitCode {
                     no_plots,
                 }),
             ..
-        } => study::merge(parts, out, !no_plots),
+        } => study::merge(parts, out, !no_plots).and_then(|m| print_result(m, None)),
         Command::Study {
             action: None,
             study,
@@ -437,8 +564,15 @@ fn main() -> ExitCode {
             let path = study.as_deref().expect("clap requires the study file");
             let mut out = PathBuf::new();
             engine
-                .options(path, &mut out, study::default_out, *keep_trajectories)
+                .options(
+                    path,
+                    &mut out,
+                    study::default_out,
+                    *keep_trajectories,
+                    &terminal,
+                )
                 .and_then(|o| study::study(&o))
+                .and_then(|s| print_result(s, None))
         }
         Command::Certify {
             action:
@@ -448,7 +582,9 @@ fn main() -> ExitCode {
                     no_plots,
                 }),
             ..
-        } => ppctl::certify::merge(parts, out, !no_plots),
+        } => {
+            ppctl::certify::merge(parts, out, !no_plots).and_then(|c| print_result(&c, c.failure()))
+        }
         Command::Certify {
             action: None,
             file,
@@ -458,13 +594,8 @@ fn main() -> ExitCode {
             let path = file.as_deref().expect("clap requires the certify file");
             let mut out = PathBuf::new();
             engine
-                .options(path, &mut out, ppctl::certify::default_out, 0)
-                .and_then(|o| {
-                    ppctl::certify::certify(&ppctl::certify::Options {
-                        engine: o,
-                        dry_run: *dry_run,
-                    })
-                })
+                .options(path, &mut out, ppctl::certify::default_out, 0, &terminal)
+                .and_then(|o| certify(&o, *dry_run))
         }
     };
     match result {

@@ -87,23 +87,6 @@ pub fn trajectory_csv(tr: &Trajectory) -> String {
     s
 }
 
-/// A progress bar on standard error for `len` units of work named `what` (`runs`,
-/// `evaluations`): the rate and the time left; hidden when standard error is not a terminal.
-pub fn progress_bar(len: u64, what: &str) -> indicatif::ProgressBar {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() {
-        return indicatif::ProgressBar::hidden();
-    }
-    let bar = indicatif::ProgressBar::new(len);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "{{bar:40}} {{pos}}/{{len}} {what}  {{per_sec}}  eta {{eta}}"
-        ))
-        .expect("a valid template"),
-    );
-    bar
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

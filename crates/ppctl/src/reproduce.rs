@@ -4,7 +4,7 @@
 use crate::figures;
 use crate::output::{check_writable, create_dir, write_atomic};
 use crate::report::{self, Measured, RunReport};
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use ppctl_lab::scenario::Scenario;
 use ppctl_sim::closed_loop::Outcome;
 use ppctl_sim::metrics::Metrics;
@@ -202,8 +202,31 @@ pub fn summary(results: &[CaseResult], checks: &[Check]) -> String {
 /// The last line `ppctl reproduce` prints: where the method and the closed loop's diagram are.
 const METHOD: &str = "the method and its block diagram: docs/method.md (docs/img/closed-loop.svg)";
 
-/// Runs the three cases, writes everything under `out`, prints the summary.
-pub fn reproduce(out: &Path) -> Result<()> {
+/// What `ppctl reproduce` found: `summary.md`, where it is, and whether the paper's claims
+/// held.
+#[derive(Debug)]
+pub struct Reproduced {
+    /// The text of `summary.md`.
+    pub summary: String,
+    /// The output folder.
+    pub out: std::path::PathBuf,
+    /// The first case that did not keep its funnel, else the first claim of the paper that
+    /// does not hold; None if every case kept it and every claim holds.
+    pub failure: Option<String>,
+}
+
+impl std::fmt::Display for Reproduced {
+    /// What `ppctl reproduce` prints: the summary, where it is, and where the method is.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.summary)?;
+        writeln!(f, "\nwrote {}", self.out.display())?;
+        writeln!(f, "{METHOD}")
+    }
+}
+
+/// Runs the three cases and writes everything under `out`, whatever the runs found: an error
+/// only if a file cannot be written or a case cannot run.
+pub fn reproduce(out: &Path) -> Result<Reproduced> {
     create_dir(out)
         .and_then(|()| check_writable(out, &["summary.md"]))
         .map_err(|e| crate::BadInput(format!("{e:#}")))?;
@@ -234,23 +257,21 @@ pub fn reproduce(out: &Path) -> Result<()> {
     let checks = checks(&results);
     let text = summary(&results, &checks);
     write_atomic(&out.join("summary.md"), text.as_bytes())?;
-    print!("{text}");
-    println!("\nwrote {}", out.display());
-    println!("{METHOD}");
-    if let Some(r) = results
+    let stopped = results
         .iter()
         .find(|r| r.report().verdict.outcome != Outcome::Kept)
-    {
-        bail!("case {}: {}", r.case, r.report().verdict_line());
-    }
-    if let Some(c) = checks.iter().find(|c| !c.holds) {
-        bail!(
+        .map(|r| format!("case {}: {}", r.case, r.report().verdict_line()));
+    let failed = checks.iter().find(|c| !c.holds).map(|c| {
+        format!(
             "a claim of the paper does not hold: {} ({})",
-            c.claim,
-            c.measured
-        );
-    }
-    Ok(())
+            c.claim, c.measured
+        )
+    });
+    Ok(Reproduced {
+        summary: text,
+        out: out.to_path_buf(),
+        failure: stopped.or(failed),
+    })
 }
 
 #[cfg(test)]

@@ -1,14 +1,16 @@
-//! `ppctl run` and `ppctl check`: any scenario file.
+//! `ppctl run`, `ppctl check` and `ppctl keys`: any scenario file.
 
+use crate::feedback::Feedback;
 use crate::output::{check_writable, create_dir};
 use crate::report;
 use crate::BadInput;
-use anyhow::Context;
-use anyhow::{bail, Result};
+use anyhow::{Context, Result};
+use ppctl_lab::report::RunReport;
 use ppctl_lab::scenario::{Built, Scenario};
 use ppctl_sim::closed_loop::{Outcome, Run};
 use ppctl_sim::integrate::Method;
 use serde::Serialize;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The default output folder of a scenario: `runs/<file stem>`.
@@ -19,20 +21,31 @@ pub fn default_out(scenario: &Path) -> PathBuf {
     PathBuf::from("runs").join(stem)
 }
 
-/// Validates `path` with its overrides and prints the resolved scenario.
-pub fn check(path: &Path, sets: &[String]) -> Result<()> {
+/// Validates `path` with its overrides: the scenario, built once to check it, its warnings
+/// told to `feedback`. `ppctl check` prints [`Scenario::to_toml`] of it.
+pub fn check(path: &Path, sets: &[String], feedback: &dyn Feedback) -> Result<Scenario> {
     let scenario = Scenario::load(path, sets)?;
     scenario.build()?;
     for w in scenario.warnings() {
-        eprintln!("warning: {w}");
+        feedback.warning(&w);
     }
-    println!("# {}: valid; every key with its value:", scenario.origin);
-    print!("{}", scenario.to_toml());
-    Ok(())
+    Ok(scenario)
 }
 
-/// `ppctl keys`: the key table of `path` (with `sets`), or of every kind without a scenario.
-pub fn keys(path: Option<&Path>, sets: &[String], json: bool, markdown: bool) -> Result<()> {
+/// How `ppctl keys` writes its table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KeysFormat {
+    /// Aligned plain text for a terminal: no Markdown backticks, no TeX.
+    Plain,
+    /// A JSON array of the rows.
+    Json,
+    /// Markdown tables, one per table and kind (those of `docs/scenarios.md`).
+    Markdown,
+}
+
+/// `ppctl keys`: the key table of `path` (with `sets`), or of every kind without a scenario,
+/// as the text the command prints.
+pub fn keys(path: Option<&Path>, sets: &[String], format: KeysFormat) -> Result<String> {
     let rows = match path {
         None => ppctl_lab::scenario::keys::every_key(),
         Some(path) => {
@@ -40,29 +53,29 @@ pub fn keys(path: Option<&Path>, sets: &[String], json: bool, markdown: bool) ->
             ppctl_lab::scenario::keys::of_scenario(&scenario.resolved_tree())
         }
     };
-    if json {
-        println!("{}", serde_json::to_string_pretty(&rows)?);
-    } else if markdown {
-        print!("{}", ppctl_lab::scenario::keys::markdown(&rows));
-    } else {
-        // Plain text for a terminal: no Markdown backticks, no TeX.
-        use ppctl_lab::scenario::keys::plain;
-        let width = rows.iter().map(|r| r.key.len()).max().unwrap_or(0);
-        for r in &rows {
-            let default = plain(&r.default.replace('`', ""));
-            let value = match &r.value {
-                Some(v) => format!("{v}  (default: {default})"),
-                None => format!("default: {default}"),
-            };
-            let range = if r.range.is_empty() {
-                String::new()
-            } else {
-                format!("  [{}]", plain(&r.range.replace('`', "")))
-            };
-            println!("{:width$}  {}  {value}{range}", r.key, r.ty);
+    Ok(match format {
+        KeysFormat::Json => serde_json::to_string_pretty(&rows)? + "\n",
+        KeysFormat::Markdown => ppctl_lab::scenario::keys::markdown(&rows),
+        KeysFormat::Plain => {
+            use ppctl_lab::scenario::keys::plain;
+            let width = rows.iter().map(|r| r.key.len()).max().unwrap_or(0);
+            let mut text = String::new();
+            for r in &rows {
+                let default = plain(&r.default.replace('`', ""));
+                let value = match &r.value {
+                    Some(v) => format!("{v}  (default: {default})"),
+                    None => format!("default: {default}"),
+                };
+                let range = if r.range.is_empty() {
+                    String::new()
+                } else {
+                    format!("  [{}]", plain(&r.range.replace('`', "")))
+                };
+                let _ = writeln!(text, "{:width$}  {}  {value}{range}", r.key, r.ty);
+            }
+            text
         }
-    }
-    Ok(())
+    })
 }
 
 /// What `--verify` found: the run again at half the step (fixed-step) or a tenth of the
@@ -79,6 +92,33 @@ pub struct Verification {
     pub threshold: f64,
     /// Whether the difference is within the threshold (and both runs have every sample).
     pub passed: bool,
+    /// Whether the second run stopped before the first (`samples` says so in `metrics.json`).
+    #[serde(skip)]
+    pub stopped_earlier: bool,
+}
+
+impl std::fmt::Display for Verification {
+    /// What `--verify` found, in a line: that e(t) changed by at most the threshold, or by more
+    /// and what to do about it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (rerun, threshold) = (&self.rerun, self.threshold);
+        if self.passed {
+            write!(
+                f,
+                "verify: {rerun}: e(t) changes by at most {:.3e} (threshold {threshold:e}) over {} samples",
+                self.max_error_difference, self.samples
+            )
+        } else {
+            write!(
+                f,
+                "verify: {rerun}: e(t) changes by {:.3e}, more than the threshold {threshold:e} \
+                 (over {} samples{}): the integration has not converged; use a smaller step or tolerance",
+                self.max_error_difference,
+                self.samples,
+                if self.stopped_earlier { ", the rerun stopped earlier" } else { "" }
+            )
+        }
+    }
 }
 
 /// Reruns `built` with a finer integrator and compares e(t) with `first`.
@@ -116,20 +156,75 @@ fn verify(built: &mut Built, first: &Run, threshold: f64) -> Result<Verification
         samples,
         threshold,
         passed: max_error_difference <= threshold && a.len() == b.len(),
+        stopped_earlier: b.len() < a.len(),
     })
 }
 
-/// Runs `path` and writes its results into `out`; an error if the run stopped early.
+/// What `ppctl run` found: its report, where it is, what `--verify` found.
+#[derive(Debug)]
+pub struct Ran {
+    /// The scenario's origin: its path, as given.
+    pub origin: String,
+    /// The output folder.
+    pub out: PathBuf,
+    /// The run's verdict, metrics and provenance (`metrics.json`).
+    pub report: RunReport,
+    /// What `--verify` found, if asked.
+    pub verification: Option<Verification>,
+    /// For a run that did not keep its funnel, what may find a design that does: `ppctl tune`
+    /// of this scenario, if its law has main gains.
+    pub hint: Option<String>,
+}
+
+impl Ran {
+    /// Why `ppctl run` fails (exit 1) though the run finished and its files are written: it did
+    /// not keep its funnel. None for a run that kept it.
+    pub fn failure(&self) -> Option<String> {
+        (self.report.verdict.outcome != Outcome::Kept)
+            .then(|| format!("{}: {}", self.origin, self.report.verdict_line()))
+    }
+}
+
+impl std::fmt::Display for Ran {
+    /// What `ppctl run` prints of the run: its verdict and folder, and its main metrics.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let r = &self.report;
+        writeln!(
+            f,
+            "{}: {} -> {}",
+            self.origin,
+            r.verdict_line(),
+            self.out.display()
+        )?;
+        if let Some(m) = &r.metrics {
+            writeln!(
+                f,
+                "  max |e| after t_s = {}, settling time = {}, min funnel margin = {:.4}, peak |u| = {:.3}{}",
+                m.max_abs_error_after_ts.map_or("-".into(), |v| format!("{v:.5}")),
+                m.settling_time.map_or("-".into(), |v| format!("{v:.3}")),
+                m.min_funnel_margin,
+                m.peak_abs_u,
+                if m.partial { " (partial: the run ended early)" } else { "" }
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Runs `path` and writes its results into `out` (default: [`default_out`]), its warnings
+/// told to `feedback`; with `verify_threshold`, reruns it finer and compares. A run that did
+/// not keep its funnel is a result ([`Ran::failure`]), not an error.
 pub fn run(
     path: &Path,
     sets: &[String],
     out: Option<&Path>,
     plots: bool,
     verify_threshold: Option<f64>,
-) -> Result<()> {
+    feedback: &dyn Feedback,
+) -> Result<Ran> {
     let scenario = Scenario::load(path, sets)?;
     for w in scenario.warnings() {
-        eprintln!("warning: {w}");
+        feedback.warning(&w);
     }
     let mut built = scenario.build()?;
     let out = out.map_or_else(|| default_out(path), Path::to_path_buf);
@@ -139,59 +234,30 @@ pub fn run(
         .and_then(|()| report::remove_stale(&out, "metrics.json"))
         .map_err(|e| BadInput(format!("{e:#}")))?;
     let measured = report::run(&scenario, &mut built)?;
-    let mut verification = None;
-    if let Some(threshold) = verify_threshold {
-        let v = verify(&mut built, &measured.run, threshold)?;
-        if v.passed {
-            println!(
-                "verify: {}: e(t) changes by at most {:.3e} (threshold {threshold:e}) over {} samples",
-                v.rerun, v.max_error_difference, v.samples
-            );
-        } else {
-            eprintln!(
-                "warning: verify: {}: e(t) changes by {:.3e}, more than the threshold {threshold:e} \
-                 (over {} samples{}): the integration has not converged; use a smaller step or tolerance",
-                v.rerun,
-                v.max_error_difference,
-                v.samples,
-                if v.samples < measured.run.trajectory.len() { ", the rerun stopped earlier" } else { "" }
-            );
-        }
-        verification = Some(v);
-    }
+    let verification = verify_threshold
+        .map(|threshold| verify(&mut built, &measured.run, threshold))
+        .transpose()?;
     let title = scenario
         .spec
         .name
         .clone()
         .unwrap_or_else(|| scenario.origin.clone());
     report::write(&out, &measured, verification.as_ref(), &title, plots)?;
-    let r = &measured.report;
-    println!(
-        "{}: {} -> {}",
-        scenario.origin,
-        r.verdict_line(),
-        out.display()
-    );
-    if let Some(m) = &r.metrics {
-        println!(
-            "  max |e| after t_s = {}, settling time = {}, min funnel margin = {:.4}, peak |u| = {:.3}{}",
-            m.max_abs_error_after_ts.map_or("-".into(), |v| format!("{v:.5}")),
-            m.settling_time.map_or("-".into(), |v| format!("{v:.3}")),
-            m.min_funnel_margin,
-            m.peak_abs_u,
-            if m.partial { " (partial: the run ended early)" } else { "" }
-        );
-    }
-    if r.verdict.outcome != Outcome::Kept {
-        let kind = scenario.spec.controller.kind.name();
-        if !ppctl_lab::tune::comparison::main_gains(kind).is_empty() {
-            eprintln!(
-                "hint: `ppctl tune {}` searches the {kind} law's main gains for a design that \
-                 keeps this funnel (docs/tuning.md)",
-                path.display()
-            );
-        }
-        bail!("{}: {}", scenario.origin, r.verdict_line());
-    }
-    Ok(())
+    let kind = scenario.spec.controller.kind.name();
+    let hint = (measured.report.verdict.outcome != Outcome::Kept
+        && !ppctl_lab::tune::comparison::main_gains(kind).is_empty())
+    .then(|| {
+        format!(
+            "`ppctl tune {}` searches the {kind} law's main gains for a design that keeps this \
+             funnel (docs/tuning.md)",
+            path.display()
+        )
+    });
+    Ok(Ran {
+        origin: scenario.origin.clone(),
+        out,
+        report: measured.report,
+        verification,
+        hint,
+    })
 }

@@ -8,6 +8,7 @@
 //! it unchanged), `convergence.svg/png` and that run's folder (`best/`, `worst/`); `summary.md`
 //! last.
 
+use crate::feedback::Feedback;
 use crate::output::{create_dir, write_atomic};
 use crate::plot::{self, palette, Figure, Panel, Series, Style};
 use crate::report;
@@ -41,6 +42,8 @@ pub struct Options<'a> {
     pub plots: bool,
     /// `key=value` overrides of the scenario.
     pub sets: &'a [String],
+    /// Told what the search is and of each evaluation as it finishes.
+    pub feedback: &'a dyn Feedback,
 }
 
 /// The default output folder: `tuning/out/<file stem>`.
@@ -78,63 +81,93 @@ struct Journalled {
     evaluation: Evaluation,
 }
 
-/// Runs the search and writes its files. An error (exit 1) if a tuning found no feasible
-/// candidate, or a falsification found a run that did not keep its funnel.
-pub fn search(o: &Options) -> Result<()> {
-    let s = search_files(o)?;
-    let best = s.best.map_or("none".into(), |i| format!("evaluation {i}"));
-    if o.mode == Mode::Falsify {
-        let values: Vec<String> = s.values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
-        let verdict = s.verdict.as_ref();
-        println!(
-            "wrote {}: {} evaluations; smallest distance to a bound {} ({best}: {})",
-            o.out.display(),
-            s.evaluations,
-            s.objective.map_or("-".into(), |j| format!("{j:.6}")),
-            values.join(", ")
-        );
-        if verdict.is_some_and(|v| v.outcome != Outcome::Kept) {
-            bail!(
-                "found a violation: {} ({best}); worst.toml runs it",
-                verdict.map_or(String::new(), |v| v.describe())
-            );
-        }
-        return Ok(());
-    }
-    println!(
-        "wrote {}: {} evaluations, {} feasible{}; best: {best}, objective {}",
-        o.out.display(),
-        s.evaluations,
-        s.feasible,
-        s.first_feasible
-            .map_or(String::new(), |i| format!(", the first at evaluation {i}")),
-        s.objective.map_or("-".into(), |j| format!("{j:.6}"))
-    );
-    for (key, value) in &s.values {
-        println!("  {key} = {value}");
-    }
-    if let Some(m) = &s.metrics {
-        println!(
-            "  iae = {:.5}, peak |u| = {:.5}, total variation of u = {:.5}",
-            m.iae, m.peak_abs_u, m.control_total_variation
-        );
-    }
-    println!("run it: ppctl run {}", o.out.join("best.toml").display());
-    if !s.feasible_found {
-        bail!(
-            "no candidate met every constraint in {} evaluations; best.toml holds the least \
-             violating one (violation {})",
-            s.evaluations,
-            s.violation.map_or("-".into(), |v| format!("{v:.4}"))
-        );
-    }
-    Ok(())
+/// What a search found: its summary (`summary.json`), and where its files are.
+#[derive(Debug)]
+pub struct Searched {
+    /// Which search it was.
+    pub mode: Mode,
+    /// The output folder.
+    pub out: PathBuf,
+    /// The summary.
+    pub summary: Summary,
 }
 
-/// Runs the search, writes its files and returns its summary, whatever it found: an error
-/// only for bad input, a folder that cannot be written, or a search in which not one candidate
-/// could run.
-pub fn search_files(o: &Options) -> Result<Summary> {
+impl Searched {
+    /// Why `ppctl tune` or `ppctl falsify` fails (exit 1) though its files are written: a
+    /// tuning that found no feasible candidate, a falsification that found a run that did not
+    /// keep its funnel. None otherwise.
+    pub fn failure(&self) -> Option<String> {
+        let s = &self.summary;
+        let best = s.best.map_or("none".into(), |i| format!("evaluation {i}"));
+        match self.mode {
+            Mode::Falsify => s
+                .verdict
+                .as_ref()
+                .filter(|v| v.outcome != Outcome::Kept)
+                .map(|v| {
+                    format!(
+                        "found a violation: {} ({best}); worst.toml runs it",
+                        v.describe()
+                    )
+                }),
+            Mode::Tune => (!s.feasible_found).then(|| {
+                format!(
+                    "no candidate met every constraint in {} evaluations; best.toml holds the \
+                     least violating one (violation {})",
+                    s.evaluations,
+                    s.violation.map_or("-".into(), |v| format!("{v:.4}"))
+                )
+            }),
+        }
+    }
+}
+
+impl std::fmt::Display for Searched {
+    /// What `ppctl tune` and `ppctl falsify` print: the evaluations and the best (or worst)
+    /// found, and for a tuning its values, its main metrics and how to run it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (s, out) = (&self.summary, self.out.display());
+        let best = s.best.map_or("none".into(), |i| format!("evaluation {i}"));
+        let objective = s.objective.map_or("-".into(), |j| format!("{j:.6}"));
+        if self.mode == Mode::Falsify {
+            let values: Vec<String> = s.values.iter().map(|(k, v)| format!("{k} = {v}")).collect();
+            return writeln!(
+                f,
+                "wrote {out}: {} evaluations; smallest distance to a bound {objective} ({best}: {})",
+                s.evaluations,
+                values.join(", ")
+            );
+        }
+        writeln!(
+            f,
+            "wrote {out}: {} evaluations, {} feasible{}; best: {best}, objective {objective}",
+            s.evaluations,
+            s.feasible,
+            s.first_feasible
+                .map_or(String::new(), |i| format!(", the first at evaluation {i}")),
+        )?;
+        for (key, value) in &s.values {
+            writeln!(f, "  {key} = {value}")?;
+        }
+        if let Some(m) = &s.metrics {
+            writeln!(
+                f,
+                "  iae = {:.5}, peak |u| = {:.5}, total variation of u = {:.5}",
+                m.iae, m.peak_abs_u, m.control_total_variation
+            )?;
+        }
+        writeln!(
+            f,
+            "run it: ppctl run {}",
+            self.out.join("best.toml").display()
+        )
+    }
+}
+
+/// Runs the search and writes its files; its summary, whatever it found: an error only for
+/// bad input, a folder that cannot be written, or a search in which not one candidate could
+/// run.
+pub fn search(o: &Options) -> Result<Searched> {
     let mut t = Tune::load(o.mode, o.path, o.sets, o.budget)?;
     if let Some(seed) = o.seed {
         t.seed = seed;
@@ -150,7 +183,7 @@ pub fn search_files(o: &Options) -> Result<Summary> {
     };
     let journal_path = o.out.join("evaluations.jsonl");
     let known = prepare_folder(o, &manifest, &journal_path)?;
-    eprintln!(
+    o.feedback.note(&format!(
         "{}: {} dimensions{}, budget {} ({} evaluated before)",
         o.path.display(),
         t.dimensions.len(),
@@ -160,7 +193,7 @@ pub fn search_files(o: &Options) -> Result<Summary> {
         )),
         t.budget,
         known.len()
-    );
+    ));
     let journal = Mutex::new(
         std::fs::OpenOptions::new()
             .create(true)
@@ -169,8 +202,8 @@ pub fn search_files(o: &Options) -> Result<Summary> {
             .with_context(|| format!("cannot open {}", journal_path.display()))?,
     );
     let failure = Mutex::new(None::<String>);
-    let progress = crate::output::progress_bar(t.budget as u64, "evaluations");
-    progress.inc(known.len() as u64);
+    o.feedback
+        .start("evaluations", t.budget as u64, known.len() as u64);
     let done = |point: &[f64], e: &Evaluation| {
         let line = serde_json::to_string(&Journalled {
             point: point.to_vec(),
@@ -192,19 +225,23 @@ pub fn search_files(o: &Options) -> Result<Summary> {
                 ));
             }
         }
-        progress.inc(1);
+        o.feedback.advance();
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(o.threads.unwrap_or(0))
         .build()
         .context("cannot start the worker threads")?;
     let evaluations = pool.install(|| tune::run(&t, known, &done));
-    progress.finish_and_clear();
+    o.feedback.finish();
     if let Some(err) = failure.into_inner().ok().flatten() {
         bail!(err);
     }
     write_results(&t, &evaluations, o.out, o.plots)?;
-    could_run(summary(&t, &evaluations), &evaluations)
+    Ok(Searched {
+        mode: o.mode,
+        out: o.out.to_path_buf(),
+        summary: could_run(summary(&t, &evaluations), &evaluations)?,
+    })
 }
 
 /// `summary`, or an error if not one candidate of `evaluations` could run (their values made

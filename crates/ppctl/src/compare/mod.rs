@@ -4,6 +4,7 @@
 
 mod figures;
 
+use crate::feedback::Feedback;
 use crate::output::{check_writable, create_dir, write_atomic};
 use crate::report::{self, Measured};
 use crate::BadInput;
@@ -54,10 +55,49 @@ pub struct Options<'a> {
     pub plots: bool,
     /// `--tune BUDGET`: tune every controller with this many evaluations first.
     pub tune: Option<usize>,
+    /// Told of every entry's warnings, and of each tuning's progress.
+    pub feedback: &'a dyn Feedback,
+}
+
+/// What a comparison found: its rows, best first, and where its files are.
+#[derive(Debug)]
+pub struct Compared {
+    /// The scenario's origin: its path, as given.
+    pub origin: String,
+    /// The output folder.
+    pub out: PathBuf,
+    /// One row a controller, in rank order (`comparison.csv`).
+    pub rows: Vec<Row>,
+    /// The metric that ranked them.
+    pub rank_by: String,
+}
+
+impl std::fmt::Display for Compared {
+    /// What `ppctl compare` prints: the controllers in their order, each with its verdict, and
+    /// which one the ranking chose.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "{}: {} controllers -> {}",
+            self.origin,
+            self.rows.len(),
+            self.out.display()
+        )?;
+        for r in &self.rows {
+            writeln!(
+                f,
+                "  {:>2}. {:<10} {}",
+                r.rank,
+                r.controller,
+                r.verdict.describe()
+            )?;
+        }
+        writeln!(f, "{}", verdict(&self.rows, &self.rank_by))
+    }
 }
 
 /// Runs the comparison and writes its files.
-pub fn compare(o: &Options) -> Result<()> {
+pub fn compare(o: &Options) -> Result<Compared> {
     let mut comparison = Comparison::load(o.path, o.controllers, o.sets)?;
     if let Some(metric) = o.rank_by {
         comparison = comparison.with_rank_by(metric)?;
@@ -73,7 +113,7 @@ pub fn compare(o: &Options) -> Result<()> {
     let mut scenarios = comparison.scenarios()?;
     for (s, _) in &scenarios {
         for w in s.warnings() {
-            eprintln!("warning: {w}");
+            o.feedback.warning(&w);
         }
     }
     create_dir(o.out).map_err(|e| BadInput(format!("{e:#}")))?;
@@ -84,12 +124,12 @@ pub fn compare(o: &Options) -> Result<()> {
     let mut tuned = Vec::new();
     for (i, t) in tunes.into_iter().enumerate() {
         let name = comparison.entries[i].name.clone();
-        let progress =
-            crate::output::progress_bar(t.budget as u64, &format!("{name}: evaluations"));
-        let done = tune_entry(&mut comparison, i, t, &|_, _| progress.inc(1));
-        progress.finish_and_clear();
+        let feedback = o.feedback;
+        feedback.start(&format!("{name}: evaluations"), t.budget as u64, 0);
+        let done = tune_entry(&mut comparison, i, t, &|_, _| feedback.advance());
+        feedback.finish();
         let done = done.map_err(anyhow::Error::msg)?;
-        eprintln!(
+        feedback.note(&format!(
             "{name}: tuned in {} evaluations{}: {}",
             done.evaluations.len(),
             if tune::best(&done.evaluations).is_some_and(|b| b.value.feasible) {
@@ -98,7 +138,7 @@ pub fn compare(o: &Options) -> Result<()> {
                 " (nothing feasible: the least violating)"
             },
             done.values.join(", ")
-        );
+        ));
         tuned.push(done);
     }
     if !tuned.is_empty() {
@@ -154,22 +194,12 @@ pub fn compare(o: &Options) -> Result<()> {
         &o.out.join("comparison.md"),
         markdown(&comparison, &rows, &measured, &tuned).as_bytes(),
     )?;
-    println!(
-        "{}: {} controllers -> {}",
-        comparison.origin,
-        rows.len(),
-        o.out.display()
-    );
-    for r in &rows {
-        println!(
-            "  {:>2}. {:<10} {}",
-            r.rank,
-            r.controller,
-            r.verdict.describe()
-        );
-    }
-    println!("{}", verdict(&rows, &comparison.rank_by));
-    Ok(())
+    Ok(Compared {
+        origin: comparison.origin.clone(),
+        out: o.out.to_path_buf(),
+        rows,
+        rank_by: comparison.rank_by.clone(),
+    })
 }
 
 /// A number for a table: four significant digits, `—` where undefined.

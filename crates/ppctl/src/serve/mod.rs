@@ -19,6 +19,10 @@
 //! next run from the same page (409 for the one cut), and a run whose client went away cut too.
 //! A search (`POST /api/tune`) is one request of many runs: it holds one permit, the same time
 //! limit cuts it and the page's next request supersedes it.
+//!
+//! It is a front end, as `main.rs` is: the one part of the library that prints (its address
+//! at startup, and a warning if it cannot open a browser). Its answers are JSON, never text on
+//! the terminal.
 
 mod api;
 mod assets;

@@ -6,6 +6,7 @@
 //! `runs.csv`, `runs.parquet`, `summary.json`, `summary.md` and the figures, each written
 //! atomically. `docs/studies.md` documents them.
 
+use crate::feedback::Feedback;
 use crate::output::{create_dir, write_atomic};
 use crate::BadInput;
 use anyhow::{bail, Context, Result};
@@ -27,7 +28,7 @@ use plots::write_figures;
 use ppctl_lab::study::results::metric;
 use results::{keep_worst, write_results};
 pub(crate) use shard::gather;
-pub use shard::{merge, shard_from, Shard};
+pub use shard::{merge, shard_from, Merged, Shard};
 
 /// What `study.json` says: which study the folder holds.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -93,21 +94,59 @@ pub struct Options<'a> {
     /// Set (by the command line's Ctrl-C handler) to stop taking new runs: the runs in flight
     /// finish into the journal and the study ends saying how to resume it.
     pub stop: Option<&'a AtomicBool>,
+    /// Told how many runs there are and how many are done, and of each run as it finishes.
+    pub feedback: &'a dyn Feedback,
 }
 
-/// Runs the study.
-pub fn study(o: &Options) -> Result<()> {
+/// What a study (or a share of one) left in its folder.
+#[derive(Debug)]
+pub struct Studied {
+    /// The output folder.
+    pub out: std::path::PathBuf,
+    /// The share it ran, for a part folder; None for the whole study.
+    pub shard: Option<Shard>,
+    /// Runs in the folder.
+    pub runs: usize,
+    /// Of those, the runs that kept their funnel (counted for the whole study only).
+    pub kept: usize,
+}
+
+impl std::fmt::Display for Studied {
+    /// What `ppctl study` prints: the folder, its runs, and how many kept their funnel or, for
+    /// a part, how to join the parts.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.shard {
+            Some(s) => writeln!(
+                f,
+                "wrote {}: part {}/{} of the study, {} runs; join the parts with `ppctl study merge`",
+                self.out.display(),
+                s.k,
+                s.n,
+                self.runs
+            ),
+            None => writeln!(
+                f,
+                "wrote {}: {} runs, funnel kept in {}",
+                self.out.display(),
+                self.runs,
+                self.kept
+            ),
+        }
+    }
+}
+
+/// Runs the study and writes its files.
+pub fn study(o: &Options) -> Result<Studied> {
     let study = Study::load(o.path, o.sets)?;
     let started = std::time::Instant::now();
     let (records, envelope) = match execute(&study, o)? {
         Executed::Part(s, runs) => {
-            println!(
-                "wrote {}: part {}/{} of the study, {runs} runs; join the parts with `ppctl study merge`",
-                o.out.display(),
-                s.k,
-                s.n,
-            );
-            return Ok(());
+            return Ok(Studied {
+                out: o.out.to_path_buf(),
+                shard: Some(s),
+                runs,
+                kept: 0,
+            });
         }
         Executed::All(records, envelope) => (records, envelope),
     };
@@ -120,14 +159,12 @@ pub fn study(o: &Options) -> Result<()> {
         Some(started.elapsed().as_secs_f64()),
     )?;
     keep_worst(&study, &records, o.keep_trajectories, o.out)?;
-    let kept = records.iter().filter(|r| r.funnel_kept()).count();
-    println!(
-        "wrote {}: {} runs, funnel kept in {}",
-        o.out.display(),
-        records.len(),
-        kept
-    );
-    Ok(())
+    Ok(Studied {
+        out: o.out.to_path_buf(),
+        shard: None,
+        runs: records.len(),
+        kept: records.iter().filter(|r| r.funnel_kept()).count(),
+    })
 }
 
 /// What [`execute`] leaves: a shard's part folder complete, or every run of the study.
@@ -164,13 +201,13 @@ pub(crate) fn execute(study: &Study, o: &Options) -> Result<Executed> {
     let todo: Vec<u64> = (0..total)
         .filter(|i| mine(i) && !done.contains(i))
         .collect();
-    eprintln!(
+    o.feedback.note(&format!(
         "{}: {} runs ({} done, {} to run)",
         o.path.display(),
         total,
         done.len(),
         todo.len()
-    );
+    ));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(o.threads.unwrap_or(0))
         .build()
@@ -186,7 +223,7 @@ pub(crate) fn execute(study: &Study, o: &Options) -> Result<Executed> {
         writeln!(journal)
             .with_context(|| format!("cannot append to {}", journal_path.display()))?;
     }
-    let progress = crate::output::progress_bar(todo.len() as u64, "runs");
+    o.feedback.start("runs", todo.len() as u64, 0);
     let (tx, rx) = std::sync::mpsc::channel::<RunRecord>();
     let written = std::thread::scope(|scope| -> Result<()> {
         let worker = scope.spawn(|| {
@@ -206,14 +243,14 @@ pub(crate) fn execute(study: &Study, o: &Options) -> Result<Executed> {
             writeln!(journal, "{line}")
                 .and_then(|()| journal.flush())
                 .with_context(|| format!("cannot append to {}", journal_path.display()))?;
-            progress.inc(1);
+            o.feedback.advance();
         }
         worker
             .join()
             .map_err(|_| anyhow::anyhow!("a worker thread panicked"))?;
         Ok(())
     });
-    progress.finish_and_clear();
+    o.feedback.finish();
     written?;
     if o.stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
         let finished = read_journal(&journal_path, None)?.len();

@@ -108,19 +108,41 @@ impl Gathered {
     }
 }
 
+/// What `ppctl study merge` joined.
+#[derive(Debug)]
+pub struct Merged {
+    /// The output folder.
+    pub out: std::path::PathBuf,
+    /// Runs in it.
+    pub runs: usize,
+    /// Part folders joined.
+    pub parts: usize,
+}
+
+impl std::fmt::Display for Merged {
+    /// What `ppctl study merge` prints: the folder, its runs and its parts.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "wrote {}: {} runs from {} parts",
+            self.out.display(),
+            self.runs,
+            self.parts
+        )
+    }
+}
+
 /// `ppctl study merge`: checks that `parts` are every share of one study, each complete, and
 /// writes into `out` the files the unsharded study writes.
-pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<()> {
+pub fn merge(parts: &[std::path::PathBuf], out: &Path, plots: bool) -> Result<Merged> {
     let g = gather(parts, "ppctl study")?;
     g.write_journal(out)?;
     write_results(&g.study, &g.records, &g.envelope, out, plots, None)?;
-    println!(
-        "wrote {}: {} runs from {} parts",
-        out.display(),
-        g.records.len(),
-        g.parts.len()
-    );
-    Ok(())
+    Ok(Merged {
+        out: out.to_path_buf(),
+        runs: g.records.len(),
+        parts: g.parts.len(),
+    })
 }
 
 /// Reads `parts`, checks that they are every share of one study, each complete (`command`
