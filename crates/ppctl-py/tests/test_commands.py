@@ -243,3 +243,11 @@ def test_compare_with_tune_equals_the_cli(tmp_path):
     with pytest.raises(ppctl.ScenarioError) as info:
         ppctl.compare(path, tune=0)
     assert info.value.key == "budget"
+
+
+def test_plots_draws_the_command_lines_figures(tmp_path, paper):
+    # The package builds the command line's library without its server: the figures are there.
+    ppctl.compare(paper, controllers=["proposed", "pid"], set={"simulation.duration": 2.0},
+                  out=tmp_path, plots=True)
+    for name in ["comparison-error.png", "comparison-metrics.svg", "proposed/overview.png"]:
+        assert (tmp_path / name).stat().st_size > 0, name

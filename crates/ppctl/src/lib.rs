@@ -7,6 +7,10 @@
 //! text the command line prints), and tells a [`Feedback`] its warnings and its progress while
 //! it works. Only the front ends print: `src/main.rs`, the server (`serve`) and Python.
 //!
+//! Features, both on by default: `cli` builds the `ppctl` binary (its flags, Ctrl-C, progress
+//! bars), `serve` the interactive page's server (axum, tokio) and `ppctl serve`. Without them
+//! this is the library alone, which is what the Python package builds.
+//!
 //! Errors are `anyhow` chains; one that holds a
 //! [`ScenarioError`](ppctl_lab::scenario::ScenarioError) or a [`BadInput`] is the user's
 //! input (exit code 2), any other a failed run (exit code 1).
@@ -21,6 +25,7 @@ mod plot;
 pub mod report;
 pub mod reproduce;
 pub mod run;
+#[cfg(feature = "serve")]
 pub mod serve;
 pub mod study;
 mod study_figures;

@@ -314,6 +314,7 @@ enum Command {
     },
     /// An interactive page on 127.0.0.1: move a gain, watch the funnel (docs/serve.md). Offers
     /// the shipped scenarios and any given here; Ctrl-C stops it.
+    #[cfg(feature = "serve")]
     Serve {
         /// Scenario files to offer besides the shipped ones.
         scenarios: Vec<PathBuf>,
@@ -495,6 +496,7 @@ fn main() -> ExitCode {
             binary: binary.as_deref(),
         })
         .and_then(|e| print_result(e, None)),
+        #[cfg(feature = "serve")]
         Command::Serve {
             scenarios,
             port,
