@@ -2,14 +2,13 @@
 
 use crate::feedback::Feedback;
 use crate::output::{check_writable, create_dir};
-use crate::report;
+use crate::report::{self, Verification};
 use crate::BadInput;
 use anyhow::{Context, Result};
 use ppctl_lab::report::RunReport;
 use ppctl_lab::scenario::{Built, Scenario};
 use ppctl_sim::closed_loop::{Outcome, Run};
 use ppctl_sim::integrate::Method;
-use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -76,49 +75,6 @@ pub fn keys(path: Option<&Path>, sets: &[String], format: KeysFormat) -> Result<
             text
         }
     })
-}
-
-/// What `--verify` found: the run again at half the step (fixed-step) or a tenth of the
-/// tolerances (adaptive), and the largest difference of e(t) between the two.
-#[derive(Debug, Clone, Serialize)]
-pub struct Verification {
-    /// How the second run was made.
-    pub rerun: String,
-    /// $\max_k |e_1(t_k) - e_2(t_k)|$ over the samples both runs recorded.
-    pub max_error_difference: f64,
-    /// Samples compared.
-    pub samples: usize,
-    /// The threshold above which a warning is given.
-    pub threshold: f64,
-    /// Whether the difference is within the threshold (and both runs have every sample).
-    pub passed: bool,
-    /// Whether the second run stopped before the first (`samples` says so in `metrics.json`).
-    #[serde(skip)]
-    pub stopped_earlier: bool,
-}
-
-impl std::fmt::Display for Verification {
-    /// What `--verify` found, in a line: that e(t) changed by at most the threshold, or by more
-    /// and what to do about it.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let (rerun, threshold) = (&self.rerun, self.threshold);
-        if self.passed {
-            write!(
-                f,
-                "verify: {rerun}: e(t) changes by at most {:.3e} (threshold {threshold:e}) over {} samples",
-                self.max_error_difference, self.samples
-            )
-        } else {
-            write!(
-                f,
-                "verify: {rerun}: e(t) changes by {:.3e}, more than the threshold {threshold:e} \
-                 (over {} samples{}): the integration has not converged; use a smaller step or tolerance",
-                self.max_error_difference,
-                self.samples,
-                if self.stopped_earlier { ", the rerun stopped earlier" } else { "" }
-            )
-        }
-    }
 }
 
 /// Reruns `built` with a finer integrator and compares e(t) with `first`.
