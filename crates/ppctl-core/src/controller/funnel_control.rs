@@ -67,7 +67,7 @@
 //!   before it ($\psi_{j+1} \gg \psi_j$) holds $e_j$ near its edge, where $k_j$ is large. The
 //!   gains peak when an error nears its edge and the closed loop stiffens with them: an explicit
 //!   integrator's step must resolve the peaks, or it steps over the edge that the exact
-//!   solution never reaches (`tests/funnel_control.rs` shows a case).
+//!   solution never reaches (`tests/it/funnel_control.rs` shows a case).
 
 use super::{
     check_initial_inputs, check_lengths, finite_output, ControlOutput, Controller, Reference, Spec,

@@ -2,13 +2,12 @@
 //! code, a known violation share held by the interval, the numerical check, and shards and a
 //! resume that give the single run's files byte for byte.
 
-mod common;
-use common::{ppctl, temp_dir, text};
+use crate::common::{ppctl, temp_dir, text};
 use std::path::{Path, PathBuf};
 
 /// A second-order chain under the proposed law: its funnel ±0.5 → ±0.05 by t_s = 2, so
 /// e(0) = x1(0) above 0.5 cannot start.
-const PLANT: &str = include_str!("data/chain2.toml");
+const PLANT: &str = include_str!("../data/chain2.toml");
 
 /// Writes the plant, a study drawing `x1(0)` from `U(lo, hi)` with `set`, and a certify file
 /// with `certify` into `dir`; returns the certify file.

@@ -1,9 +1,7 @@
 //! `ppctl tune` end to end: what it writes, that it repeats and resumes, that a constraint is
 //! never met by a run that left its funnel, and that bad input is refused before any run.
 
-mod common;
-
-use common::{ppctl, scenarios, temp_dir, text};
+use crate::common::{ppctl, scenarios, temp_dir, text};
 use std::path::{Path, PathBuf};
 
 /// A tune file in `dir` over the third-order chain, shortened to `duration` seconds.

@@ -13,12 +13,9 @@
 //! and records only finite values.
 //!
 //! Each property runs a few hundred cases by default; `PROPTEST_CASES` raises it for a long
-//! fuzzing run, e.g. `PROPTEST_CASES=200000 cargo test -p ppctl-sim --test fuzz --release`.
+//! fuzzing run, e.g. `PROPTEST_CASES=200000 cargo test -p ppctl-lab --release --test it fuzz`.
 
-#[path = "../../ppctl-sim/tests/fuzz_support/mod.rs"]
-mod fuzz_support;
-
-use fuzz_support::{config, expression, expression_text};
+use crate::fuzz_support::{config, expression, expression_text};
 use ppctl_lab::scenario::spec::{IntegratorKind, PlantModel};
 use ppctl_lab::scenario::{Scenario, ScenarioError};
 use ppctl_sim::integrate::Method;

@@ -275,15 +275,14 @@ const RUNS: &[RunCase] = &[
     },
 ];
 
-mod common;
-use common::ppctl;
+use crate::common::ppctl;
 
 fn scenario(name: &str) -> String {
-    common::scenarios().join(name).display().to_string()
+    crate::common::scenarios().join(name).display().to_string()
 }
 
 fn temp_dir(tag: &str) -> PathBuf {
-    common::temp_dir("cli", tag)
+    crate::common::temp_dir("cli", tag)
 }
 
 fn json(path: &Path) -> Value {

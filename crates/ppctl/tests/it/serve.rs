@@ -3,9 +3,7 @@
 //! `ppctl tune SCENARIO.toml`; bad, huge, concurrent and superseded requests get their stated
 //! answers and never bring the server down.
 
-mod common;
-
-use common::{ppctl, scenarios, temp_dir, text};
+use crate::common::{ppctl, scenarios, temp_dir, text};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
 use std::process::{Child, Stdio};
@@ -20,7 +18,7 @@ struct Server {
 
 impl Server {
     fn start(extra: &[&str]) -> Self {
-        let mut child = common::ppctl_command()
+        let mut child = crate::common::ppctl_command()
             .args(["serve", "--port", "0"])
             .args(extra)
             .stdout(Stdio::piped())

@@ -5,11 +5,10 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 use std::time::{Duration, Instant};
 
-mod common;
-use common::{ppctl_command as ppctl, scenarios};
+use crate::common::{ppctl_command as ppctl, scenarios};
 
 fn temp_dir(tag: &str) -> PathBuf {
-    common::temp_dir("study", tag)
+    crate::common::temp_dir("study", tag)
 }
 
 /// Writes a study of the paper's proposed case into `dir` and returns its path.

@@ -4,7 +4,7 @@
 use ppctl_lab::scenario::keys::{every_key, markdown, of_scenario};
 use ppctl_lab::scenario::Scenario;
 
-const DOC: &str = include_str!("../../../docs/scenarios.md");
+const DOC: &str = include_str!("../../../../docs/scenarios.md");
 
 #[test]
 fn the_docs_key_tables_are_generated_from_the_declarations() {
@@ -23,7 +23,7 @@ fn the_docs_key_tables_are_generated_from_the_declarations() {
 
 #[test]
 fn a_scenario_lists_the_keys_of_its_kinds_with_their_values() {
-    let text = include_str!("../../../scenarios/paper-proposed.toml");
+    let text = include_str!("../../../../scenarios/paper-proposed.toml");
     let s = Scenario::parse(
         text,
         "paper",

@@ -6,8 +6,7 @@
 //! $\dot\xi_n = f(\xi) + m\mu + d(t)$ with an ideal actuator, $m = 5$, $d = 3\sin 2\pi t$,
 //! $\xi_d = \sin t$; the law knows none of $f$, $d$, $m$.
 
-mod common;
-use common::paper_funnel;
+use crate::common::paper_funnel;
 
 use ppctl_core::controller::{Controller, LowComplexityController, Reference};
 use ppctl_core::funnel::{ErrorTransform, PerformanceFunction};

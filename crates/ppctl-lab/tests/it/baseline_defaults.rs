@@ -5,7 +5,7 @@
 use ppctl_lab::compare::Comparison;
 use ppctl_sim::metrics;
 
-const PAPER: &str = include_str!("../../../scenarios/paper-proposed.toml");
+const PAPER: &str = include_str!("../../../../scenarios/paper-proposed.toml");
 
 #[test]
 fn each_baseline_spends_the_proposed_methods_peak_effort() {

@@ -12,8 +12,7 @@
 //! for $n = 2$, $k_1$ peaks near 80 after $t_s$ and RK4 at $10^{-4}$ overshoots the edge at
 //! $t \approx 16.1$ s, while $3\cdot10^{-5}$ and $10^{-5}$ agree and stay inside.)
 
-mod common;
-use common::paper_funnel;
+use crate::common::paper_funnel;
 
 use ppctl_core::controller::{Controller, FunnelController, Reference};
 use ppctl_core::funnel::{ErrorTransform, PerformanceFunction};

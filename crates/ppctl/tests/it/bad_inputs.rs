@@ -102,15 +102,13 @@ fn scenario(edits: &[&str]) -> String {
     text
 }
 
-mod common;
-
 /// A fresh, empty folder for one case.
 fn sandbox(tag: &str) -> PathBuf {
-    common::temp_dir("bad", tag)
+    crate::common::temp_dir("bad", tag)
 }
 
 fn ppctl(cwd: &Path, args: &[&str]) -> Output {
-    common::ppctl_command()
+    crate::common::ppctl_command()
         .args(args)
         .current_dir(cwd)
         .output()

@@ -4,11 +4,9 @@
 //! derivative's text parses back to the same function.
 //!
 //! Each property runs a few hundred cases by default; `PROPTEST_CASES` raises it for a long
-//! fuzzing run, e.g. `PROPTEST_CASES=200000 cargo test -p ppctl-sim --test fuzz_expr --release`.
+//! fuzzing run, e.g. `PROPTEST_CASES=200000 cargo test -p ppctl-sim --release --test it fuzz_expr`.
 
-mod fuzz_support;
-
-use fuzz_support::{config, expression, tokens};
+use crate::fuzz_support::{config, expression, tokens};
 use ppctl_sim::expr::Expr;
 use proptest::prelude::*;
 

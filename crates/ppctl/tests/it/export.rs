@@ -1,9 +1,7 @@
 //! `ppctl export fmu`: what the FMU holds, and what it refuses. (The FMU run in a client, FMPy,
 //! is `crates/ppctl-fmu/tests/test_fmpy.py`.)
 
-mod common;
-
-use common::{ppctl, scenarios, temp_dir, text};
+use crate::common::{ppctl, scenarios, temp_dir, text};
 use std::io::Read;
 
 #[test]

@@ -3,9 +3,7 @@
 //! keep their funnel a short `ppctl tune` finds a design that does. The whole table is
 //! `benchmarks/table.py`'s, too slow for a test.
 
-mod common;
-
-use common::{ppctl, temp_dir, text};
+use crate::common::{ppctl, temp_dir, text};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 

@@ -4,8 +4,7 @@
 //! RK4 over plant and controller state together, $[\xi_1, \dots, \xi_n, I, x_f]$, on
 //! $\dot\xi_i = \xi_{i+1}$, $\dot\xi_n = f(\xi) + m\mu + d(t)$.
 
-mod common;
-use common::paper_funnel;
+use crate::common::paper_funnel;
 
 use ppctl_core::controller::{Controller, PidController, Reference};
 

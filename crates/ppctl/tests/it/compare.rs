@@ -3,8 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
-use common::{ppctl, scenarios, text};
+use crate::common::{ppctl, scenarios, text};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("ppctl-compare-{name}-{}", std::process::id()));

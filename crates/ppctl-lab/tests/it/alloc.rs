@@ -11,7 +11,7 @@ use ppctl_sim::paper::INITIAL_STATE;
 /// an error, which allocates no more than a value does.
 #[test]
 fn a_control_step_of_every_kind_does_not_allocate() {
-    let paper = include_str!("../../../scenarios/paper-proposed.toml");
+    let paper = include_str!("../../../../scenarios/paper-proposed.toml");
     let c = ppctl_lab::compare::Comparison::parse(paper, "paper", None, &[]).unwrap();
     let names: Vec<&str> = c.entries.iter().map(|e| e.name.as_str()).collect();
     assert_eq!(names, KINDS);

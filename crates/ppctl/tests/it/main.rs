@@ -1,0 +1,16 @@
+//! The command line's end-to-end tests, one binary: each module drives the built `ppctl` as a user
+//! does.
+//!
+//! One binary per crate, not one per file: each test binary links the crate and all it
+//! depends on, so a crate links once. A file here is a module.
+
+mod bad_inputs;
+mod benchmark;
+mod certify;
+mod cli;
+mod common;
+mod compare;
+mod export;
+mod serve;
+mod study;
+mod tune;
