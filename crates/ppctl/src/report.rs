@@ -2,7 +2,7 @@
 //! and the overview plot.
 
 use crate::figures;
-use crate::output::{create_dir, write_atomic, write_trajectory_csv};
+use crate::output::{create_dir, trajectory_csv, write_atomic};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::Path;
@@ -91,7 +91,10 @@ pub fn write(
 ) -> Result<()> {
     create_dir(dir)?;
     remove_stale(dir, "metrics.json")?;
-    write_trajectory_csv(&dir.join("trajectory.csv"), &o.run.trajectory)?;
+    write_atomic(
+        &dir.join("trajectory.csv"),
+        trajectory_csv(&o.run.trajectory).as_bytes(),
+    )?;
     if plots && o.run.trajectory.len() >= 2 {
         let r = &o.report;
         let end = r
