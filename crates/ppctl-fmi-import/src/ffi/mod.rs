@@ -1,0 +1,614 @@
+//! The unsafe layer: the FMI 2.0 C API declared by hand (only the functions this crate calls),
+//! the loaded binary, and one raw instance with its callback environment.
+//!
+//! Everything above this module is safe Rust. The declarations follow `fmi2FunctionTypes.h` and
+//! `fmi2TypesPlatform.h` (vendored under `include/`): `fmi2Component` and
+//! `fmi2ComponentEnvironment` are `void*`, `fmi2ValueReference` is `unsigned int`, `fmi2Real` is
+//! `double`, `fmi2Boolean`, `fmi2Status` and `fmi2Type` are `int`, `fmi2String` is
+//! `const char*`. The structs are laid out as the header's `#pragma pack(push, 8)` lays them
+//! out, which on every 64-bit target is `#[repr(C)]`.
+//!
+//! The one function Rust cannot write on stable, the variadic `fmi2CallbackLogger`, is
+//! `ppctl_fmi2_logger` in `logger.c`: it formats the message with `vsnprintf` and calls
+//! [`log_sink`] through the first field of the [`Environment`] it is given. `log_sink` catches
+//! every panic, so none crosses into the FMU.
+#![allow(unsafe_code)]
+
+use std::ffi::{c_char, c_int, c_void, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+use std::ptr::NonNull;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+
+use crate::error::{Log, LogLine, Status};
+
+type Component = *mut c_void;
+
+/// `fmi2CallbackLogger`.
+type Logger =
+    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
+
+extern "C" {
+    fn ppctl_fmi2_logger(
+        environment: *mut c_void,
+        instance_name: *const c_char,
+        status: c_int,
+        category: *const c_char,
+        message: *const c_char,
+        ...
+    );
+    fn ppctl_fmi2_allocate(nobj: usize, size: usize) -> *mut c_void;
+    fn ppctl_fmi2_free(obj: *mut c_void);
+}
+
+/// `fmi2CallbackFunctions`.
+#[repr(C)]
+struct CallbackFunctions {
+    logger: Logger,
+    allocate_memory: unsafe extern "C" fn(usize, usize) -> *mut c_void,
+    free_memory: unsafe extern "C" fn(*mut c_void),
+    step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
+    component_environment: *mut c_void,
+}
+
+/// `fmi2EventInfo`.
+#[repr(C)]
+#[derive(Default)]
+pub(crate) struct EventInfo {
+    pub(crate) new_discrete_states_needed: c_int,
+    pub(crate) terminate_simulation: c_int,
+    pub(crate) nominals_of_continuous_states_changed: c_int,
+    pub(crate) values_of_continuous_states_changed: c_int,
+    pub(crate) next_event_time_defined: c_int,
+    pub(crate) next_event_time: f64,
+}
+
+type Instantiate = unsafe extern "C" fn(
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const CallbackFunctions,
+    c_int,
+    c_int,
+) -> Component;
+type FreeInstance = unsafe extern "C" fn(Component);
+type SetupExperiment = unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> c_int;
+type Unary = unsafe extern "C" fn(Component) -> c_int;
+type GetReal = unsafe extern "C" fn(Component, *const u32, usize, *mut f64) -> c_int;
+type SetReal = unsafe extern "C" fn(Component, *const u32, usize, *const f64) -> c_int;
+type NewDiscreteStates = unsafe extern "C" fn(Component, *mut EventInfo) -> c_int;
+type CompletedIntegratorStep =
+    unsafe extern "C" fn(Component, c_int, *mut c_int, *mut c_int) -> c_int;
+type SetTime = unsafe extern "C" fn(Component, f64) -> c_int;
+type SetArray = unsafe extern "C" fn(Component, *const f64, usize) -> c_int;
+type GetArray = unsafe extern "C" fn(Component, *mut f64, usize) -> c_int;
+type DoStep = unsafe extern "C" fn(Component, f64, f64, c_int) -> c_int;
+
+/// The functions of both interfaces.
+struct Common {
+    instantiate: Instantiate,
+    free_instance: FreeInstance,
+    setup_experiment: SetupExperiment,
+    enter_initialization_mode: Unary,
+    exit_initialization_mode: Unary,
+    terminate: Unary,
+    get_real: GetReal,
+    set_real: SetReal,
+}
+
+/// The functions of model exchange.
+struct ModelExchangeFns {
+    enter_event_mode: Unary,
+    new_discrete_states: NewDiscreteStates,
+    enter_continuous_time_mode: Unary,
+    completed_integrator_step: CompletedIntegratorStep,
+    set_time: SetTime,
+    set_continuous_states: SetArray,
+    get_derivatives: GetArray,
+    get_event_indicators: GetArray,
+    get_continuous_states: GetArray,
+}
+
+/// The functions of co-simulation.
+struct CoSimulationFns {
+    do_step: DoStep,
+}
+
+/// Which interface an instance is of: `fmi2Type`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Kind {
+    ModelExchange = 0,
+    CoSimulation = 1,
+}
+
+/// Why a binary could not be loaded.
+pub(crate) enum LoadError {
+    /// `dlopen` (or `LoadLibrary`) refused it; the loader's message.
+    Open(String),
+    /// A function this crate calls is not exported: its name, and the interface that needs it
+    /// (`None`: both do).
+    Missing(&'static str, Option<Kind>),
+}
+
+/// An FMU's loaded binary: the library and the functions taken from it.
+///
+/// The function pointers are valid while `library` is loaded, and `library` lives as long as
+/// this struct, so every pointer here is valid whenever it is called through `&self`.
+pub(crate) struct Binary {
+    common: Common,
+    model_exchange: Option<ModelExchangeFns>,
+    co_simulation: Option<CoSimulationFns>,
+    /// Instances alive now, for `canBeInstantiatedOnlyOncePerProcess`.
+    pub(crate) live: AtomicUsize,
+    _library: libloading::Library,
+}
+
+/// Loads `library` with global symbols (`RTLD_NOW | RTLD_GLOBAL` on Unix) and never unloads it:
+/// an interpreter started inside it (libpython) cannot be unloaded safely.
+pub(crate) fn preload(library: &Path) -> Result<(), String> {
+    #[cfg(unix)]
+    let opened = {
+        use libloading::os::unix::{Library, RTLD_GLOBAL, RTLD_NOW};
+        // SAFETY: loading a library runs its initialisers; the caller named this library to be
+        // loaded, which is all that can be checked from here.
+        unsafe { Library::open(Some(library), RTLD_NOW | RTLD_GLOBAL) }
+    };
+    #[cfg(not(unix))]
+    // SAFETY: as above.
+    let opened = unsafe { libloading::Library::new(library) };
+    match opened {
+        Ok(lib) => {
+            std::mem::forget(lib);
+            Ok(())
+        }
+        Err(e) => Err(e.to_string()),
+    }
+}
+
+/// Takes `name` from `library` as a `T`.
+///
+/// # Safety
+/// `T` must be the function pointer type that the FMI 2.0 standard gives `name`.
+unsafe fn symbol<T: Copy>(
+    library: &libloading::Library,
+    name: &'static str,
+) -> Result<T, LoadError> {
+    let mut bytes = Vec::with_capacity(name.len() + 1);
+    bytes.extend_from_slice(name.as_bytes());
+    bytes.push(0);
+    // SAFETY: the caller guarantees the type; the pointer is copied out, and `Binary` keeps the
+    // library loaded for as long as the copy can be called.
+    match unsafe { library.get::<T>(&bytes) } {
+        Ok(sym) => Ok(*sym),
+        Err(_) => Err(LoadError::Missing(name, None)),
+    }
+}
+
+impl Binary {
+    /// Loads the binary at `path` (`RTLD_NOW | RTLD_LOCAL` on Unix, so a missing symbol shows
+    /// now and its symbols stay its own) and takes the functions of the interfaces asked for.
+    pub(crate) fn load(
+        path: &Path,
+        model_exchange: bool,
+        co_simulation: bool,
+    ) -> Result<Binary, LoadError> {
+        #[cfg(unix)]
+        let opened = {
+            use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
+            // SAFETY: loading runs the FMU's initialisers. That is the point of importing it; a
+            // crash there cannot be caught in-process (see the crate docs).
+            unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map(Into::into)
+        };
+        #[cfg(not(unix))]
+        // SAFETY: as above.
+        let opened = unsafe { libloading::Library::new(path) };
+        let library = opened.map_err(|e| LoadError::Open(e.to_string()))?;
+        // SAFETY (every `symbol` call below): each type is the one fmi2FunctionTypes.h gives
+        // the function named.
+        let common = unsafe {
+            Common {
+                instantiate: symbol(&library, "fmi2Instantiate")?,
+                free_instance: symbol(&library, "fmi2FreeInstance")?,
+                setup_experiment: symbol(&library, "fmi2SetupExperiment")?,
+                enter_initialization_mode: symbol(&library, "fmi2EnterInitializationMode")?,
+                exit_initialization_mode: symbol(&library, "fmi2ExitInitializationMode")?,
+                terminate: symbol(&library, "fmi2Terminate")?,
+                get_real: symbol(&library, "fmi2GetReal")?,
+                set_real: symbol(&library, "fmi2SetReal")?,
+            }
+        };
+        let for_kind = |kind| {
+            move |e| match e {
+                LoadError::Missing(name, _) => LoadError::Missing(name, Some(kind)),
+                other => other,
+            }
+        };
+        let model_exchange = if model_exchange {
+            Some(unsafe { me_fns(&library) }.map_err(for_kind(Kind::ModelExchange))?)
+        } else {
+            None
+        };
+        let co_simulation = if co_simulation {
+            Some(unsafe { cs_fns(&library) }.map_err(for_kind(Kind::CoSimulation))?)
+        } else {
+            None
+        };
+        Ok(Binary {
+            common,
+            model_exchange,
+            co_simulation,
+            live: AtomicUsize::new(0),
+            _library: library,
+        })
+    }
+}
+
+/// The model-exchange functions of `library`.
+///
+/// # Safety
+/// As for [`symbol`]: the types are those of fmi2FunctionTypes.h.
+unsafe fn me_fns(library: &libloading::Library) -> Result<ModelExchangeFns, LoadError> {
+    // SAFETY: per the contract.
+    unsafe {
+        Ok(ModelExchangeFns {
+            enter_event_mode: symbol(library, "fmi2EnterEventMode")?,
+            new_discrete_states: symbol(library, "fmi2NewDiscreteStates")?,
+            enter_continuous_time_mode: symbol(library, "fmi2EnterContinuousTimeMode")?,
+            completed_integrator_step: symbol(library, "fmi2CompletedIntegratorStep")?,
+            set_time: symbol(library, "fmi2SetTime")?,
+            set_continuous_states: symbol(library, "fmi2SetContinuousStates")?,
+            get_derivatives: symbol(library, "fmi2GetDerivatives")?,
+            get_event_indicators: symbol(library, "fmi2GetEventIndicators")?,
+            get_continuous_states: symbol(library, "fmi2GetContinuousStates")?,
+        })
+    }
+}
+
+/// The co-simulation functions of `library`.
+///
+/// # Safety
+/// As for [`symbol`].
+unsafe fn cs_fns(library: &libloading::Library) -> Result<CoSimulationFns, LoadError> {
+    // SAFETY: per the contract.
+    unsafe {
+        Ok(CoSimulationFns {
+            do_step: symbol(library, "fmi2DoStep")?,
+        })
+    }
+}
+
+/// Log lines kept per call at most; the rest are counted.
+const MAX_LINES: usize = 256;
+/// Characters kept of one message at most.
+const MAX_MESSAGE: usize = 4096;
+
+/// What an instance's logger writes into: the lines since the last call.
+#[derive(Default)]
+struct Buffer {
+    lines: Vec<LogLine>,
+    dropped: usize,
+}
+
+/// The component environment handed to the FMU. `logger.c` reads the first field, so it must
+/// stay first and the struct `#[repr(C)]`.
+#[repr(C)]
+struct Environment {
+    sink: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
+    buffer: Mutex<Buffer>,
+}
+
+/// Text of a C string the FMU passed, `""` for null.
+///
+/// # Safety
+/// `s` is null or points to a NUL-terminated string valid for this call.
+unsafe fn text(s: *const c_char) -> String {
+    if s.is_null() {
+        String::new()
+    } else {
+        // SAFETY: per the function's contract.
+        unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned()
+    }
+}
+
+/// The non-variadic end of the logger: records one formatted line in the environment's buffer.
+/// Called by `ppctl_fmi2_logger` only; never unwinds.
+unsafe extern "C" fn log_sink(
+    environment: *mut c_void,
+    _instance_name: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        if environment.is_null() {
+            return;
+        }
+        // SAFETY: `environment` is the pointer this module gave the FMU at instantiation; it
+        // stays valid until after fmi2FreeInstance returns. Only shared access is made; the
+        // buffer is behind a mutex.
+        let env = unsafe { &*(environment as *const Environment) };
+        // SAFETY: the FMU passes NUL-terminated strings valid for the duration of the call.
+        let (category, mut message) = unsafe { (text(category), text(message)) };
+        if message.len() > MAX_MESSAGE {
+            let mut cut = MAX_MESSAGE;
+            while !message.is_char_boundary(cut) {
+                cut -= 1;
+            }
+            message.truncate(cut);
+            message.push('…');
+        }
+        let mut buffer = env.buffer.lock().unwrap_or_else(|e| e.into_inner());
+        if buffer.lines.len() < MAX_LINES {
+            buffer.lines.push(LogLine {
+                status: Status::from_raw(status),
+                category,
+                message,
+            });
+        } else {
+            buffer.dropped += 1;
+        }
+    }));
+}
+
+/// One FMU instance as the C API sees it: the component pointer, its callbacks and its
+/// environment. Safe to call; what each call does is up to the FMU.
+pub(crate) struct RawInstance {
+    binary: Arc<Binary>,
+    component: NonNull<c_void>,
+    /// Owned; from `Box::into_raw`, freed in `Drop` after fmi2FreeInstance.
+    environment: *mut Environment,
+    /// Owned, as `environment`; the FMU may keep the pointer until fmi2FreeInstance.
+    callbacks: *mut CallbackFunctions,
+    /// Call fmi2Terminate on drop (the instance was initialised and nothing failed).
+    pub(crate) terminate_on_drop: bool,
+    /// Call fmi2FreeInstance on drop (no call returned fmi2Fatal).
+    pub(crate) free_on_drop: bool,
+}
+
+// SAFETY: the instance is used through `&mut self` only, so one thread calls it at a time,
+// which is what FMI 2.0 asks of an environment. The environment is shared with the FMU behind
+// a mutex. Not `Sync`: two threads must not call one instance at once.
+unsafe impl Send for RawInstance {}
+
+/// Frees the boxes of a failed instantiation.
+///
+/// # Safety
+/// Both pointers come from `Box::into_raw` and are not used again.
+unsafe fn free_boxes(environment: *mut Environment, callbacks: *mut CallbackFunctions) {
+    // SAFETY: per the contract.
+    unsafe {
+        drop(Box::from_raw(callbacks));
+        drop(Box::from_raw(environment));
+    }
+}
+
+fn take(environment: *mut Environment) -> Log {
+    // SAFETY: the environment is valid from instantiation until drop; shared access only.
+    let env = unsafe { &*environment };
+    let mut buffer = env.buffer.lock().unwrap_or_else(|e| e.into_inner());
+    let lines = std::mem::take(&mut buffer.lines);
+    let dropped = std::mem::replace(&mut buffer.dropped, 0);
+    Log::new(lines, dropped)
+}
+
+impl RawInstance {
+    /// `fmi2Instantiate`. On NULL, the log the FMU wrote while refusing.
+    pub(crate) fn instantiate(
+        binary: Arc<Binary>,
+        name: &CStr,
+        kind: Kind,
+        guid: &CStr,
+        resource_location: &CStr,
+        logging: bool,
+    ) -> Result<RawInstance, Log> {
+        let environment = Box::into_raw(Box::new(Environment {
+            sink: log_sink,
+            buffer: Mutex::new(Buffer::default()),
+        }));
+        let callbacks = Box::into_raw(Box::new(CallbackFunctions {
+            logger: ppctl_fmi2_logger,
+            allocate_memory: ppctl_fmi2_allocate,
+            free_memory: ppctl_fmi2_free,
+            step_finished: None,
+            component_environment: environment.cast(),
+        }));
+        // SAFETY: every pointer is valid and NUL-terminated for the call; `callbacks` and its
+        // environment outlive the instance (freed in Drop after fmi2FreeInstance).
+        let component = unsafe {
+            (binary.common.instantiate)(
+                name.as_ptr(),
+                kind as c_int,
+                guid.as_ptr(),
+                resource_location.as_ptr(),
+                callbacks,
+                0,
+                c_int::from(logging),
+            )
+        };
+        match NonNull::new(component) {
+            Some(component) => {
+                binary.live.fetch_add(1, Ordering::SeqCst);
+                Ok(RawInstance {
+                    binary,
+                    component,
+                    environment,
+                    callbacks,
+                    terminate_on_drop: false,
+                    free_on_drop: true,
+                })
+            }
+            None => {
+                let log = take(environment);
+                // SAFETY: the FMU returned no instance, so it holds no pointer to these.
+                unsafe { free_boxes(environment, callbacks) };
+                Err(log)
+            }
+        }
+    }
+
+    /// The lines logged since the last `take_log` (or since instantiation).
+    pub(crate) fn take_log(&self) -> Log {
+        take(self.environment)
+    }
+
+    fn c(&self) -> Component {
+        self.component.as_ptr()
+    }
+
+    fn me(&self) -> &ModelExchangeFns {
+        // `ModelExchange` instances are made only from a binary loaded with its functions.
+        self.binary
+            .model_exchange
+            .as_ref()
+            .expect("model-exchange functions loaded for a model-exchange instance")
+    }
+
+    /// `fmi2SetupExperiment`.
+    pub(crate) fn setup_experiment(
+        &mut self,
+        tolerance: Option<f64>,
+        start: f64,
+        stop: Option<f64>,
+    ) -> Status {
+        // SAFETY: a live component of this binary.
+        Status::from_raw(unsafe {
+            (self.binary.common.setup_experiment)(
+                self.c(),
+                c_int::from(tolerance.is_some()),
+                tolerance.unwrap_or(0.0),
+                start,
+                c_int::from(stop.is_some()),
+                stop.unwrap_or(0.0),
+            )
+        })
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub(crate) fn enter_initialization_mode(&mut self) -> Status {
+        // SAFETY: a live component of this binary.
+        Status::from_raw(unsafe { (self.binary.common.enter_initialization_mode)(self.c()) })
+    }
+
+    /// `fmi2ExitInitializationMode`.
+    pub(crate) fn exit_initialization_mode(&mut self) -> Status {
+        // SAFETY: a live component of this binary.
+        Status::from_raw(unsafe { (self.binary.common.exit_initialization_mode)(self.c()) })
+    }
+
+    /// `fmi2GetReal` of the first `min(vr.len(), value.len())` references.
+    pub(crate) fn get_real(&mut self, vr: &[u32], value: &mut [f64]) -> Status {
+        let n = vr.len().min(value.len());
+        // SAFETY: both arrays hold at least `n` elements.
+        Status::from_raw(unsafe {
+            (self.binary.common.get_real)(self.c(), vr.as_ptr(), n, value.as_mut_ptr())
+        })
+    }
+
+    /// `fmi2SetReal` of the first `min(vr.len(), value.len())` references.
+    pub(crate) fn set_real(&mut self, vr: &[u32], value: &[f64]) -> Status {
+        let n = vr.len().min(value.len());
+        // SAFETY: both arrays hold at least `n` elements.
+        Status::from_raw(unsafe {
+            (self.binary.common.set_real)(self.c(), vr.as_ptr(), n, value.as_ptr())
+        })
+    }
+
+    /// `fmi2EnterEventMode`.
+    pub(crate) fn enter_event_mode(&mut self) -> Status {
+        // SAFETY: a live component of this binary.
+        Status::from_raw(unsafe { (self.me().enter_event_mode)(self.c()) })
+    }
+
+    /// `fmi2NewDiscreteStates`.
+    pub(crate) fn new_discrete_states(&mut self, info: &mut EventInfo) -> Status {
+        // SAFETY: `info` is a valid fmi2EventInfo for the call.
+        Status::from_raw(unsafe { (self.me().new_discrete_states)(self.c(), info) })
+    }
+
+    /// `fmi2EnterContinuousTimeMode`.
+    pub(crate) fn enter_continuous_time_mode(&mut self) -> Status {
+        // SAFETY: a live component of this binary.
+        Status::from_raw(unsafe { (self.me().enter_continuous_time_mode)(self.c()) })
+    }
+
+    /// `fmi2CompletedIntegratorStep(c, fmi2True, …)`: (status, enterEventMode,
+    /// terminateSimulation).
+    pub(crate) fn completed_integrator_step(&mut self) -> (Status, bool, bool) {
+        let (mut enter, mut terminate) = (0, 0);
+        // SAFETY: both out-pointers are valid for the call.
+        let status = unsafe {
+            (self.me().completed_integrator_step)(self.c(), 1, &mut enter, &mut terminate)
+        };
+        (Status::from_raw(status), enter != 0, terminate != 0)
+    }
+
+    /// `fmi2SetTime`.
+    pub(crate) fn set_time(&mut self, time: f64) -> Status {
+        // SAFETY: a live component of this binary.
+        Status::from_raw(unsafe { (self.me().set_time)(self.c(), time) })
+    }
+
+    /// `fmi2SetContinuousStates(c, x, x.len())`.
+    pub(crate) fn set_continuous_states(&mut self, x: &[f64]) -> Status {
+        // SAFETY: `x` holds `x.len()` elements.
+        Status::from_raw(unsafe {
+            (self.me().set_continuous_states)(self.c(), x.as_ptr(), x.len())
+        })
+    }
+
+    /// `fmi2GetDerivatives(c, dx, dx.len())`.
+    pub(crate) fn get_derivatives(&mut self, dx: &mut [f64]) -> Status {
+        // SAFETY: `dx` holds `dx.len()` elements.
+        Status::from_raw(unsafe {
+            (self.me().get_derivatives)(self.c(), dx.as_mut_ptr(), dx.len())
+        })
+    }
+
+    /// `fmi2GetEventIndicators(c, z, z.len())`.
+    pub(crate) fn get_event_indicators(&mut self, z: &mut [f64]) -> Status {
+        // SAFETY: `z` holds `z.len()` elements.
+        Status::from_raw(unsafe {
+            (self.me().get_event_indicators)(self.c(), z.as_mut_ptr(), z.len())
+        })
+    }
+
+    /// `fmi2GetContinuousStates(c, x, x.len())`.
+    pub(crate) fn get_continuous_states(&mut self, x: &mut [f64]) -> Status {
+        // SAFETY: `x` holds `x.len()` elements.
+        Status::from_raw(unsafe {
+            (self.me().get_continuous_states)(self.c(), x.as_mut_ptr(), x.len())
+        })
+    }
+
+    /// `fmi2DoStep(c, t, h, fmi2True)`.
+    pub(crate) fn do_step(&mut self, t: f64, h: f64) -> Status {
+        let cs = self
+            .binary
+            .co_simulation
+            .as_ref()
+            .expect("co-simulation functions loaded for a co-simulation instance");
+        // SAFETY: a live component of this binary.
+        Status::from_raw(unsafe { (cs.do_step)(self.c(), t, h, 1) })
+    }
+}
+
+impl Drop for RawInstance {
+    fn drop(&mut self) {
+        // SAFETY: the component is live; after fmi2FreeInstance the FMU holds no pointer to the
+        // environment or the callbacks, so they are freed last. After fmi2Fatal the standard
+        // allows no call at all, so the instance is leaked rather than freed (and its
+        // environment with it, as the FMU may still hold it).
+        unsafe {
+            if self.terminate_on_drop {
+                (self.binary.common.terminate)(self.c());
+            }
+            if self.free_on_drop {
+                (self.binary.common.free_instance)(self.c());
+                free_boxes(self.environment, self.callbacks);
+            }
+        }
+        self.binary.live.fetch_sub(1, Ordering::SeqCst);
+    }
+}

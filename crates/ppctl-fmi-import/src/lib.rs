@@ -1,0 +1,97 @@
+//! Imports an FMI 2.0 FMU (a plant made in Modelica, Simulink, Amesim or Python) and drives it
+//! from safe Rust: model exchange, where the FMU gives $\dot x = f(t, x, u)$ and ppctl's
+//! integrators integrate it, and co-simulation, where the FMU steps itself with $u$ held.
+//!
+//! ```no_run
+//! use ppctl_fmi_import::{Experiment, Fmu};
+//! # fn main() -> Result<(), ppctl_fmi_import::ImportError> {
+//! let fmu = Fmu::open("duffing.fmu".as_ref())?;
+//! let md = fmu.description();
+//! let u = md.check_input("u")?.value_reference;
+//! let delta = md.check_parameter("delta")?.value_reference;
+//! let mut plant = fmu.model_exchange("run-1", &[(delta, 0.3)], &Experiment::starting_at(0.0))?;
+//! let mut dx = vec![0.0; plant.number_of_states()];
+//! plant.set_time(0.0)?;
+//! plant.set_continuous_states(&[1.0, 0.0])?;
+//! plant.set_real(&[u], &[0.5])?;
+//! plant.get_derivatives(&mut dx)?;
+//! # Ok(()) }
+//! ```
+//!
+//! | type | what it is |
+//! |---|---|
+//! | [`Fmu`] | the opened FMU: unzipped, described, its binary loaded; `Send + Sync`, makes instances |
+//! | [`OpenOptions`] | libraries to load first (libpython for pythonfmu), logging |
+//! | [`ModelDescription`], [`ScalarVariable`] | `modelDescription.xml`; `check_input`, `check_readable`, `check_parameter`, `check_start` |
+//! | [`ModelExchange`] | one model-exchange instance: `set_time`, `set_continuous_states`, `get_derivatives`, events |
+//! | [`CoSimulation`] | one co-simulation instance: `set_real`, `do_step`, `get_real` |
+//! | [`ImportError`] | every refusal, naming the FMU, the variable or call, and the FMU's log |
+//!
+//! # How it loads an FMU, and why so
+//!
+//! The `fmi` crate (rust-fmi 0.8) was tried first. Its `fmi-sys` generates the bindings with
+//! bindgen, which needs libclang at build time, and a newcomer's machine lacks it: the
+//! project promises "Rust and nothing else". So this crate loads the binary with
+//! [`libloading`] and declares the few functions of the FMI 2.0 C API it calls by hand (module
+//! `ffi`, the only place with `unsafe`). The one thing stable Rust cannot write is the
+//! variadic logger callback `fmi2CallbackLogger(env, instanceName, status, category,
+//! message, ...)`: a 60-line C shim (`src/ffi/logger.c`, built by the `cc` crate against the
+//! standard's headers vendored in `include/`, 2-clause BSD, from FMPy) formats the message
+//! with `vsnprintf` and hands it to a non-variadic Rust function. A C compiler is present
+//! wherever Rust links on Linux. `modelDescription.xml` is parsed by `roxmltree`; the archive
+//! is unzipped by `zip` into a `tempfile` folder removed when the FMU and its instances are
+//! dropped.
+//!
+//! FMI 3.0 FMUs are refused by version ([`ImportError::UnsupportedVersion`]): their import is
+//! not supported yet.
+//!
+//! # Instances, threads and logs
+//!
+//! An [`Fmu`] is `Send + Sync`; each instance is `Send` and used through `&mut self`, so runs
+//! in parallel each make their own instance from one `Fmu`. An FMU declaring
+//! `canBeInstantiatedOnlyOncePerProcess` gets a second live instance refused
+//! ([`ImportError::InstanceLimit`]).
+//!
+//! Every call's status is checked: `fmi2OK` and `fmi2Warning` pass; `fmi2Discard`,
+//! `fmi2Error`, `fmi2Fatal` are [`ImportError::CallFailed`], naming the call and the time, with
+//! what the FMU logged during that call. The log lines live in a buffer owned by the instance's
+//! callback environment; there is no global state. After `fmi2Error` an instance only frees
+//! itself; after `fmi2Fatal` it is not even freed (the standard allows no further call).
+//! Values read back (`fmi2GetReal`, derivatives, states, event indicators) are checked finite
+//! ([`ImportError::NonFinite`], naming the variable).
+//!
+//! # What cannot be guarded
+//!
+//! No panic crosses the FFI boundary: the only Rust function the FMU calls, the logger's sink,
+//! runs inside `catch_unwind`. But the FMU's binary runs in ppctl's process: **a crash inside
+//! the FMU (a segmentation fault, an abort, a stack overflow) cannot be caught in-process and
+//! ends ppctl**. Neither can an FMU that never returns be interrupted.
+//!
+//! # FMUs made by pythonfmu
+//!
+//! Their binary leaves the Python C API undefined and expects the host to have loaded
+//! libpython with global symbols. Name it in [`OpenOptions::preload`] or in the environment
+//! variable `PPCTL_FMU_PRELOAD` (read by [`OpenOptions::default`], paths separated by `:`),
+//! e.g. `/usr/lib/x86_64-linux-gnu/libpython3.11.so.1.0`; it is loaded with
+//! `RTLD_NOW | RTLD_GLOBAL` before the FMU and never unloaded. Set `PYTHONHOME` to that
+//! libpython's prefix (`sys.base_prefix`), and `PYTHONPATH` if the plant's script imports
+//! packages beyond the standard library: otherwise the embedded interpreter may take another
+//! Python's standard library, and `fmi2Instantiate` returns NULL with no log message.
+//! A loader error naming an undefined `Py…` symbol says so.
+
+mod co_simulation;
+mod description;
+mod error;
+mod ffi;
+mod fmu;
+mod instance;
+mod model_exchange;
+
+pub use co_simulation::CoSimulation;
+pub use description::{
+    default_initial, Causality, DefaultExperiment, Initial, Interface, ModelDescription,
+    ScalarVariable, Variability, VariableKind,
+};
+pub use error::{ImportError, InterfaceKind, Log, LogLine, Result, Status};
+pub use fmu::{Experiment, Fmu, OpenOptions, PRELOAD_VARIABLE};
+pub use model_exchange::{EventInfo, ModelExchange};

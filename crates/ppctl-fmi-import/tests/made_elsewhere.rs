@@ -1,0 +1,107 @@
+//! FMUs made as a user makes them, by tools other than this crate's tests: the pythonfmu
+//! co-simulation Duffing and the FMPy-header model-exchange Duffing of
+//! `crates/ppctl-fmu/tests/plants` (see the README there). They need Python with pythonfmu to
+//! build, so these tests are `#[ignore]`d; run them with the FMUs built into a folder:
+//!
+//! ```sh
+//! python crates/ppctl-fmu/tests/plants/build.py OUT Duffing DuffingME2
+//! PPCTL_TEST_FMU_DIR=OUT PPCTL_FMU_PRELOAD=$LIBDIR/libpython3.11.so PYTHONHOME=$PREFIX \
+//!     cargo test -p ppctl-fmi-import --test made_elsewhere -- --ignored
+//! ```
+#![cfg(all(target_os = "linux", target_pointer_width = "64"))]
+
+use std::path::PathBuf;
+
+use ppctl_fmi_import::{Experiment, Fmu};
+
+fn fmu(name: &str) -> Fmu {
+    let dir = std::env::var_os("PPCTL_TEST_FMU_DIR").expect(
+        "PPCTL_TEST_FMU_DIR names the folder that crates/ppctl-fmu/tests/plants/build.py built into",
+    );
+    let path = PathBuf::from(dir).join(name);
+    Fmu::open(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// x1' = x2, x2' = -delta x2 - alpha x1 - beta x1^3 + u, at the FMUs' start values.
+fn f(x: [f64; 2], u: f64) -> [f64; 2] {
+    [x[1], -0.3 * x[1] + x[0] - x[0] * x[0] * x[0] + u]
+}
+
+fn rk4(x: [f64; 2], u: f64, h: f64) -> [f64; 2] {
+    let add = |a: [f64; 2], k: [f64; 2], s: f64| [a[0] + s * k[0], a[1] + s * k[1]];
+    let k1 = f(x, u);
+    let k2 = f(add(x, k1, h / 2.0), u);
+    let k3 = f(add(x, k2, h / 2.0), u);
+    let k4 = f(add(x, k3, h), u);
+    [0, 1].map(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
+}
+
+fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * (1.0 + b.abs())
+}
+
+#[test]
+#[ignore = "needs FMUs built by pythonfmu and FMPy's headers; see the module docs"]
+fn a_pythonfmu_co_simulation_fmu_steps_as_rk4() {
+    let fmu = fmu("Duffing.fmu");
+    let md = fmu.description();
+    let u = md.check_input("u").unwrap().value_reference;
+    let x: Vec<u32> = ["x1", "x2"]
+        .iter()
+        .map(|n| md.check_readable(n).unwrap().value_reference)
+        .collect();
+    let run = |name: &str| {
+        let mut cs = fmu
+            .co_simulation(name, &[], &Experiment::starting_at(0.0))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let mut expected = [1.0, 0.0];
+        let step = 1e-3;
+        for k in 0..500 {
+            let t = k as f64 * step;
+            let uk = (3.0 * t).sin();
+            cs.set_real(&[u], &[uk]).unwrap();
+            cs.do_step(t, step).unwrap();
+            for _ in 0..10 {
+                expected = rk4(expected, uk, 1e-4);
+            }
+        }
+        let mut y = [0.0; 2];
+        cs.get_real(&x, &mut y).unwrap();
+        (y, expected)
+    };
+    let (y, expected) = run("alone");
+    assert!(
+        close(y[0], expected[0], 1e-12) && close(y[1], expected[1], 1e-12),
+        "{y:?} vs {expected:?}"
+    );
+    let both = std::thread::scope(|s| {
+        let a = s.spawn(|| run("a"));
+        let b = s.spawn(|| run("b"));
+        [a.join().unwrap(), b.join().unwrap()]
+    });
+    assert_eq!(both[0].0, y);
+    assert_eq!(both[1].0, y);
+}
+
+#[test]
+#[ignore = "needs FMUs built by pythonfmu and FMPy's headers; see the module docs"]
+fn an_fmpy_header_model_exchange_fmu_gives_the_duffing_derivatives() {
+    let fmu = fmu("DuffingME2.fmu");
+    let md = fmu.description();
+    let u = md.check_input("u").unwrap().value_reference;
+    let mut me = fmu
+        .model_exchange("me", &[], &Experiment::starting_at(0.0))
+        .unwrap_or_else(|e| panic!("{e}"));
+    for (x, uk) in [([1.0, 0.0], 0.0), ([0.5, -2.0], 0.2), ([-1.3, 0.7], -3.0)] {
+        me.set_time(0.5).unwrap();
+        me.set_continuous_states(&x).unwrap();
+        me.set_real(&[u], &[uk]).unwrap();
+        let mut dx = [0.0; 2];
+        me.get_derivatives(&mut dx).unwrap();
+        let expected = f(x, uk);
+        assert!(
+            close(dx[1], expected[1], 1e-15) && dx[0] == expected[0],
+            "{dx:?} vs {expected:?}"
+        );
+    }
+}
