@@ -2,10 +2,10 @@
 //!
 //! The control system of Huo & Xiang, *Finite-time transient control of uncertain nonlinear
 //! systems based on prescribed performance and disturbance observer*, built from its pieces,
-//! plus the baseline it compares against (Qiu et al.) and the six controllers an engineer
+//! plus the baseline it compares against (Qiu et al.) and the seven controllers an engineer
 //! would pick instead (low-complexity PPC, funnel control, ADRC, sliding mode, super-twisting,
-//! PID). `no_std`, no heap, generic over the
-//! float type ([`Real`]: `f64` or `f32`).
+//! PID, barrier-Lyapunov backstepping). `no_std`, no heap, generic over the float type
+//! ([`Real`]: `f64` or `f32`).
 //!
 //! ## A guided tour
 //!
@@ -31,6 +31,7 @@
 //! | — | linear ADRC with an extended state observer (Gao 2003) | [`controller::AdrcController`] |
 //! | — | sliding mode with a boundary layer, super-twisting | [`controller::SlidingModeController`], [`controller::SuperTwistingController`] |
 //! | — | PID, filtered derivative, back-calculation anti-windup | [`controller::PidController`] |
+//! | — | backstepping on a barrier Lyapunov function whose edges are the funnel's (Tee, Ren & Ge 2011) | [`controller::BarrierLyapunovController`] |
 //! | (2.17), (4.3) | $\operatorname{sig}^a(x)$ | [`sig::sig`] |
 //!
 //! Every controller implements [`controller::Controller`]: its internal state lives in a slice

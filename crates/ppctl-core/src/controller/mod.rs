@@ -11,6 +11,7 @@
 //! | [`SlidingModeController`] | `smc` | Slotine & Li 1991: sliding mode, boundary layer |
 //! | [`SuperTwistingController`] | `sta` | Levant 1993: super-twisting |
 //! | [`PidController`] | `pid` | Åström & Hägglund 2006: filtered derivative, anti-windup |
+//! | [`BarrierLyapunovController`] | `blf` | Tee, Ren & Ge 2011: backstepping on a barrier Lyapunov function |
 //!
 //! A controller's internal state (command filters, observer, fuzzy weights) lives in a slice
 //! the caller owns, so the simulator integrates it together with the plant as one system;
@@ -512,7 +513,7 @@ impl<F: Real> Controller<F> for AnyController<F> {
         each!(self, c => c.evaluate_into(t, x, r, state, rate, out))
     }
     // Each arm's own `control`, so that each keeps its own `out` local: through the default,
-    // one `out` for all eight laws would live in memory for the ones not inlined.
+    // one `out` for all the laws would live in memory for the ones not inlined.
     #[inline(always)]
     fn control(
         &self,
