@@ -60,6 +60,18 @@ pub enum SimError {
         /// Why: the time limit, or a cancellation.
         why: &'static str,
     },
+    /// A plant model of its own (an FMU) failed in a call, with what it said.
+    #[error("the plant model failed at t = {}: {message}", Time(*.t))]
+    PlantModel {
+        /// Time of the call.
+        t: f64,
+        /// The call, its status and the model's log.
+        message: String,
+    },
+    /// A plant that advances itself over a hold interval (a co-simulation model) was given to
+    /// the continuous loop.
+    #[error("the plant steps itself (a co-simulation model): it runs only in the sampled loop, at a controller rate")]
+    NeedsSampling,
     /// A simulation setting is out of range.
     #[error("invalid setting {name} = {value}: {reason}")]
     InvalidSetting {
@@ -85,5 +97,21 @@ impl SimError {
             | SimError::Interrupted { t, .. } => Some(t),
             _ => None,
         }
+    }
+}
+
+/// [`SimError::NonFiniteState`] for the first non-finite of the named terms (`f`, `d`, `u`),
+/// before its NaN spreads into the state: for a [`Dynamics`](crate::plant::Dynamics) of one's own.
+pub fn check_terms<const N: usize>(
+    t: f64,
+    terms: [(&'static str, f64); N],
+) -> Result<(), SimError> {
+    match terms.iter().find(|(_, value)| !value.is_finite()) {
+        None => Ok(()),
+        Some(&(name, value)) => Err(SimError::NonFiniteState {
+            t,
+            name: name.into(),
+            value,
+        }),
     }
 }

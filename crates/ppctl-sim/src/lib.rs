@@ -31,5 +31,5 @@ mod stop;
 pub mod test_support;
 pub mod trig;
 
-pub use error::SimError;
+pub use error::{check_terms, SimError};
 pub use stop::{Stop, POLL_STEPS};

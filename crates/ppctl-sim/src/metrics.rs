@@ -10,7 +10,7 @@
 //! | `control_total_variation` | $\sum_k \lvert u_{k+1} - u_k\rvert$ (chatter) |
 //! | `control_energy` | $\int u_\mu^2$ |
 //! | `peak_abs_u` | $\max \lvert u_\mu\rvert$ |
-//! | `disturbance_rms_error` | RMS of $\hat f - \bar f$, for a law that estimates $\bar f$ |
+//! | `disturbance_rms_error` | RMS of $\hat f - \bar f$, for a law that estimates $\bar f$ on a plant whose $f$ is known |
 //!
 //! [`judged`] computes them for a run as every front end reports them: a run that did not keep
 //! its funnel ([`Verdict`]) never shows a positive distance or margin, and the metrics of a run
@@ -45,7 +45,8 @@ pub struct Metrics {
     pub control_energy: f64,
     /// $\max|u_\mu|$.
     pub peak_abs_u: f64,
-    /// $\sqrt{\mathrm{mean}(\hat f - \bar f)^2}$, if the law estimates $\bar f$ (a `fhat` column).
+    /// $\sqrt{\mathrm{mean}(\hat f - \bar f)^2}$, if the law estimates $\bar f$ (a `fhat` column)
+    /// and the plant knows its $f$ (a `fbar` column; a plant FMU's is not known).
     pub disturbance_rms_error: Option<f64>,
     /// The run ended before `t_end`: the integrals, peaks and counts cover only what was
     /// recorded, and must not be ranked against a complete run's.
@@ -154,7 +155,7 @@ pub fn compute(
 ) -> Result<Metrics, MetricsError> {
     let col = |name: &'static str| tr.column(name).ok_or(MetricsError::MissingColumn(name));
     let (t, e, lo, up) = (tr.t(), col("e")?, col("lower")?, col("upper")?);
-    let (u, fbar) = (col("u")?, col("fbar")?);
+    let u = col("u")?;
     if t.len() < 2 {
         return Err(MetricsError::TooShort(t.len()));
     }
@@ -178,10 +179,14 @@ pub fn compute(
         min_distance = min_distance.min(d);
         min_margin = min_margin.min(d / (up[k] - lo[k]));
     }
-    let disturbance_rms_error = tr.column("fhat").map(|fhat| {
-        let sq_err: f64 = fhat.iter().zip(fbar).map(|(a, b)| (a - b).powi(2)).sum();
-        (sq_err / t.len() as f64).sqrt()
-    });
+    // Both the estimate and the true f̄, which needs the plant's f (an FMU's is not known).
+    let disturbance_rms_error = tr
+        .column("fhat")
+        .zip(tr.column("fbar"))
+        .map(|(fhat, fbar)| {
+            let sq_err: f64 = fhat.iter().zip(fbar).map(|(a, b)| (a - b).powi(2)).sum();
+            (sq_err / t.len() as f64).sqrt()
+        });
     Ok(Metrics {
         max_abs_error_after_ts,
         settling_time,

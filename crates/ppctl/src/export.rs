@@ -85,7 +85,21 @@ pub fn fmu(o: &Options) -> Result<Exported> {
     }
     let scenario = Scenario::load(o.scenario, o.sets)?;
     // The FMU carries the resolved scenario: the same run whatever the defaults become.
-    let text = toml::to_string(&scenario.resolved_tree()).context("writing the scenario")?;
+    let mut resolved = scenario.resolved_tree();
+    if let ppctl_lab::scenario::spec::PlantModel::Fmu(_) = &scenario.spec.plant.model {
+        // The plant belongs to the tool the controller goes into; the controller needs only
+        // its order and ξ(0), read from the plant FMU here, so the carried scenario names a
+        // chain of that order (whose f the controller never reads) and loads no FMU.
+        let x0 = scenario.build()?.x0;
+        let mut plant = toml::Table::new();
+        plant.insert("kind".into(), "chain".into());
+        plant.insert("order".into(), (x0.len() as i64).into());
+        plant.insert("f".into(), "0".into());
+        let x0: toml::value::Array = x0.into_iter().map(toml::Value::Float).collect();
+        plant.insert("initial_state".into(), x0.into());
+        resolved.insert("plant".into(), plant.into());
+    }
+    let text = toml::to_string(&resolved).context("writing the scenario")?;
     // Read back as the FMU will, so that the GUID and the variables are the FMU's own.
     let carried = Scenario::from_tree(
         ppctl_lab::scenario::parse_tree(&text, SCENARIO_FILE)?,

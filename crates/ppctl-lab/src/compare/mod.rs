@@ -83,7 +83,9 @@ impl Comparison {
         sets: &[String],
     ) -> Result<Self, ScenarioError> {
         let (text, origin) = crate::scenario::read_text(path)?;
-        Self::parse(&text, &origin, controllers, sets)
+        let mut tree = parse_tree(&text, &origin)?;
+        crate::scenario::anchor_paths(&mut tree, path.parent().unwrap_or(Path::new("")));
+        Self::from_tree(tree, &origin, controllers, sets)
     }
 
     /// As [`load`](Self::load), from text; `origin` names it in messages.

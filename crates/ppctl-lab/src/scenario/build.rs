@@ -2,6 +2,7 @@
 
 use super::controllers::{core_problem, LawInput};
 use super::error::Problem;
+use super::fmu_plant::FmuPlant;
 use super::key::Checker;
 use super::spec::*;
 use ppctl_core::actuator::{AnyActuator, DeadZone, Saturation};
@@ -14,7 +15,9 @@ use ppctl_core::CoreError;
 use ppctl_sim::closed_loop::{simulate_until, ClosedLoop, Run, RunSettings, Stop};
 use ppctl_sim::expr::Expr;
 use ppctl_sim::integrate::{Dopri5Settings, Method};
-use ppctl_sim::plant::{AnyPlant, ExpressionPlant, OneLinkManipulator, ThirdOrderExample};
+use ppctl_sim::plant::{
+    AnyPlant, Dynamics, ExpressionPlant, OneLinkManipulator, ThirdOrderExample,
+};
 use ppctl_sim::sampled::{simulate_sampled_until, SampledSettings};
 use ppctl_sim::signal::ReferenceSignal;
 use ppctl_sim::signal::{ExpressionDisturbance, ExpressionReference};
@@ -22,7 +25,58 @@ use ppctl_sim::SimError;
 
 /// The closed loop of a scenario.
 pub type ScenarioLoop =
-    ClosedLoop<AnyPlant, AnyController<f64>, ExpressionReference, ExpressionDisturbance>;
+    ClosedLoop<ScenarioPlant, AnyController<f64>, ExpressionReference, ExpressionDisturbance>;
+
+/// A scenario's plant: one of ppctl's models, or an FMU of the user's.
+pub enum ScenarioPlant {
+    /// A model whose $f$ ppctl evaluates.
+    Model(AnyPlant),
+    /// `kind = "fmu"`.
+    Fmu(Box<FmuPlant>),
+}
+
+impl Dynamics for ScenarioPlant {
+    fn order(&self) -> usize {
+        match self {
+            ScenarioPlant::Model(p) => Dynamics::order(p),
+            ScenarioPlant::Fmu(p) => p.order(),
+        }
+    }
+
+    #[inline]
+    fn known_drift(&self, t: f64, x: &[f64]) -> Option<f64> {
+        match self {
+            ScenarioPlant::Model(p) => p.known_drift(t, x),
+            ScenarioPlant::Fmu(p) => p.known_drift(t, x),
+        }
+    }
+
+    #[inline]
+    fn derivatives(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        u: f64,
+        d: f64,
+        dx: &mut [f64],
+    ) -> Result<(), SimError> {
+        match self {
+            ScenarioPlant::Model(p) => p.derivatives(t, x, u, d, dx),
+            ScenarioPlant::Fmu(p) => p.derivatives(t, x, u, d, dx),
+        }
+    }
+
+    fn steps_itself(&self) -> bool {
+        matches!(self, ScenarioPlant::Fmu(p) if p.steps_itself())
+    }
+
+    fn advance(&mut self, t: f64, h: f64, x: &mut [f64], u: f64, d: f64) -> Result<(), SimError> {
+        match self {
+            ScenarioPlant::Model(p) => p.advance(t, h, x, u, d),
+            ScenarioPlant::Fmu(p) => p.advance(t, h, x, u, d),
+        }
+    }
+}
 
 /// A scenario built: the loop, where it starts, how to integrate it.
 pub struct Built {
@@ -226,11 +280,54 @@ fn unread_parameters(c: &mut Checker, s: &Spec, state_vars: &[String]) {
     }
 }
 
+/// The plant FMU of `s`, with $\xi(0)$ read from it into `x0` when the scenario gives none.
+fn fmu_plant(
+    c: &mut Checker,
+    s: &Spec,
+    fmu: &super::spec::FmuPlant,
+    x0: &mut Vec<f64>,
+) -> Option<ScenarioPlant> {
+    let d = s.disturbance.d.trim();
+    if fmu.disturbance_input.is_none() && !(d == "0" || d == "0.0") {
+        c.fail(
+            "disturbance.d",
+            format!("{d:?}"),
+            "has nowhere to enter the FMU: name its input as plant.disturbance_input, or leave d = \"0\"",
+        );
+        return None;
+    }
+    let built =
+        FmuPlant::new(fmu, x0, s.simulation.duration, s.sampled.is_some()).and_then(|mut p| {
+            let read = p.initial_state().map_err(|e| ("plant.states", e))?;
+            Ok((p, read))
+        });
+    match built {
+        Ok((plant, read)) => {
+            if x0.is_empty() {
+                *x0 = read;
+            }
+            Some(ScenarioPlant::Fmu(Box::new(plant)))
+        }
+        Err((key, message)) => {
+            let value = match key {
+                "plant.path" => fmu.path.clone(),
+                "plant.input" => fmu.input.clone(),
+                "plant.disturbance_input" => fmu.disturbance_input.clone().unwrap_or_default(),
+                "plant.initial_state" => format!("{x0:?}"),
+                "plant.interface" => format!("{:?}", fmu.interface),
+                _ => format!("{:?}", fmu.states),
+            };
+            c.fail(key, value, message);
+            None
+        }
+    }
+}
+
 /// Builds the loop of a resolved scenario; checks the expressions and the initial point.
 pub fn build(s: &Spec) -> Result<Built, Vec<Problem>> {
     let mut c = Checker::default();
     let n = s.plant.order();
-    let x0 = s.plant.initial_state.clone();
+    let mut x0 = s.plant.initial_state.clone();
     let state_vars = ExpressionPlant::variables(n);
     let t_var = vec!["t".to_string()];
     let parameters: Vec<(&str, f64)> = s.parameters.iter().map(|(k, &v)| (k.as_str(), v)).collect();
@@ -242,20 +339,23 @@ pub fn build(s: &Spec) -> Result<Built, Vec<Problem>> {
             mass,
             gravity,
             length,
-        } => Some(AnyPlant::OneLink(OneLinkManipulator {
-            inertia,
-            damping,
-            mass,
-            gravity,
-            length,
-        })),
-        &PlantModel::ThirdOrder { a1, a2, a3, b } => {
-            Some(AnyPlant::ThirdOrder(ThirdOrderExample { a1, a2, a3, b }))
-        }
+        } => Some(ScenarioPlant::Model(AnyPlant::OneLink(
+            OneLinkManipulator {
+                inertia,
+                damping,
+                mass,
+                gravity,
+                length,
+            },
+        ))),
+        &PlantModel::ThirdOrder { a1, a2, a3, b } => Some(ScenarioPlant::Model(
+            AnyPlant::ThirdOrder(ThirdOrderExample { a1, a2, a3, b }),
+        )),
         PlantModel::Chain { f, .. } => {
             parse(&mut c, "plant.f", f.as_str(), &state_vars, &parameters)
-                .map(|f| AnyPlant::Expression(ExpressionPlant::new(n, f)))
+                .map(|f| ScenarioPlant::Model(AnyPlant::Expression(ExpressionPlant::new(n, f))))
         }
+        PlantModel::Fmu(fmu) => fmu_plant(&mut c, s, fmu, &mut x0),
     };
     let d = parse(
         &mut c,
@@ -309,7 +409,7 @@ pub fn build(s: &Spec) -> Result<Built, Vec<Problem>> {
                 _ => String::new(),
             },
             String::new(),
-            ppctl_sim::plant::Plant::drift(&plant, 0.0, &x0),
+            plant.known_drift(0.0, &x0).unwrap_or(0.0),
         ),
         (
             "disturbance.d",
@@ -421,7 +521,7 @@ pub fn build(s: &Spec) -> Result<Built, Vec<Problem>> {
 #[cfg(test)]
 mod tests {
     use crate::scenario::Scenario;
-    use ppctl_sim::plant::Plant;
+    use ppctl_sim::plant::Dynamics;
     use ppctl_sim::signal::Disturbance;
 
     /// A chain of order 2 whose expressions are `f`, `yd` and `d`, after `extra` lines.
@@ -447,7 +547,7 @@ mod tests {
         for (t, x) in [(0.0, [0.5, 0.0]), (0.7, [-1.2, 2.5]), (3.3, [2.0, -0.4])] {
             let r = l.reference_at(t);
             out.extend([
-                l.plant.drift(t, &x),
+                l.plant.known_drift(t, &x).unwrap(),
                 l.disturbance.value(t, &x),
                 r.yd,
                 r.yd_dot,
@@ -494,7 +594,7 @@ mod tests {
         let b = built(&text, &["parameters.a=12", "parameters.amp=-0.5"]);
         let l = &b.closed_loop;
         assert_eq!(
-            l.plant.drift(0.0, &[1.0, 0.0]),
+            l.plant.known_drift(0.0, &[1.0, 0.0]).unwrap(),
             -12.0 * ppctl_sim::trig::sin(1.0)
         );
         assert_eq!(l.disturbance.value(2.0, &[0.0, 0.0]), -1.0);

@@ -32,6 +32,9 @@ pub enum Type {
     /// An array of numbers of this length, or the word `"initial"`: fitted to the initial state
     /// when the loop is built.
     NumbersOrInitial(Len),
+    /// An array of names (non-empty strings, each once), between these lengths inclusive: a
+    /// plant FMU's variables.
+    Names(usize, usize),
 }
 
 /// The length of an array key.
@@ -329,6 +332,7 @@ impl Key {
                 .join(" | "),
             Type::Numbers(len) => format!("{} numbers", len.describe()),
             Type::NumbersOrInitial(len) => format!("{} numbers or \"initial\"", len.describe()),
+            Type::Names(lo, hi) => format!("{lo}..={hi} names"),
         }
     }
 
@@ -679,6 +683,7 @@ fn checked(c: &mut Checker, path: &str, key: &Key, v: Value, n: usize) -> Option
             n,
         ),
         Type::Numbers(len) | Type::NumbersOrInitial(len) => numbers(c, path, key, &v, len, n),
+        Type::Names(lo, hi) => names(c, path, v, lo, hi),
     };
     (c.problems.len() == problems).then_some(out).flatten()
 }
@@ -707,6 +712,23 @@ fn choice(c: &mut Checker, path: &str, v: Value, names: &[&str]) -> Option<Value
             None
         }
     }
+}
+
+/// `v` if it is an array of `lo..=hi` distinct non-empty strings.
+fn names(c: &mut Checker, path: &str, v: Value, lo: usize, hi: usize) -> Option<Value> {
+    let expected = format!("expected an array of {lo}..={hi} distinct names (strings)");
+    let Some(items) = v.as_array() else {
+        c.fail(path, repr(&v), expected);
+        return None;
+    };
+    let texts: Vec<&str> = items.iter().filter_map(Value::as_str).collect();
+    let distinct = texts
+        .iter()
+        .enumerate()
+        .all(|(i, a)| !a.is_empty() && !texts[..i].contains(a));
+    let ok = texts.len() == items.len() && (lo..=hi).contains(&items.len()) && distinct;
+    c.check(ok, path, repr(&v), &expected);
+    ok.then_some(v)
 }
 
 fn numbers(c: &mut Checker, path: &str, key: &Key, v: &Value, len: Len, n: usize) -> Option<Value> {

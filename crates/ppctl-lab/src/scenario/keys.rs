@@ -190,6 +190,7 @@ pub fn of_scenario(resolved: &toml::Table) -> Vec<KeyRow> {
             continue;
         }
         if g.path == "reference" {
+            rows.extend(fmu_parameters(resolved));
             if let Some(toml::Value::Table(params)) = resolved.get("parameters") {
                 rows.extend(params.iter().map(|(name, v)| KeyRow {
                     key: format!("parameters.{name}"),
@@ -216,6 +217,57 @@ pub fn of_scenario(resolved: &toml::Table) -> Vec<KeyRow> {
         }
     }
     rows
+}
+
+/// The parameters of a plant FMU as keys `plant.parameters.NAME`, from its model description:
+/// start, min, max and description, with the scenario's value where it sets one. None for
+/// another plant, or an FMU that cannot be opened (building the loop says why).
+fn fmu_parameters(resolved: &toml::Table) -> Vec<KeyRow> {
+    let plant = resolved.get("plant").and_then(toml::Value::as_table);
+    let Some(plant) = plant.filter(|p| p.get("kind").and_then(|k| k.as_str()) == Some("fmu"))
+    else {
+        return Vec::new();
+    };
+    let path = plant
+        .get("path")
+        .and_then(toml::Value::as_str)
+        .unwrap_or("");
+    let Ok(fmu) = super::fmu_plant::open(std::path::Path::new(path)) else {
+        return Vec::new();
+    };
+    let set = plant.get("parameters").and_then(toml::Value::as_table);
+    let md = fmu.description();
+    md.variables
+        .iter()
+        .filter(|v| md.check_parameter(&v.name).is_ok())
+        .map(|v| {
+            let range = match (v.min, v.max) {
+                (None, None) => "finite".to_string(),
+                (lo, hi) => format!(
+                    "[{}, {}]",
+                    lo.map_or("-inf".into(), |x| x.to_string()),
+                    hi.map_or("inf".into(), |x| x.to_string())
+                ),
+            };
+            KeyRow {
+                key: format!("plant.parameters.{}", v.name),
+                table: "[plant.parameters]".into(),
+                ty: "number".into(),
+                default: v.start.map_or("the FMU's".into(), |x| x.to_string()),
+                value: set.and_then(|t| t.get(&v.name)).cloned(),
+                range,
+                min: v.min,
+                max: v.max,
+                meaning: v
+                    .description
+                    .clone()
+                    .unwrap_or_else(|| "a parameter of the plant FMU".into()),
+                equation: String::new(),
+                slider: true,
+                name: v.name.clone(),
+            }
+        })
+        .collect()
 }
 
 /// `text` for a terminal: its inline math (`$…$`, written for the Markdown docs) in plain

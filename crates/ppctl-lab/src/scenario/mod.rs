@@ -12,6 +12,7 @@
 pub mod build;
 pub mod controllers;
 mod error;
+pub(crate) mod fmu_plant;
 pub mod key;
 pub mod keys;
 mod overrides;
@@ -76,7 +77,9 @@ impl Scenario {
     /// Reads `path`, applies `sets` (`key=value`, dotted keys), resolves and validates.
     pub fn load(path: &Path, sets: &[String]) -> Result<Self, ScenarioError> {
         let (text, origin) = read_text(path)?;
-        Self::parse(&text, &origin, sets)
+        let mut tree = parse_tree(&text, &origin)?;
+        anchor_paths(&mut tree, path.parent().unwrap_or(Path::new("")));
+        Self::from_tree_with_sets(tree, &origin, sets)
     }
 
     /// As [`load`](Self::load), from text; `origin` names it in messages.
@@ -209,6 +212,27 @@ fn invalid(origin: &str, problems: Vec<Problem>) -> ScenarioError {
     ScenarioError::Invalid {
         file: origin.to_string(),
         problems,
+    }
+}
+
+/// Makes a relative `plant.path` (an FMU plant's file) start at `dir`, the scenario file's
+/// folder, so that the scenario means the same file from wherever it is run. A path given by
+/// `--set` afterwards is the caller's, relative to the working folder.
+pub fn anchor_paths(tree: &mut toml::Table, dir: &Path) {
+    let Some(toml::Value::Table(plant)) = tree.get_mut("plant") else {
+        return;
+    };
+    if plant.get("kind").and_then(toml::Value::as_str) != Some("fmu") {
+        return;
+    }
+    if let Some(toml::Value::String(path)) = plant.get_mut("path") {
+        if Path::new(path.as_str()).is_relative() {
+            let joined = dir.join(path.as_str());
+            *path = std::path::absolute(&joined)
+                .unwrap_or(joined)
+                .display()
+                .to_string();
+        }
     }
 }
 

@@ -198,19 +198,69 @@ fn plant(c: &mut Checker, mut input: toml::Table, ctx: &mut Context) -> Option<u
     let n = match kind.as_str() {
         "one-link" => Some(2),
         "third-order" => Some(3),
+        "fmu" => ctx
+            .get("plant.states")
+            .and_then(Value::as_array)
+            .map(Vec::len),
         _ => ctx
             .get("plant.order")
             .and_then(Value::as_integer)
             .map(|n| n as usize),
     };
+    // An FMU's parameters are its own names, checked against its model description when the
+    // loop is built; here, that they are finite numbers.
+    let fmu_parameters = (kind == "fmu")
+        .then(|| input.remove("parameters"))
+        .flatten()
+        .map(|p| fmu_parameters(c, p));
     let n = n.filter(|_| c.problems.len() == before)?;
     ctx.n = n;
-    read_keys(c, "plant", &mut input, &[sections::INITIAL_STATE], ctx);
+    let initial_state = if kind == "fmu" {
+        &sections::FMU_INITIAL_STATE
+    } else {
+        &sections::INITIAL_STATE
+    };
+    read_keys(
+        c,
+        "plant",
+        &mut input,
+        std::slice::from_ref(initial_state),
+        ctx,
+    );
     let mut read: Vec<&Key> = vec![&sections::PLANT_KIND];
     read.extend(own.iter());
-    read.push(&sections::INITIAL_STATE);
+    read.push(initial_state);
     refuse_for_kind(c, "plant", &input, &read, sections::PLANTS, &kind);
+    if let Some(Some(table)) = fmu_parameters {
+        if let Some(Value::Table(plant)) = ctx.resolved.get_mut("plant") {
+            plant.insert("parameters".into(), Value::Table(table));
+        }
+    }
     Some(n)
+}
+
+/// `[plant.parameters]` of an FMU plant: a table of finite numbers (floats), by the FMU's
+/// names.
+fn fmu_parameters(c: &mut Checker, value: Value) -> Option<toml::Table> {
+    let Value::Table(table) = value else {
+        c.fail(
+            "plant.parameters",
+            repr(&value),
+            "expected a table of the FMU's parameter names and their numbers",
+        );
+        return None;
+    };
+    let mut out = toml::Table::new();
+    for (name, v) in table {
+        let key = format!("plant.parameters.{name}");
+        match super::key::as_number(&v) {
+            Some(x) if x.is_finite() => {
+                out.insert(name, Value::Float(x));
+            }
+            _ => c.fail(key, repr(&v), "expected a finite number"),
+        }
+    }
+    Some(out)
 }
 
 fn actuator(c: &mut Checker, mut input: toml::Table, ctx: &mut Context) {

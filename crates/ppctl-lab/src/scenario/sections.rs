@@ -42,8 +42,8 @@ pub const SIMULATION: &[Key] = &[
 /// the order is known.
 pub const PLANT_KIND: Key = Key::new(
     "kind",
-    Type::Choice(&["one-link", "third-order", "chain"]),
-    "`one-link` (the manipulator (4.1), $n = 2$), `third-order` (a built-in $n = 3$ example), `chain` ($f$ an expression, any $n$)",
+    Type::Choice(&["one-link", "third-order", "chain", "fmu"]),
+    "`one-link` (the manipulator (4.1), $n = 2$), `third-order` (a built-in $n = 3$ example), `chain` ($f$ an expression, any $n$), `fmu` (a model of your own as an FMI 2.0 FMU, $n$ = the length of `states`; docs/fmu.md)",
 )
 .eq("(2.1)");
 
@@ -55,6 +55,15 @@ pub const INITIAL_STATE: Key = Key::new(
 )
 .range(Range::Finite)
 .eq("(2.1)");
+
+/// `[plant] initial_state` of an FMU plant: absent, the FMU's own start values.
+pub const FMU_INITIAL_STATE: Key = Key::new(
+    "initial_state",
+    Type::Numbers(Len::Order),
+    "$\\xi(0)$, the start values of `states`; absent: the FMU's own (each must have `initial` exact or approx to be set)",
+)
+.range(Range::Finite)
+.absent();
 
 /// The plant kinds' own keys.
 pub const PLANTS: &[(&str, &[Key])] = &[
@@ -99,6 +108,38 @@ pub const PLANTS: &[(&str, &[Key])] = &[
                 "$f(t, x_1..x_n)$ of (2.1), an expression in `t, x1..xn`",
             )
             .eq("(2.1)"),
+        ],
+    ),
+    (
+        "fmu",
+        &[
+            Key::new(
+                "path",
+                Type::Text,
+                "the FMU file, relative to the scenario file; FMI 2.0, model exchange (integrated by ppctl) or co-simulation (stepped by the FMU, sampled loop only)",
+            ),
+            Key::new(
+                "input",
+                Type::Text,
+                "the FMU's input variable that receives $u_\\mu$, the actuator's output",
+            ),
+            Key::new(
+                "states",
+                Type::Names(2, ppctl_core::controller::MAX_ORDER),
+                "the FMU's variables that are $\\xi_1 \\dots \\xi_n$, in order: outputs, or for model exchange its continuous states",
+            ),
+            Key::new(
+                "disturbance_input",
+                Type::Text,
+                "the FMU's input variable that receives $d$ of `[disturbance]`; absent: `[disturbance] d` must be 0",
+            )
+            .absent(),
+            Key::new(
+                "interface",
+                Type::Choice(&["auto", "model-exchange", "co-simulation"]),
+                "which of the FMU's interfaces to run: `auto` takes model exchange where the FMU has it",
+            )
+            .default(Lit::Str("auto")),
         ],
     ),
 ];

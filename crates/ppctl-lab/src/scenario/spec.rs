@@ -80,7 +80,8 @@ pub struct Plant {
     /// The kind and its own keys.
     #[serde(flatten)]
     pub model: PlantModel,
-    /// $\xi(0)$.
+    /// $\xi(0)$; empty for an FMU plant that takes its own start values.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub initial_state: Vec<f64>,
 }
 
@@ -91,6 +92,7 @@ impl Plant {
             PlantModel::OneLink { .. } => 2,
             PlantModel::ThirdOrder { .. } => 3,
             PlantModel::Chain { order, .. } => *order,
+            PlantModel::Fmu(fmu) => fmu.states.len(),
         }
     }
 }
@@ -130,6 +132,39 @@ pub enum PlantModel {
         /// $f(t, x_1..x_n)$.
         f: String,
     },
+    /// A model of the user's own, as an FMI 2.0 FMU.
+    Fmu(FmuPlant),
+}
+
+/// `[plant] kind = "fmu"`: which FMU, and which of its variables are what.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FmuPlant {
+    /// The FMU file (made absolute against the scenario file's folder when it is loaded).
+    pub path: String,
+    /// The input that receives $u_\mu$.
+    pub input: String,
+    /// The variables that are $\xi_1 \dots \xi_n$.
+    pub states: Vec<String>,
+    /// The input that receives $d$, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub disturbance_input: Option<String>,
+    /// `auto`, `model-exchange` or `co-simulation`.
+    pub interface: FmuInterface,
+    /// Start values of the FMU's parameters, by name.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub parameters: BTreeMap<String, f64>,
+}
+
+/// Which interface of a plant FMU runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FmuInterface {
+    /// Model exchange where the FMU has it, else co-simulation.
+    Auto,
+    /// The derivatives, integrated by ppctl.
+    ModelExchange,
+    /// The FMU's own `doStep`, in the sampled loop.
+    CoSimulation,
 }
 
 /// `[reference]`.

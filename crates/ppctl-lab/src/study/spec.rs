@@ -151,7 +151,11 @@ impl Study {
             }])
         })?;
         let (scenario_origin, base) = match &file.scenario {
-            ScenarioSource::Inline(t) => (origin.to_string(), t.clone()),
+            ScenarioSource::Inline(t) => {
+                let mut t = t.clone();
+                crate::scenario::anchor_paths(&mut t, dir);
+                (origin.to_string(), t)
+            }
             ScenarioSource::Path(p) => {
                 let path: PathBuf = dir.join(p);
                 let shown = path.display().to_string();
@@ -162,8 +166,9 @@ impl Study {
                         message: format!("cannot read {shown}: {e}"),
                     }])
                 })?;
-                let t: toml::Table = toml::from_str(&text)
+                let mut t: toml::Table = toml::from_str(&text)
                     .map_err(|e| crate::scenario::syntax(&shown, &text, &e))?;
+                crate::scenario::anchor_paths(&mut t, path.parent().unwrap_or(Path::new("")));
                 (shown, t)
             }
         };

@@ -70,6 +70,7 @@ impl Tune {
         };
         let mut file = parse_tree(text, origin)?;
         if mode == Mode::Tune && super::of_scenario::is_scenario(&file) {
+            crate::scenario::anchor_paths(&mut file, dir);
             return super::of_scenario::tune_of_scenario(file, origin, sets, budget);
         }
         let mut problems = Vec::new();
@@ -129,9 +130,13 @@ impl Tune {
         let sets = &sets[..];
         let (base, scenario_origin, base_sets, study) = match source {
             Source::Scenario(path) => {
-                let (scenario_text, scenario_origin) =
-                    crate::scenario::read_text(&dir.join(&path))?;
+                let scenario_path = dir.join(&path);
+                let (scenario_text, scenario_origin) = crate::scenario::read_text(&scenario_path)?;
                 let mut base = parse_tree(&scenario_text, &scenario_origin)?;
+                crate::scenario::anchor_paths(
+                    &mut base,
+                    scenario_path.parent().unwrap_or(Path::new("")),
+                );
                 // The scenario with the overrides must be valid before anything is searched.
                 Scenario::from_tree_with_sets(base.clone(), &scenario_origin, sets)?;
                 crate::scenario::apply_sets(&mut base, sets).map_err(invalid)?;

@@ -685,6 +685,7 @@ fn every_base_scenario_builds_and_runs_complete() {
                 PlantModel::OneLink { .. } => "one-link",
                 PlantModel::ThirdOrder { .. } => "third-order",
                 PlantModel::Chain { .. } => "chain",
+                PlantModel::Fmu(_) => "fmu",
             }
         })
         .collect();

@@ -5,8 +5,9 @@
 //! $$\dot\xi_i = \xi_{i+1},\quad \dot\xi_n = f(t,\xi) + u_\mu(\mu) + d(t,\xi),\quad \dot z = Z(t, \xi, \xi_d, \dot\xi_d, z)$$
 //! where $\mu$ and $Z$ come from [`Controller::evaluate`].
 
+use crate::error::check_terms;
 use crate::integrate::{integrate_until, rename_state, IntegrationStats, Method, OdeSystem};
-use crate::plant::Plant;
+use crate::plant::Dynamics;
 use crate::record::Trajectory;
 use crate::signal::{Disturbance, ReferenceSignal};
 use crate::SimError;
@@ -31,12 +32,13 @@ pub struct Signals {
     pub control: ControlOutput<f64>,
     /// Actuator output $u_\mu$.
     pub u: f64,
-    /// Plant drift $f(t, \xi)$.
-    pub f: f64,
+    /// Plant drift $f(t, \xi)$, where the plant knows it ([`Dynamics::known_drift`]).
+    pub f: Option<f64>,
     /// Disturbance $d(t, \xi)$.
     pub d: f64,
-    /// The mixed disturbance as the controller sees it, $\bar f = \dot\xi_n - m\mu = f + \Delta\mu + d$ (2.5).
-    pub fbar: f64,
+    /// The mixed disturbance as the controller sees it, $\bar f = \dot\xi_n - m\mu = f + \Delta\mu + d$ (2.5),
+    /// where $f$ is known.
+    pub fbar: Option<f64>,
 }
 
 /// Plant, controller, reference, disturbance and actuator wired together.
@@ -66,7 +68,7 @@ pub struct ClosedLoop<P, C, R, D> {
 
 impl<P, C, R, D> ClosedLoop<P, C, R, D>
 where
-    P: Plant,
+    P: Dynamics,
     C: Controller<f64>,
     R: ReferenceSignal,
     D: Disturbance,
@@ -161,8 +163,11 @@ where
         self.scratch = scratch;
         let control = control?;
         let u = self.actuator.output(control.mu);
-        let f = self.plant.drift(t, x);
-        check_terms(t, [("f", f), ("d", d), ("u", u)])?;
+        let f = self.plant.known_drift(t, x);
+        if let Some(f) = f {
+            check_terms(t, [("f", f)])?;
+        }
+        check_terms(t, [("d", d), ("u", u)])?;
         Ok(Signals {
             t,
             reference,
@@ -170,7 +175,7 @@ where
             u,
             f,
             d,
-            fbar: f + d + u - self.controller.slope() * control.mu,
+            fbar: f.map(|f| f + d + u - self.controller.slope() * control.mu),
         })
     }
 }
@@ -183,25 +188,9 @@ fn label_name((symbol, index): (&str, Option<usize>)) -> String {
     }
 }
 
-/// [`SimError::NonFiniteState`] for the first non-finite of the named terms (`f`, `d`, `u`),
-/// before its NaN spreads into the state.
-pub(crate) fn check_terms<const N: usize>(
-    t: f64,
-    terms: [(&'static str, f64); N],
-) -> Result<(), SimError> {
-    match terms.iter().find(|(_, value)| !value.is_finite()) {
-        None => Ok(()),
-        Some(&(name, value)) => Err(SimError::NonFiniteState {
-            t,
-            name: name.into(),
-            value,
-        }),
-    }
-}
-
 impl<P, C, R, D> OdeSystem for ClosedLoop<P, C, R, D>
 where
-    P: Plant,
+    P: Dynamics,
     C: Controller<f64>,
     R: ReferenceSignal,
     D: Disturbance,
@@ -223,12 +212,7 @@ where
         );
         let mu = self.controller.control(t, x, reference, z, dz)?;
         let u = self.actuator.output(mu);
-        let f = self.plant.drift(t, x);
-        check_terms(t, [("f", f), ("d", d), ("u", u)])?;
-        // ξ̇_i = ξ_{i+1}.
-        dx[..n - 1].copy_from_slice(&x[1..]);
-        dx[n - 1] = f + u + d;
-        Ok(())
+        self.plant.derivatives(t, x, u, d, dx)
     }
 }
 
@@ -288,8 +272,9 @@ impl Run {
 }
 
 /// The recorded columns for `controller`'s loop, of order $n$. The first columns are every
-/// law's: `t, x1..xn, yd, e, lower, upper, mu, u, fbar`, then `fhat` if the controller
-/// estimates $\bar f$ (as `first` shows), then `yd_dot, nu, f, d`. Then the law's own terms
+/// law's: `t, x1..xn, yd, e, lower, upper, mu, u`, then `fbar` if the plant knows its $f$
+/// and `fhat` if the controller estimates $\bar f$ (as `first` shows), then `yd_dot, nu`,
+/// `f` if known, and `d`. Then the law's own terms
 /// ([`ControlOutput::terms`]), named by [`Controller::term_label`]: `s1..sn`,
 /// `alpha2..alphan` and `sigma` for the proposed law, `s1, s2, alpha2, dhat` for Qiu's, each
 /// baseline's in its type's table.
@@ -297,15 +282,20 @@ pub fn column_names<C: Controller<f64>>(controller: &C, first: &Signals) -> Vec<
     let n = controller.order();
     let mut names = vec!["t".to_string()];
     names.extend((1..=n).map(|i| format!("x{i}")));
-    for s in ["yd", "e", "lower", "upper", "mu", "u", "fbar"] {
+    for s in ["yd", "e", "lower", "upper", "mu", "u"] {
         names.push(s.into());
+    }
+    if first.fbar.is_some() {
+        names.push("fbar".into());
     }
     if first.control.fhat.is_some() {
         names.push("fhat".into());
     }
-    for s in ["yd_dot", "nu", "f", "d"] {
-        names.push(s.into());
+    names.extend(["yd_dot".into(), "nu".into()]);
+    if first.f.is_some() {
+        names.push("f".into());
     }
+    names.push("d".into());
     names.extend((0..controller.term_count()).map(|i| label_name(controller.term_label(i))));
     names
 }
@@ -324,10 +314,12 @@ pub(crate) fn row(n: usize, terms: usize, y: &[f64], s: &Signals, out: &mut Vec<
         c.error.upper,
         c.mu,
         s.u,
-        s.fbar,
     ]);
+    out.extend(s.fbar);
     out.extend(c.fhat);
-    out.extend_from_slice(&[s.reference.yd_dot, c.error.nu, s.f, s.d]);
+    out.extend_from_slice(&[s.reference.yd_dot, c.error.nu]);
+    out.extend(s.f);
+    out.push(s.d);
     out.extend_from_slice(&c.terms[..terms]);
 }
 
@@ -399,7 +391,7 @@ pub fn simulate<P, C, R, D>(
     settings: &RunSettings,
 ) -> Result<Run, SimError>
 where
-    P: Plant,
+    P: Dynamics,
     C: Controller<f64>,
     R: ReferenceSignal,
     D: Disturbance,
@@ -416,12 +408,15 @@ pub fn simulate_until<P, C, R, D>(
     stop: &Stop,
 ) -> Result<Run, SimError>
 where
-    P: Plant,
+    P: Dynamics,
     C: Controller<f64>,
     R: ReferenceSignal,
     D: Disturbance,
 {
     settings.validate()?;
+    if cl.plant.steps_itself() {
+        return Err(SimError::NeedsSampling);
+    }
     let n = cl.order();
     cl.forget_time_signals();
     let y0 = cl.initial_state(settings.t0, x0)?;
@@ -753,9 +748,9 @@ mod tests {
                 ..ControlOutput::default()
             },
             u: 0.0,
-            f: 0.0,
+            f: Some(0.0),
             d: 0.0,
-            fbar: 0.0,
+            fbar: Some(0.0),
         };
         let mut kinds_seen = Vec::new();
         for n in 1..=4 {
@@ -832,6 +827,6 @@ mod tests {
         };
         let (u, delta) = dz.decompose(s.control.mu);
         assert_eq!(s.u, u);
-        assert!((s.fbar - (s.f + delta + s.d)).abs() < 1e-12);
+        assert!((s.fbar.unwrap() - (s.f.unwrap() + delta + s.d)).abs() < 1e-12);
     }
 }

@@ -23,13 +23,14 @@
 //! [`closed_loop::simulate`]: crate::closed_loop::simulate
 
 use crate::closed_loop::{
-    self, check_terms, column_names, push_bounded, ClosedLoop, Run, RunSettings, Signals, Stop,
+    self, column_names, push_bounded, ClosedLoop, Run, RunSettings, Signals, Stop,
 };
+use crate::error::check_terms;
 use crate::integrate::{
     check_finite, invalid, positive, rename_state, whole_multiple, Advance, Dopri5, Euler,
     FixedGrid, Method, OdeSystem, Rk4, MAX_COUNT, MULTIPLE_TOL,
 };
-use crate::plant::Plant;
+use crate::plant::Dynamics;
 use crate::record::Trajectory;
 use crate::signal::{Disturbance, ReferenceSignal};
 use crate::stop::StopPoll;
@@ -124,7 +125,7 @@ pub fn simulate_sampled<P, C, R, D>(
     sampled: &SampledSettings,
 ) -> Result<Run, SimError>
 where
-    P: Plant,
+    P: Dynamics,
     C: Controller<f64>,
     R: ReferenceSignal,
     D: Disturbance,
@@ -143,7 +144,7 @@ pub fn simulate_sampled_until<P, C, R, D>(
     stop: &Stop,
 ) -> Result<Run, SimError>
 where
-    P: Plant,
+    P: Dynamics,
     C: Controller<f64>,
     R: ReferenceSignal,
     D: Disturbance,
@@ -259,26 +260,22 @@ impl Schedule {
     }
 }
 
-/// The plant's $n$ states under a held actuator output: $\dot\xi_n = f + u + d$.
+/// The plant's $n$ states under a held actuator output: $\dot\xi = F(t, \xi, u, d(t, \xi))$
+/// ([`Dynamics::derivatives`]; for the chain, $\dot\xi_n = f + u + d$).
 struct HeldPlant<'a, P, D> {
-    plant: &'a P,
+    plant: &'a mut P,
     disturbance: &'a D,
     u: f64,
 }
 
-impl<P: Plant, D: Disturbance> OdeSystem for HeldPlant<'_, P, D> {
+impl<P: Dynamics, D: Disturbance> OdeSystem for HeldPlant<'_, P, D> {
     fn dim(&self) -> usize {
         self.plant.order()
     }
 
     fn rhs(&mut self, t: f64, x: &[f64], dx: &mut [f64]) -> Result<(), SimError> {
-        let n = x.len();
-        let f = self.plant.drift(t, x);
         let d = self.disturbance.value(t, x);
-        check_terms(t, [("f", f), ("d", d)])?;
-        dx[..n - 1].copy_from_slice(&x[1..n]);
-        dx[n - 1] = f + self.u + d;
-        Ok(())
+        self.plant.derivatives(t, x, self.u, d, dx)
     }
 }
 
@@ -300,7 +297,7 @@ fn sample<P, C, R, D>(
     b: &mut Buffers,
 ) -> Result<Signals, SimError>
 where
-    P: Plant,
+    P: Dynamics,
     C: Controller<f64>,
     R: ReferenceSignal,
     D: Disturbance,
@@ -310,9 +307,8 @@ where
         .controller
         .step(t, &b.x_meas, reference, &mut b.z, &mut b.rate, ts)?;
     let u = cl.actuator.output(control.mu);
-    let f = cl.plant.drift(t, &b.x);
-    let d = cl.disturbance.value(t, &b.x);
-    check_terms(t, [("f", f), ("d", d), ("u", u)])?;
+    let (f, d) = plant_terms(cl, t, &b.x)?;
+    check_terms(t, [("u", u)])?;
     // The recorded error is the true one; the controller's own lives on in nu and s1.
     control.error.e = b.x[0] - reference.yd;
     Ok(Signals {
@@ -322,8 +318,27 @@ where
         u,
         f,
         d,
-        fbar: f + d + u - cl.controller.slope() * control.mu,
+        fbar: f.map(|f| f + d + u - cl.controller.slope() * control.mu),
     })
+}
+
+/// $f$ (where the plant knows it) and $d$ at $(t, \xi)$, refusing a non-finite one by name.
+fn plant_terms<P, C, R, D>(
+    cl: &ClosedLoop<P, C, R, D>,
+    t: f64,
+    x: &[f64],
+) -> Result<(Option<f64>, f64), SimError>
+where
+    P: Dynamics,
+    D: Disturbance,
+{
+    let f = cl.plant.known_drift(t, x);
+    let d = cl.disturbance.value(t, x);
+    if let Some(f) = f {
+        check_terms(t, [("f", f)])?;
+    }
+    check_terms(t, [("d", d)])?;
+    Ok((f, d))
 }
 
 /// One recorded row: [`column_names`]'s layout with the true state and the law's first `terms`
@@ -358,7 +373,7 @@ fn run<P, C, R, D, H>(
     bound: f64,
 ) -> Result<Run, SimError>
 where
-    P: Plant,
+    P: Dynamics,
     C: Controller<f64>,
     R: ReferenceSignal,
     D: Disturbance,
@@ -415,15 +430,21 @@ where
                     value: b.z[i],
                 });
             }
-            let mut plant = HeldPlant {
-                plant: &cl.plant,
-                disturbance: &cl.disturbance,
-                u: signals.u,
-            };
-            // The input jumped at t_k: what the integrator kept was computed with the old one.
-            hold.restart();
-            hold.advance_to(&mut plant, t_k, &mut b.x, t_next, |_, _, t, _| poll.tick(t))
-                .map_err(|e| rename_state(e, plant_name))?;
+            if cl.plant.steps_itself() {
+                // A co-simulation model: u and d(t_k) held over its own step.
+                let d = cl.disturbance.value(t_k, &b.x);
+                cl.plant.advance(t_k, schedule.ts, &mut b.x, signals.u, d)?;
+            } else {
+                let mut plant = HeldPlant {
+                    plant: &mut cl.plant,
+                    disturbance: &cl.disturbance,
+                    u: signals.u,
+                };
+                // The input jumped at t_k: what the integrator kept was computed with the old one.
+                hold.restart();
+                hold.advance_to(&mut plant, t_k, &mut b.x, t_next, |_, _, t, _| poll.tick(t))
+                    .map_err(|e| rename_state(e, plant_name))?;
+            }
             k += 1;
             sensor.measure(&b.x, &mut b.x_meas);
             signals = match sample(cl, t_next, schedule.ts, &mut b) {
@@ -454,7 +475,7 @@ fn held<P, C, R, D>(
     before: &Signals,
 ) -> Result<Signals, SimError>
 where
-    P: Plant,
+    P: Dynamics,
     C: Controller<f64>,
     R: ReferenceSignal,
     D: Disturbance,
@@ -468,9 +489,7 @@ where
     control.error.lower = lower;
     control.error.upper = upper;
     control.error.nu = (e - lower) / (upper - lower);
-    let f = cl.plant.drift(t, x);
-    let d = cl.disturbance.value(t, x);
-    check_terms(t, [("f", f), ("d", d)])?;
+    let (f, d) = plant_terms(cl, t, x)?;
     Ok(Signals {
         t,
         reference,
@@ -478,7 +497,7 @@ where
         u: before.u,
         f,
         d,
-        fbar: f + d + before.u - cl.controller.slope() * control.mu,
+        fbar: f.map(|f| f + d + before.u - cl.controller.slope() * control.mu),
     })
 }
 

@@ -4,11 +4,11 @@ use super::*;
 use crate::closed_loop::{simulate, DEFAULT_DIVERGENCE_BOUND};
 use crate::integrate::Dopri5Settings;
 use crate::paper::{PaperCase, INITIAL_STATE};
-use crate::plant::IntegratorChain;
+use crate::plant::{IntegratorChain, OneLinkManipulator};
 use crate::signal::{NoDisturbance, Sinusoid};
 use crate::test_support::max_abs_diff;
 use ppctl_core::actuator::AnyActuator;
-use ppctl_core::controller::ProposedController;
+use ppctl_core::controller::{AnyController, ProposedController};
 use proptest::prelude::*;
 
 /// RK4 at 10 steps per sample of a 1 kHz controller, 0–`t_end`, a row every 10 ms.
@@ -458,4 +458,193 @@ fn a_stop_cuts_a_sampled_run_between_its_recorded_rows() {
         }
         ref other => panic!("expected Interrupted, got {other:?}"),
     }
+}
+
+/// A constant disturbance.
+struct Constant(f64);
+
+impl Disturbance for Constant {
+    fn value(&self, _: f64, _: &[f64]) -> f64 {
+        self.0
+    }
+}
+
+/// The paper's plant as a model whose equations the loop does not see: the same ξ̇, no f.
+struct Opaque(OneLinkManipulator);
+
+impl Dynamics for Opaque {
+    fn order(&self) -> usize {
+        2
+    }
+    fn known_drift(&self, _: f64, _: &[f64]) -> Option<f64> {
+        None
+    }
+    fn derivatives(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        u: f64,
+        d: f64,
+        dx: &mut [f64],
+    ) -> Result<(), SimError> {
+        self.0.derivatives(t, x, u, d, dx)
+    }
+}
+
+/// The paper's plant as a co-simulation model: it steps itself with classical RK4 at `h`
+/// over each hold, `u` and `d` held, as a plant FMU's `doStep` does.
+struct SelfStepping {
+    plant: OneLinkManipulator,
+    h: f64,
+}
+
+impl Dynamics for SelfStepping {
+    fn order(&self) -> usize {
+        2
+    }
+    fn known_drift(&self, _: f64, _: &[f64]) -> Option<f64> {
+        None
+    }
+    fn derivatives(
+        &mut self,
+        _: f64,
+        _: &[f64],
+        _: f64,
+        _: f64,
+        _: &mut [f64],
+    ) -> Result<(), SimError> {
+        unreachable!("a self-stepping plant is never integrated")
+    }
+    fn steps_itself(&self) -> bool {
+        true
+    }
+    fn advance(&mut self, t: f64, h: f64, x: &mut [f64], u: f64, d: f64) -> Result<(), SimError> {
+        let steps = (h / self.h).round() as usize;
+        let dt = h / steps as f64;
+        let mut rhs = |t: f64, x: &[f64]| {
+            let mut dx = [0.0; 2];
+            self.plant.derivatives(t, x, u, d, &mut dx).map(|()| dx)
+        };
+        for k in 0..steps {
+            let tk = t + k as f64 * dt;
+            let k1 = rhs(tk, x)?;
+            let x2 = [x[0] + 0.5 * dt * k1[0], x[1] + 0.5 * dt * k1[1]];
+            let k2 = rhs(tk + 0.5 * dt, &x2)?;
+            let x3 = [x[0] + 0.5 * dt * k2[0], x[1] + 0.5 * dt * k2[1]];
+            let k3 = rhs(tk + 0.5 * dt, &x3)?;
+            let x4 = [x[0] + dt * k3[0], x[1] + dt * k3[1]];
+            let k4 = rhs(tk + dt, &x4)?;
+            for i in 0..2 {
+                x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        Ok(())
+    }
+}
+
+fn paper_loop<P: Dynamics>(plant: P) -> ClosedLoop<P, AnyController<f64>, Sinusoid, Constant> {
+    ClosedLoop::new(
+        plant,
+        PaperCase::Proposed.controller(),
+        Sinusoid::new(1.0, 1.0),
+        // A constant d: a co-simulation model holds d(t_k) over the step, the loop's
+        // integrator evaluates d(t) at its stages; they agree for a constant.
+        Constant(0.7),
+        PaperCase::Proposed.closed_loop().actuator,
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_plant_whose_f_is_unknown_runs_without_the_f_and_fbar_columns() {
+    let s = settings(2.0);
+    let sampled = SampledSettings::noiseless(1000.0);
+    let known = simulate_sampled(
+        &mut paper_loop(OneLinkManipulator::paper()),
+        &INITIAL_STATE,
+        &s,
+        &sampled,
+    )
+    .unwrap();
+    let opaque = simulate_sampled(
+        &mut paper_loop(Opaque(OneLinkManipulator::paper())),
+        &INITIAL_STATE,
+        &s,
+        &sampled,
+    )
+    .unwrap();
+    assert!(opaque.is_complete(), "{:?}", opaque.outcome);
+    let names = opaque.trajectory.names();
+    assert!(!names.iter().any(|c| c == "f" || c == "fbar"), "{names:?}");
+    // Every other column is the same, bit for bit.
+    for c in names {
+        assert_eq!(
+            opaque.trajectory.column(c),
+            known.trajectory.column(c),
+            "{c}"
+        );
+    }
+    assert_eq!(names.len() + 2, known.trajectory.names().len());
+    // Continuous too.
+    let cont = simulate(
+        &mut paper_loop(Opaque(OneLinkManipulator::paper())),
+        &INITIAL_STATE,
+        &s,
+    )
+    .unwrap();
+    let cont_known = simulate(
+        &mut paper_loop(OneLinkManipulator::paper()),
+        &INITIAL_STATE,
+        &s,
+    )
+    .unwrap();
+    assert_eq!(
+        cont.trajectory.column("x1"),
+        cont_known.trajectory.column("x1")
+    );
+    assert!(cont.trajectory.column("fbar").is_none());
+}
+
+#[test]
+fn a_self_stepping_plant_equals_the_sampled_loop_integrating_it_with_the_same_steps() {
+    // The loop's RK4 at dt = 1e-4 under a 1 kHz hold against a model stepping itself with RK4
+    // at h = 1e-4 over each 1 ms: the same arithmetic in a different order of calls.
+    let s = settings(3.0);
+    let sampled = SampledSettings::noiseless(1000.0);
+    let integrated = simulate_sampled(
+        &mut paper_loop(Opaque(OneLinkManipulator::paper())),
+        &INITIAL_STATE,
+        &s,
+        &sampled,
+    )
+    .unwrap();
+    let stepped = simulate_sampled(
+        &mut paper_loop(SelfStepping {
+            plant: OneLinkManipulator::paper(),
+            h: 1e-4,
+        }),
+        &INITIAL_STATE,
+        &s,
+        &sampled,
+    )
+    .unwrap();
+    assert!(stepped.is_complete(), "{:?}", stepped.outcome);
+    for c in ["x1", "x2", "mu", "u", "e"] {
+        let diff = max_abs_diff(
+            stepped.trajectory.column(c).unwrap(),
+            integrated.trajectory.column(c).unwrap(),
+        );
+        assert!(diff < 1e-9, "{c}: {diff:e}");
+    }
+    // In the continuous loop it is refused: it has no derivatives to integrate.
+    let err = simulate(
+        &mut paper_loop(SelfStepping {
+            plant: OneLinkManipulator::paper(),
+            h: 1e-4,
+        }),
+        &INITIAL_STATE,
+        &s,
+    )
+    .unwrap_err();
+    assert!(matches!(err, SimError::NeedsSampling), "{err}");
 }

@@ -110,13 +110,13 @@ pub async fn keys(
             Some("scenario"),
         )
     })?;
-    let (tree, origin) = scenario_tree(&state, &name)?;
     let set: Map<String, Value> = match q.set.as_deref() {
         None | Some("") => Map::new(),
         Some(text) => serde_json::from_str(text)
             .map_err(|e| ApiError::bad(format!("`set` is not a JSON object: {e}"), Some("set")))?,
     };
     let sets = set_strings(&set)?;
+    let (tree, origin) = scenario_tree(&state, &name, &sets)?;
     let scenario =
         Scenario::from_tree_with_sets(tree, &origin, &sets).map_err(|e| scenario_error(&e))?;
     let rows = ppctl_lab::scenario::keys::of_scenario(&scenario.resolved_tree());
@@ -175,12 +175,51 @@ fn request(body: &[u8]) -> Result<Request, ApiError> {
     })
 }
 
-/// A scenario by name, or given as TOML text: its tree and origin.
-fn scenario_tree(state: &State, scenario: &str) -> Result<(toml::Table, String), ApiError> {
+/// A scenario by name, or given as TOML text: its tree and origin. `sets` are the request's
+/// overrides, looked at for one thing only: no request makes the server load a binary. A
+/// plant FMU comes from a scenario given on the command line, at the path its file names; a
+/// scenario sent as text that names an FMU, and a `set` that makes a plant an FMU or moves its
+/// path, are refused.
+fn scenario_tree(
+    state: &State,
+    scenario: &str,
+    sets: &[String],
+) -> Result<(toml::Table, String), ApiError> {
+    let (tree, origin, sent) = scenario_text_tree(state, scenario)?;
+    let mut after = tree.clone();
+    // A bad set is reported where the scenario is read; here only its effect on the plant counts.
+    let _ = ppctl_lab::scenario::apply_sets(&mut after, sets);
+    let fmu = |t: &toml::Table| {
+        let plant = t.get("plant")?.as_table()?;
+        (plant.get("kind")?.as_str()? == "fmu").then(|| plant.get("path").cloned())
+    };
+    match (fmu(&tree), fmu(&after)) {
+        (_, None) => {}
+        (Some(before), Some(now)) if !sent && before == now => {}
+        _ => {
+            return Err(ApiError::bad(
+                "a plant FMU comes only from a scenario given on the command line \
+                 (`ppctl serve SCENARIO.toml`), at the path its file names: the page cannot \
+                 make the server load a binary"
+                    .to_string(),
+                Some("plant.kind"),
+            ))
+        }
+    }
+    Ok((tree, origin))
+}
+
+/// The scenario's tree, its origin, and whether it was sent as text (not from the catalogue).
+fn scenario_text_tree(
+    state: &State,
+    scenario: &str,
+) -> Result<(toml::Table, String, bool), ApiError> {
+    let mut sent = false;
     let (text, origin) = match state.catalogue.text(scenario) {
         Some(Ok(found)) => found,
         Some(Err(e)) => return Err(ApiError::bad(e, Some("scenario"))),
         None if scenario.contains('\n') || scenario.contains('=') => {
+            sent = true;
             (scenario.to_string(), "(scenario sent)".to_string())
         }
         None => {
@@ -199,8 +238,15 @@ fn scenario_tree(state: &State, scenario: &str) -> Result<(toml::Table, String),
             ));
         }
     };
-    let tree = parse_tree(&text, &origin).map_err(|e| scenario_error(&e))?;
-    Ok((tree, origin))
+    let mut tree = parse_tree(&text, &origin).map_err(|e| scenario_error(&e))?;
+    if !sent {
+        // A file of the catalogue: its FMU path starts at its folder, as on the command line.
+        let dir = std::path::Path::new(&origin)
+            .parent()
+            .unwrap_or(std::path::Path::new(""));
+        ppctl_lab::scenario::anchor_paths(&mut tree, dir);
+    }
+    Ok((tree, origin, sent))
 }
 
 /// `set` as `--set` strings: each value written as TOML.
@@ -320,8 +366,8 @@ async fn blocking<T: Send + 'static>(
 
 pub async fn run(Shared(state): Shared<Arc<State>>, body: Result<Bytes, BytesRejection>) -> Answer {
     let req = request(&body.map_err(error::body)?)?;
-    let (tree, origin) = scenario_tree(&state, &req.scenario)?;
     let sets = set_strings(&req.set)?;
+    let (tree, origin) = scenario_tree(&state, &req.scenario, &sets)?;
     req.only_for("/api/run")?;
     let scenario =
         Scenario::from_tree_with_sets(tree, &origin, &sets).map_err(|e| scenario_error(&e))?;
@@ -393,8 +439,8 @@ pub async fn compare(
 ) -> Answer {
     let req = request(&body.map_err(error::body)?)?;
     req.only_for("/api/compare")?;
-    let (tree, origin) = scenario_tree(&state, &req.scenario)?;
     let sets = set_strings(&req.set)?;
+    let (tree, origin) = scenario_tree(&state, &req.scenario, &sets)?;
     let comparison = Comparison::from_tree(tree, &origin, req.controllers.as_deref(), &sets)
         .map_err(|e| scenario_error(&e))?;
     let scenarios = comparison.scenarios().map_err(|e| scenario_error(&e))?;
@@ -454,8 +500,8 @@ pub async fn tune(
 ) -> Answer {
     let req = request(&body.map_err(error::body)?)?;
     req.only_for("/api/tune")?;
-    let (tree, origin) = scenario_tree(&state, &req.scenario)?;
     let sets = set_strings(&req.set)?;
+    let (tree, origin) = scenario_tree(&state, &req.scenario, &sets)?;
     let budget = budget(req.budget.as_ref())?;
     let scenario = Scenario::from_tree_with_sets(tree.clone(), &origin, &sets)
         .map_err(|e| scenario_error(&e))?;

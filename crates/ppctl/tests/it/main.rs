@@ -11,6 +11,9 @@ mod cli;
 mod common;
 mod compare;
 mod export;
+mod fmu_plant;
+#[path = "../../../ppctl-fmi-import/tests/fmus/make.rs"]
+mod fmu_make;
 mod serve;
 mod study;
 mod tune;

@@ -799,3 +799,42 @@ fn only_its_own_page_may_drive_it_and_every_answer_is_json() {
         assert!(answer["error"].as_str().unwrap().contains(says), "{text}");
     }
 }
+
+#[test]
+fn no_request_makes_the_server_load_a_binary() {
+    let dir = temp_dir("serve", "fmu");
+    crate::fmu_make::duffing_fmu(&dir.join("models"), "duffing", "both");
+    let plant = "[plant]\nkind = \"fmu\"\npath = \"models/duffing.fmu\"\ninput = \"u\"\n\
+                 disturbance_input = \"d\"\nstates = [\"x1\", \"x2\"]\n\
+                 [reference]\nyd = \"sin(t)\"\n[controller]\nkind = \"proposed\"\n\
+                 [controller.funnel]\nlower0 = -1.5\nupper0 = 1.5\n\
+                 lower_inf = -0.05\nupper_inf = 0.05\npaper_ordering = false\n"
+        .to_string();
+    let file = dir.join("plant.toml");
+    std::fs::write(&file, &plant).unwrap();
+    let server = Server::start(&[
+        file.to_str().unwrap(),
+        scenarios().join("paper-proposed.toml").to_str().unwrap(),
+    ]);
+    let fmu = dir.join("models/duffing.fmu").display().to_string();
+    let refused = [
+        // Scenario text sent with an FMU in it.
+        serde_json::json!({"scenario": plant.replace("models/duffing.fmu", &fmu)}),
+        // A shipped scenario's plant made an FMU by `set`.
+        serde_json::json!({"scenario": "paper-proposed", "set": {
+            "plant.kind": "fmu", "plant.path": fmu, "plant.input": "u",
+            "plant.states": ["x1", "x2"]}}),
+        // The command line's FMU scenario with its path moved.
+        serde_json::json!({"scenario": "plant", "set": {"plant.path": "/tmp/elsewhere.fmu"}}),
+    ];
+    for body in refused {
+        let (status, answer) = server.post("/api/run", &body);
+        assert_eq!(status, 400, "{body}: {answer}");
+        assert!(
+            answer
+                .to_string()
+                .contains("cannot make the server load a binary"),
+            "{answer}"
+        );
+    }
+}
