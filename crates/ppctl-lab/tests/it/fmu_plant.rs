@@ -193,7 +193,10 @@ fn each_name_is_checked_against_the_model_description() {
         .err()
         .unwrap()
         .to_string();
-    assert!(err.contains("plant.path") && err.contains("/nonexistent/x.fmu"), "{err}");
+    assert!(
+        err.contains("plant.path") && err.contains("/nonexistent/x.fmu"),
+        "{err}"
+    );
     // Model exchange: `states` must be the FMU's continuous states.
     let fmu_me = duffing_fmu(&folder("me-only"), "duffing", "model-exchange");
     let text = fmu_scenario(&fmu_me, "", "0")

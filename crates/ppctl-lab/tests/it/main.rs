@@ -6,9 +6,9 @@
 
 mod alloc;
 mod baseline_defaults;
-mod fmu_plant;
 #[path = "../../../ppctl-fmi-import/tests/fmus/make.rs"]
 mod fmu_make;
+mod fmu_plant;
 mod fuzz;
 #[path = "../../../ppctl-sim/tests/it/fuzz_support.rs"]
 mod fuzz_support;

@@ -122,7 +122,10 @@ fn compare_study_tune_and_certify_run_on_an_fmu_plant() {
         s(&cmp),
     ]);
     let table = std::fs::read_to_string(cmp.join("comparison.csv")).unwrap();
-    assert!(table.contains("proposed") && table.contains("pid"), "{table}");
+    assert!(
+        table.contains("proposed") && table.contains("pid"),
+        "{table}"
+    );
     let study = dir.join("study.toml");
     std::fs::write(
         &study,

@@ -11,9 +11,9 @@ mod cli;
 mod common;
 mod compare;
 mod export;
-mod fmu_plant;
 #[path = "../../../ppctl-fmi-import/tests/fmus/make.rs"]
 mod fmu_make;
+mod fmu_plant;
 mod serve;
 mod study;
 mod tune;
