@@ -148,24 +148,91 @@ fn push_csv_field(out: &mut String, s: &str) {
 /// `x` as a file writes it: Rust's shortest round-trip form (parsing the text gives the same
 /// bits back), in exponent form (`5.6e84`) from $10^{16}$ up, where the plain form would
 /// spell out every digit of the integer part. Smaller numbers keep the plain form, so files
-/// written before are written the same.
+/// written before are written the same. A writer of many numbers keeps a [`NumberText`].
 pub fn number(x: f64) -> impl std::fmt::Display {
     struct Number(f64);
     impl std::fmt::Display for Number {
         fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-            if self.0.is_finite() && self.0.abs() >= 1e16 {
-                write!(f, "{:e}", self.0)
-            } else {
-                write!(f, "{}", self.0)
-            }
+            f.write_str(NumberText::new().format(self.0))
         }
     }
     Number(x)
 }
 
+/// Where [`number`]'s text is made, for a writer of many numbers (a table, a trajectory).
+/// Zero and the numbers from $10^{-5}$ up to $10^{16}$, a trajectory's values but a few, are
+/// written by zmij (the formatter serde_json uses: Rust's shortest digits by a quicker
+/// algorithm, Schubfach's), less the `.0` it puts after a whole number. The rest are written
+/// by Rust itself: zmij would give them an exponent (`1e-7`, `1e+16`), and a number halfway
+/// between two shortest forms its even one ([`may_tie`]).
+#[derive(Default)]
+pub struct NumberText {
+    zmij: zmij::Buffer,
+    by_std: String,
+}
+
+impl NumberText {
+    /// An empty one; it allocates only for a number that Rust itself writes.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// [`number`]`(x)`, valid until the next call.
+    #[inline]
+    pub fn format(&mut self, x: f64) -> &str {
+        if (x == 0.0 || (1e-5..1e16).contains(&x.abs())) && !may_tie(x) {
+            let text = self.zmij.format_finite(x);
+            text.strip_suffix(".0").unwrap_or(text)
+        } else {
+            self.by_std.clear();
+            let _ = write_number_by_std(&mut self.by_std, x); // a String takes any text
+            &self.by_std
+        }
+    }
+}
+
+/// [`number`]'s rule by Rust's own formatting: `{}`, and `{:e}` for a finite number from
+/// $10^{16}$ up. `NaN`, `inf` and `-inf` are `{}`'s.
+fn write_number_by_std(out: &mut impl std::fmt::Write, x: f64) -> std::fmt::Result {
+    if x.is_finite() && x.abs() >= 1e16 {
+        write!(out, "{x:e}")
+    } else {
+        write!(out, "{x}")
+    }
+}
+
+/// Whether `x` (finite) may lie exactly halfway between two shortest decimal forms, where
+/// zmij takes the one with the even last digit and Rust's `{}` the one further from zero
+/// (`1639638401524398.25`: zmij `…398.2`, Rust `…398.3`). A tie needs the exact value of
+/// $x$ to be $D \cdot 10^q$ with $D$ ending in 5 and at most 18 digits, one more than the
+/// shortest form has at most. With $x = m\,2^e$, $m$ odd, that is: for $e < 0$,
+/// $D = m\,5^{-e} < 10^{18}$; for $e > 0$, $D = m / 5^e$ ending in 5, so $5^{e+1}$ divides
+/// $m$; for $e = 0$ never ($x$ is an integer below $2^{53}$ and is its own shortest form).
+/// Most values of a trajectory fail the test at its first comparison, $e > -26$.
+#[inline]
+fn may_tie(x: f64) -> bool {
+    let bits = x.to_bits();
+    // With the implicit bit set whatever the exponent: a subnormal or zero gets a wrong m but
+    // an e below -1000, which no tie has.
+    let significand = (bits & ((1 << 52) - 1)) | (1 << 52);
+    let zeros = significand.trailing_zeros();
+    let (m, e) = (
+        significand >> zeros,
+        ((bits >> 52) & 0x7ff) as i32 - 1075 + zeros as i32,
+    );
+    match e {
+        // 5^26 > 10^18 already
+        ..0 => e > -26 && u128::from(m) * 5u128.pow(e.unsigned_abs()) < 10u128.pow(18),
+        0 => false,
+        // 5^23 > 2^53 > m
+        _ => e < 22 && m % 5u64.pow(e as u32 + 1) == 0,
+    }
+}
+
 /// The table as CSV text (see the module doc for the format).
 pub fn csv_text(t: &Table) -> String {
     let mut s = String::with_capacity((t.len() + 1) * t.names.len() * 12);
+    let mut numbers = NumberText::new();
     for (j, name) in t.names.iter().enumerate() {
         if j > 0 {
             s.push(',');
@@ -181,7 +248,7 @@ pub fn csv_text(t: &Table) -> String {
             match c {
                 Column::F64(v) => {
                     if let Some(x) = v[i] {
-                        let _ = write!(s, "{}", number(x));
+                        s.push_str(numbers.format(x));
                     }
                 }
                 Column::U64(v) => {
@@ -207,5 +274,82 @@ mod tests {
         assert_eq!(csv_text(&t), "v\n5.6e84\n0.1\n\n9999999999999998\n");
         assert_eq!(number(-1.373e91).to_string(), "-1.373e91");
         assert_eq!("5.6e84".parse::<f64>().unwrap(), 5.6e84);
+    }
+
+    /// The rule `number` followed before it wrote through zmij.
+    fn old_rule(x: f64) -> String {
+        let mut s = String::new();
+        write_number_by_std(&mut s, x).unwrap();
+        s
+    }
+
+    #[test]
+    fn numbers_are_written_as_before_on_tricky_values() {
+        let tie = 6558553606097593.0 / 4.0; // 1639638401524398.25, exactly
+        let tricky = [
+            0.0,
+            -0.0,
+            1.0,
+            -3.0,
+            123.0,
+            1e15,
+            9999999999999998.0,
+            1e16,
+            -1e16,
+            1e21,
+            1.5e300,
+            f64::MAX,
+            f64::MIN,
+            0.1 + 0.2,
+            0.1,
+            -0.000015,
+            1e-5,
+            f64::from_bits(1e-5f64.to_bits() - 1),
+            f64::from_bits(1e-5f64.to_bits() + 1),
+            9.999999999999999e-6,
+            1e-7,
+            -1.373e-91,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 3.0, // subnormal
+            -5e-324,                 // the smallest subnormal
+            f64::EPSILON,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            // halfway between two shortest forms: Rust rounds away from zero, zmij to even
+            tie,
+            -tie,
+            8388608.0 + 1.0 / 1024.0,
+            0.5,
+            4.75,
+        ];
+        for x in tricky {
+            assert_eq!(number(x).to_string(), old_rule(x), "{x:e}");
+        }
+        assert_eq!(number(-0.0).to_string(), "-0");
+        assert_eq!(number(1e21).to_string(), "1e21");
+        assert_eq!(number(5e-324).to_string().len(), 326);
+        assert_eq!(number(tie).to_string(), "1639638401524398.3");
+        assert!(may_tie(tie) && may_tie(0.5) && may_tie(1.5e17));
+        assert!(!may_tie(0.1) && !may_tie(4.99) && !may_tie(5.0) && !may_tie(1e-7));
+        assert!(!may_tie(0.0) && !may_tie(-0.0) && !may_tie(5e-324) && !may_tie(f64::MAX));
+    }
+
+    #[test]
+    fn numbers_are_written_as_before_on_any_bits() {
+        // A fixed xorshift sequence of bit patterns, each taken as it is (every exponent and
+        // sign, subnormals, NaNs with payloads) and with its binary exponent moved into
+        // [-40, 59], where a trajectory's values lie and the plain and exponent forms meet.
+        let mut bits = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut numbers = NumberText::new();
+        for _ in 0..100_000 {
+            bits ^= bits << 13;
+            bits ^= bits >> 7;
+            bits ^= bits << 17;
+            let near = (bits & 0x800f_ffff_ffff_ffff) | ((1023 - 40 + (bits >> 52) % 100) << 52);
+            for x in [f64::from_bits(bits), f64::from_bits(near)] {
+                assert_eq!(numbers.format(x), old_rule(x), "bits {:#018x}", x.to_bits());
+            }
+        }
     }
 }

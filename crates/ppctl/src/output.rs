@@ -2,9 +2,10 @@
 //! complete, so a crash never leaves a file that looks finished.
 
 use anyhow::{Context, Result};
-use ppctl_lab::table::number;
+use ppctl_lab::table::NumberText;
 use ppctl_sim::record::Trajectory;
-use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -69,27 +70,46 @@ pub fn check_writable(dir: &Path, names: &[&str]) -> Result<()> {
     Ok(())
 }
 
-/// The trajectory as CSV: a header row of column names, then one row per sample. Numbers are
-/// written by [`number`](ppctl_lab::table::number), so the file is byte-identical run to run.
-pub fn trajectory_csv(tr: &Trajectory) -> String {
-    let mut s = String::with_capacity(tr.len() * tr.names().len() * 12);
-    s.push_str(&tr.names().join(","));
-    s.push('\n');
+/// Writes `tr` as CSV to `path` atomically (see [`write_atomic_with`]), row by row through
+/// one buffer, so the file's text is never held whole.
+pub fn write_trajectory_csv(path: &Path, tr: &Trajectory) -> Result<()> {
+    write_atomic_with(path, |tmp| {
+        let mut w = BufWriter::new(File::create(tmp)?);
+        trajectory_csv(tr, &mut w)?;
+        w.flush()?;
+        Ok(())
+    })
+}
+
+/// The trajectory as CSV into `w`: a header row of column names, then one row per sample.
+/// Numbers are written as [`number`](ppctl_lab::table::number) writes them, so the file is
+/// byte-identical run to run.
+pub fn trajectory_csv(tr: &Trajectory, w: &mut impl Write) -> std::io::Result<()> {
+    w.write_all(tr.names().join(",").as_bytes())?;
+    w.write_all(b"\n")?;
+    let mut numbers = NumberText::new();
     for i in 0..tr.len() {
         for (j, v) in tr.row(i).enumerate() {
             if j > 0 {
-                s.push(',');
+                w.write_all(b",")?;
             }
-            let _ = write!(s, "{}", number(v));
+            w.write_all(numbers.format(v).as_bytes())?;
         }
-        s.push('\n');
+        w.write_all(b"\n")?;
     }
-    s
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use ppctl_lab::table::number;
+
+    fn csv(tr: &Trajectory) -> String {
+        let mut bytes = Vec::new();
+        trajectory_csv(tr, &mut bytes).unwrap();
+        String::from_utf8(bytes).unwrap()
+    }
 
     fn temp_dir(tag: &str) -> PathBuf {
         let d = std::env::temp_dir().join(format!("ppctl-output-{tag}-{}", std::process::id()));
@@ -160,7 +180,7 @@ mod tests {
         let mut tr = Trajectory::new(["t", "e"]);
         tr.push(&[0.0, 5.0]);
         tr.push(&[0.01, 4.99]);
-        assert_eq!(trajectory_csv(&tr), "t,e\n0,5\n0.01,4.99\n");
+        assert_eq!(csv(&tr), "t,e\n0,5\n0.01,4.99\n");
     }
 
     #[test]
@@ -178,7 +198,7 @@ mod tests {
         for &x in &xs {
             tr.push(&[0.0, x]);
         }
-        let text = trajectory_csv(&tr);
+        let text = csv(&tr);
         let cells: Vec<&str> = text.lines().skip(1).map(|l| &l[2..]).collect();
         assert_eq!(
             cells,
@@ -204,8 +224,21 @@ mod tests {
     }
 
     #[test]
+    fn the_trajectory_file_is_written_whole_and_atomically() {
+        let d = temp_dir("trajectory");
+        let p = d.join("trajectory.csv");
+        let mut tr = Trajectory::new(["t", "e"]);
+        for i in 0..5000 {
+            tr.push(&[f64::from(i) * 0.01, 1.0 / (1.0 + f64::from(i))]);
+        }
+        write_trajectory_csv(&p, &tr).unwrap();
+        assert_eq!(std::fs::read_to_string(&p).unwrap(), csv(&tr));
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
+    }
+
+    #[test]
     fn json_writes_large_numbers_with_an_exponent_too() {
-        // serde_json (ryu) switches to exponent form itself, and reads it back exactly.
+        // serde_json (zmij) switches to exponent form itself, and reads it back exactly.
         let text = serde_json::to_string(&[5.6e84, 1e16, 0.1]).unwrap();
         assert_eq!(text, "[5.6e+84,1e+16,0.1]");
         let back: Vec<f64> = serde_json::from_str(&text).unwrap();

@@ -2,7 +2,7 @@
 //! and the overview plot.
 
 use crate::figures;
-use crate::output::{create_dir, trajectory_csv, write_atomic};
+use crate::output::{create_dir, write_atomic, write_trajectory_csv};
 use anyhow::{Context, Result};
 use serde::Serialize;
 use std::path::Path;
@@ -91,10 +91,7 @@ pub fn write(
 ) -> Result<()> {
     create_dir(dir)?;
     remove_stale(dir, "metrics.json")?;
-    write_atomic(
-        &dir.join("trajectory.csv"),
-        trajectory_csv(&o.run.trajectory).as_bytes(),
-    )?;
+    write_trajectory_csv(&dir.join("trajectory.csv"), &o.run.trajectory)?;
     if plots && o.run.trajectory.len() >= 2 {
         let r = &o.report;
         let end = r

@@ -180,10 +180,7 @@ pub(super) fn keep_worst(study: &Study, records: &[RunRecord], k: usize, out: &P
             .with_context(|| format!("run {} could not start again", r.run))?;
         let dir = out.join("worst").join(format!("run-{}", r.run));
         create_dir(&dir)?;
-        write_atomic(
-            &dir.join("trajectory.csv"),
-            crate::output::trajectory_csv(&run.trajectory).as_bytes(),
-        )?;
+        crate::output::write_trajectory_csv(&dir.join("trajectory.csv"), &run.trajectory)?;
     }
     Ok(())
 }
