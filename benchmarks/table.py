@@ -12,6 +12,8 @@ benchmarks/), it runs the ppctl binary three times:
 
 and writes the tables between `<!-- benchmark:begin -->` and `<!-- benchmark:end -->` of
 docs/benchmark.md. Standard library only. The binary is $PPCTL_BIN, else target/release/ppctl.
+A plant given as an FMU (`[plant] kind = "fmu"`) needs its FMU built: when one is asked for, the
+script first runs benchmarks/fmu/build.py, which needs a C compiler.
 
     python3 benchmarks/table.py                 # every plant, budget 200
     python3 benchmarks/table.py --only two-mass,dc-motor --budget 40 --doc /tmp/b.md
@@ -33,6 +35,8 @@ REPO = Path(__file__).resolve().parent.parent
 PLANTS = REPO / "benchmarks" / "plants"
 # Plants kept elsewhere in benchmarks/ (their path is referenced from other docs and tests).
 EXTRA = [REPO / "benchmarks" / "flexible-joint.toml"]
+# Builds the FMUs the plants given as FMUs name (benchmarks/fmu/FlexibleJoint.fmu).
+BUILD_FMU = REPO / "benchmarks" / "fmu" / "build.py"
 KINDS = ["proposed", "qiu", "ppc-lc", "funnel", "adrc", "smc", "sta", "pid"]
 BEGIN, END = "<!-- benchmark:begin -->", "<!-- benchmark:end -->"
 # The objective both searches minimise: ppctl tune's default for a scenario (docs/tuning.md).
@@ -103,11 +107,13 @@ def plant(path):
     else:
         gain = "1, none"
     funnel = doc["controller"].get("funnel", {})
+    # An FMU's order is the number of its variables the controller measures.
+    order = doc["plant"]["order"] if "order" in doc["plant"] else len(doc["plant"]["states"])
     return {
         "path": path,
         "name": path.stem,
         "doc": doc,
-        "order": doc["plant"]["order"],
+        "order": order,
         "description": doc.get("description", ""),
         "gain": gain,
         "funnel": f"({funnel.get('lower0')}, {funnel.get('upper0')}) → "
@@ -154,6 +160,16 @@ def measure(p, ppctl, work, budget):
         "times": times,
         "copied": scenario != p["path"],
     }
+
+
+def build_fmus(plants):
+    """Builds the FMU before any plant that names one runs, so that it is the source's."""
+    if not any(p["doc"]["plant"].get("kind") == "fmu" for p in plants):
+        return
+    done = subprocess.run([sys.executable, str(BUILD_FMU)], capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.exit(f"{BUILD_FMU}: exit {done.returncode}\n{done.stderr}")
+    print(f"built {done.stdout.strip()}", flush=True)
 
 
 def row(cells):
@@ -333,6 +349,7 @@ def main():
         if unknown:
             sys.exit(f"--only: no plant {', '.join(unknown)}")
         plants = [p for p in plants if p["name"] in names]
+    build_fmus(plants)
     built = version(ppctl)
     start = time.monotonic()
     results = {}
