@@ -136,7 +136,10 @@ pub(crate) fn scenario_tree(
                     },
                 )
             })?;
-            let tree = parse_tree(&text, &origin).map_err(|e| scenario_error(py, &e))?;
+            let mut tree = parse_tree(&text, &origin).map_err(|e| scenario_error(py, &e))?;
+            // A plant FMU's relative path starts at the file's folder, as on the command line.
+            let dir = path.parent().unwrap_or(std::path::Path::new(""));
+            ppctl_lab::scenario::anchor_paths(&mut tree, dir);
             Ok((tree, origin))
         }
         "text" => {

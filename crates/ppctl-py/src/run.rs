@@ -112,5 +112,18 @@ fn resolve(
     let (tree, origin) = scenario_tree(py, kind, source)?;
     let mut sets = set_strings(py, set)?;
     sets.extend(set_strings(py, extra)?);
-    Scenario::from_tree_with_sets(tree, &origin, &sets).map_err(|e| scenario_error(py, &e))
+    let scenario =
+        Scenario::from_tree_with_sets(tree, &origin, &sets).map_err(|e| scenario_error(py, &e))?;
+    // What `ppctl run` prints as a warning is a Python warning here (a UserWarning, which the
+    // caller filters as any other).
+    for w in scenario.warnings() {
+        let message = std::ffi::CString::new(w).unwrap_or_default();
+        PyErr::warn(
+            py,
+            &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+            &message,
+            1,
+        )?;
+    }
+    Ok(scenario)
 }

@@ -176,3 +176,10 @@ def test_check_and_to_toml(paper):
     assert tree["simulation"]["integrator"] == "rk4"
     text = ppctl.to_toml(paper)
     assert tomllib.loads(text) == ppctl.check(paper)
+
+
+def test_a_scenario_warning_is_a_python_warning():
+    # tau = 50 at 200 Hz: tau·Ts = 0.25 > 0.2, as `ppctl check` warns.
+    path = str(REPO / "scenarios" / "third-order-sampled.toml")
+    with pytest.warns(UserWarning, match="forward-Euler discretisation is marginal"):
+        ppctl.check(path, set=["sampled.rate=200"])

@@ -1,6 +1,6 @@
 //! Speed of a user expression's evaluation against the same formula written in Rust.
 //!
-//! `cargo bench -p ppctl-sim --bench expr`
+//! `cargo bench -p ppctl-sim --features bench --bench expr`
 //!
 //! - `expr eval`: [`Expr::eval`] of the drift `-2*x2 - 10*sin(x1)` of the paper's manipulator;
 //! - `native`: the same drift as a Rust expression, the floor an interpreter is measured by;

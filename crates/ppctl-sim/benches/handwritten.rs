@@ -1,7 +1,7 @@
 //! What the general code costs over a loop hand-specialised to one case: the paper's
 //! `proposed` case (Section 4, $t_s = 15$), RK4 at $dt = 10^{-4}$ over 0–30 s.
 //!
-//! `cargo bench -p ppctl-sim --bench handwritten`
+//! `cargo bench -p ppctl-sim --features bench --bench handwritten`
 //!
 //! The hand loop is fused into one function: $n = 2$, 11 paired rules, the paper's numbers as
 //! constants, no traits, no checks, no recording, and what depends on $t$ alone (reference,
@@ -293,7 +293,8 @@ fn main() {
         _ => {}
     }
     check_same_result();
-    // `cargo bench` passes --bench; `cargo test --benches` runs only the check and one pass.
+    // `cargo bench` passes --bench; `cargo test --features bench --benches` runs only the check
+    // and one pass.
     if std::env::args().any(|a| a == "--bench") {
         // 30 rounds by default: on a shared machine the fastest of fewer runs still varies by
         // ±10% from one invocation to the next. `PPCTL_BENCH_ROUNDS=N` for another count.

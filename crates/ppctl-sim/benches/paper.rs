@@ -1,6 +1,6 @@
 //! Speed of one control-law evaluation and of the paper's `proposed` case.
 //!
-//! `cargo bench -p ppctl-sim --bench paper`
+//! `cargo bench -p ppctl-sim --features bench --bench paper`
 //!
 //! - `proposed control law: mu and z'`: [`Controller::control`], $\mu$ and $\dot z$ given the
 //!   state, $\xi_d$, $\dot\xi_d$ ($n = 2$, 11 rules), after $t_s$ and mid-funnel ($t = 5$);
