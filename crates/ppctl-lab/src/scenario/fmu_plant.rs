@@ -27,28 +27,33 @@ use ppctl_sim::SimError;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex, Weak};
 
-/// The FMUs this process has opened, by path: each is unzipped and loaded once, and every run
-/// makes its own instance of it.
-static OPENED: Mutex<BTreeMap<PathBuf, Fmu>> = Mutex::new(BTreeMap::new());
+/// The FMUs open in this process, by path: runs that overlap (a study's, a tuning's) share one
+/// unzipped, loaded FMU and make an instance each. Held weakly: when the last run that uses an
+/// FMU ends, it is unloaded and its temporary folder removed (a static that owned it would
+/// leave the folder behind at exit).
+static OPENED: Mutex<BTreeMap<PathBuf, Weak<Fmu>>> = Mutex::new(BTreeMap::new());
 
-/// The FMU at `path`, opened on first use; the refusal as its message.
-pub fn open(path: &Path) -> Result<Fmu, String> {
+/// The FMU at `path`, opened unless a run holds it open already; the refusal as its message.
+pub fn open(path: &Path) -> Result<Arc<Fmu>, String> {
     let mut opened = OPENED
         .lock()
         .unwrap_or_else(|poisoned| poisoned.into_inner());
-    if let Some(fmu) = opened.get(path) {
-        return Ok(fmu.clone());
+    if let Some(fmu) = opened.get(path).and_then(Weak::upgrade) {
+        return Ok(fmu);
     }
-    let fmu = Fmu::open(path).map_err(|e| e.to_string())?;
-    opened.insert(path.to_path_buf(), fmu.clone());
+    let fmu = Arc::new(Fmu::open(path).map_err(|e| e.to_string())?);
+    opened.insert(path.to_path_buf(), Arc::downgrade(&fmu));
     Ok(fmu)
 }
 
 /// One run's instance of a plant FMU.
 pub struct FmuPlant {
+    /// Dropped before `_fmu` (fields drop in order).
     instance: Instance,
+    /// Keeps the FMU open for as long as this run lasts ([`open`]).
+    _fmu: Arc<Fmu>,
     /// Value references of `states`, in the order of $\xi$.
     states: Vec<u32>,
     input: u32,
@@ -235,6 +240,7 @@ impl FmuPlant {
         let nx = position.len();
         Ok(Self {
             instance,
+            _fmu: fmu,
             states,
             input,
             disturbance,

@@ -200,3 +200,19 @@ fn the_controller_of_an_fmu_plant_exports_without_the_plant() {
     );
     assert!(carried.contains("initial_state = [1.0, 0.0]"), "{carried}");
 }
+
+#[test]
+fn a_run_leaves_no_unzipped_fmu_behind() {
+    let (dir, file) = setup("leftover", "both", false);
+    // The FMU is unzipped into the temporary folder of the process: a private one here.
+    let tmp = dir.join("tmp");
+    std::fs::create_dir_all(&tmp).unwrap();
+    let out = crate::common::ppctl_command()
+        .args(["run", s(&file), "--out", s(&dir.join("o"))])
+        .env("TMPDIR", &tmp)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out));
+    let left: Vec<_> = std::fs::read_dir(&tmp).unwrap().collect();
+    assert!(left.is_empty(), "{left:?}");
+}
