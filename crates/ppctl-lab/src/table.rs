@@ -164,7 +164,7 @@ pub fn number(x: f64) -> impl std::fmt::Display {
 /// written by zmij (the formatter serde_json uses: Rust's shortest digits by a quicker
 /// algorithm, Schubfach's), less the `.0` it puts after a whole number. The rest are written
 /// by Rust itself: zmij would give them an exponent (`1e-7`, `1e+16`), and a number halfway
-/// between two shortest forms its even one ([`may_tie`]).
+/// between two shortest forms its even one (`may_tie`).
 #[derive(Default)]
 pub struct NumberText {
     zmij: zmij::Buffer,
