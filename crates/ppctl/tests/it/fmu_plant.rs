@@ -110,7 +110,7 @@ fn run_check_keys_and_a_parameter_set_from_the_command_line() {
 }
 
 #[test]
-fn compare_study_tune_and_certify_run_on_an_fmu_plant() {
+fn compare_study_tune_falsify_and_certify_run_on_an_fmu_plant() {
     let (dir, file) = setup("commands", "both", false);
     let cmp = dir.join("cmp");
     ok(&[
@@ -148,6 +148,17 @@ fn compare_study_tune_and_certify_run_on_an_fmu_plant() {
         "--out",
         s(&tune),
     ]);
+    // The adversary over the FMU's own parameter: exit 0 (no case found) or 1 (one found).
+    let falsify = dir.join("falsify.toml");
+    std::fs::write(
+        &falsify,
+        "scenario = \"plant.toml\"\n[falsify]\nseed = 1\nbudget = 6\n[falsify.vary]\n\
+         \"plant.parameters.delta\" = { min = 0.1, max = 1.0 }\n",
+    )
+    .unwrap();
+    let f = ppctl(&["falsify", s(&falsify), "--out", s(&dir.join("falsified"))]);
+    assert!(matches!(f.status.code(), Some(0 | 1)), "{}", text(&f));
+    assert!(dir.join("falsified/summary.json").exists(), "{}", text(&f));
     let cert = dir.join("certify.toml");
     std::fs::write(
         &cert,
