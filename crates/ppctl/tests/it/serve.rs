@@ -827,6 +827,9 @@ fn no_request_makes_the_server_load_a_binary() {
         // The command line's FMU scenario with its path moved.
         serde_json::json!({"scenario": "plant", "set": {"plant.path": "/tmp/elsewhere.fmu"}}),
     ];
+    // The command line's FMU scenario itself runs: its binary was named by the user.
+    let (status, answer) = server.post("/api/run", &serde_json::json!({"scenario": "plant"}));
+    assert_eq!(status, 200, "{answer}");
     for body in refused {
         let (status, answer) = server.post("/api/run", &body);
         assert_eq!(status, 400, "{body}: {answer}");
