@@ -5,9 +5,9 @@ use std::fmt;
 use std::io;
 use std::path::PathBuf;
 
-use crate::description::{Causality, Variability, VariableKind};
+use crate::description::{Causality, FmiVersion, Variability, VariableKind};
 
-/// `fmi2Status`, as an FMU returns it or passes it to the logger.
+/// `fmi2Status` (`fmi3Status`), as an FMU returns it or passes it to the logger.
 ///
 /// `Ok` and `Warning` let a call pass; the others make it an [`ImportError::CallFailed`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -49,17 +49,56 @@ impl Status {
     }
 }
 
+impl Status {
+    /// The status as the standard `version` names it: `fmi2Error`, `fmi3Error`.
+    pub fn named(self, version: FmiVersion) -> impl fmt::Display {
+        struct Named(Status, &'static str);
+        impl fmt::Display for Named {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                let p = self.1;
+                match self.0 {
+                    Status::Ok => write!(f, "{p}OK"),
+                    Status::Warning => write!(f, "{p}Warning"),
+                    Status::Discard => write!(f, "{p}Discard"),
+                    Status::Error => write!(f, "{p}Error"),
+                    Status::Fatal => write!(f, "{p}Fatal"),
+                    Status::Pending => write!(f, "{p}Pending"),
+                    Status::Invalid(v) => write!(f, "an invalid {p}Status ({v})"),
+                }
+            }
+        }
+        Named(
+            self,
+            match version {
+                FmiVersion::Fmi2 => "fmi2",
+                FmiVersion::Fmi3 => "fmi3",
+            },
+        )
+    }
+}
+
+/// As FMI 2.0 names it (`fmi2Error`); [`Status::named`] for FMI 3.0's names.
 impl fmt::Display for Status {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Status::Ok => f.write_str("fmi2OK"),
-            Status::Warning => f.write_str("fmi2Warning"),
-            Status::Discard => f.write_str("fmi2Discard"),
-            Status::Error => f.write_str("fmi2Error"),
-            Status::Fatal => f.write_str("fmi2Fatal"),
-            Status::Pending => f.write_str("fmi2Pending"),
-            Status::Invalid(v) => write!(f, "an invalid fmi2Status ({v})"),
-        }
+        write!(f, "{}", self.named(FmiVersion::Fmi2))
+    }
+}
+
+/// The function that instantiates `interface` in `version`.
+fn instantiate_call(version: FmiVersion, interface: InterfaceKind) -> &'static str {
+    match (version, interface) {
+        (FmiVersion::Fmi2, _) => "fmi2Instantiate",
+        (FmiVersion::Fmi3, InterfaceKind::ModelExchange) => "fmi3InstantiateModelExchange",
+        (FmiVersion::Fmi3, InterfaceKind::CoSimulation) => "fmi3InstantiateCoSimulation",
+    }
+}
+
+/// The standard a C function of the API belongs to, from its name.
+fn standard(call: &str) -> FmiVersion {
+    if call.starts_with("fmi3") {
+        FmiVersion::Fmi3
+    } else {
+        FmiVersion::Fmi2
     }
 }
 
@@ -72,6 +111,8 @@ pub struct LogLine {
     pub category: String,
     /// The message, its `printf` arguments filled in (at most 4096 bytes kept).
     pub message: String,
+    /// Whether an FMI 3.0 FMU logged it: its status is shown by 3.0's name.
+    pub(crate) fmi3: bool,
 }
 
 /// The lines an FMU logged during one call (at most 256 kept; the rest are counted).
@@ -88,6 +129,14 @@ impl Log {
         Log { lines, dropped }
     }
 
+    /// These lines, as an FMI 3.0 FMU's (if `fmi3`): their statuses are shown by 3.0's names.
+    pub(crate) fn of_fmi3(mut self, fmi3: bool) -> Log {
+        for line in &mut self.lines {
+            line.fmi3 = fmi3;
+        }
+        self
+    }
+
     /// Whether the FMU logged nothing.
     pub fn is_empty(&self) -> bool {
         self.lines.is_empty() && self.dropped == 0
@@ -102,7 +151,12 @@ impl fmt::Display for Log {
         }
         f.write_str("the FMU logged:")?;
         for line in &self.lines {
-            write!(f, "\n    [{}]", line.status)?;
+            let version = if line.fmi3 {
+                FmiVersion::Fmi3
+            } else {
+                FmiVersion::Fmi2
+            };
+            write!(f, "\n    [{}]", line.status.named(version))?;
             if !line.category.is_empty() {
                 write!(f, " {}:", line.category)?;
             }
@@ -116,7 +170,7 @@ impl fmt::Display for Log {
     }
 }
 
-/// Which of the two FMI 2.0 interfaces.
+/// Which of the two interfaces (of FMI 2.0 and 3.0 alike).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum InterfaceKind {
     /// `<ModelExchange>`: the FMU gives derivatives; the importer integrates.
@@ -198,7 +252,7 @@ pub enum ImportError {
         path: PathBuf,
     },
 
-    /// `modelDescription.xml` is not well-formed XML, or not a valid FMI 2.0 model
+    /// `modelDescription.xml` is not well-formed XML, or not a valid FMI 2.0 or 3.0 model
     /// description.
     #[error("{}: modelDescription.xml, line {line}, column {column}: {message}", path.display())]
     DescriptionMalformed {
@@ -212,14 +266,25 @@ pub enum ImportError {
         message: String,
     },
 
-    /// `fmiVersion` is not `2.0`.
-    #[error("{}: fmiVersion is \"{found}\"; only FMI 2.0 FMUs can be imported{}", path.display(),
-        if found.starts_with('3') { " (FMI 3.0 import is not supported yet: export the model as FMI 2.0)" } else { "" })]
+    /// `fmiVersion` is neither `2.0` nor `3.0`.
+    #[error("{}: fmiVersion is \"{found}\"; only FMI 2.0 and 3.0 FMUs can be imported{}", path.display(),
+        if found.starts_with('1') { " (export the model as FMI 2.0 or 3.0)" } else { "" })]
     UnsupportedVersion {
         /// The FMU file.
         path: PathBuf,
         /// The `fmiVersion` attribute.
         found: String,
+    },
+
+    /// An FMI 3.0 variable is an array (it has `<Dimension>`): ppctl imports scalars only.
+    #[error("{}: modelDescription.xml, line {line}: variable `{name}` is an array (<Dimension>); only FMUs of scalar variables can be imported", path.display())]
+    ArrayVariable {
+        /// The FMU file.
+        path: PathBuf,
+        /// 1-based line of its `<Dimension>` in modelDescription.xml.
+        line: u32,
+        /// The variable.
+        name: String,
     },
 
     /// The FMU does not offer the interface asked for.
@@ -267,8 +332,8 @@ pub enum ImportError {
         reason: String,
     },
 
-    /// The binary does not export a function of the FMI 2.0 API that this crate calls.
-    #[error("{}: its binary {binary} does not export {function}, which every FMI 2.0 {interface} FMU must", path.display())]
+    /// The binary does not export a function of the FMI 2.0 (3.0) API that this crate calls.
+    #[error("{}: its binary {binary} does not export {function}, which every {} {interface} FMU must", path.display(), standard(function))]
     FunctionMissing {
         /// The FMU file.
         path: PathBuf,
@@ -296,18 +361,24 @@ pub enum ImportError {
         name: String,
     },
 
-    /// `fmi2Instantiate` returned NULL: the binary refused the GUID of modelDescription.xml
+    /// `fmi2Instantiate` (`fmi3InstantiateModelExchange`, `fmi3InstantiateCoSimulation`)
+    /// returned NULL: the binary refused the GUID (instantiation token) of modelDescription.xml
     /// (it was built for another description) or could not start.
-    #[error("{}: fmi2Instantiate of {interface} instance `{instance}` returned NULL: the binary refused the GUID {guid} of modelDescription.xml, or could not start; {log}{}", path.display(),
+    #[error("{}: {} of {interface} instance `{instance}` returned NULL: the binary refused the {} {guid} of modelDescription.xml, or could not start; {log}{}", path.display(),
+        instantiate_call(*version, *interface),
+        if *version == FmiVersion::Fmi3 { "instantiation token" } else { "GUID" },
         hint.map(|h| format!("\n  {h}")).unwrap_or_default())]
     InstantiateFailed {
         /// The FMU file.
         path: PathBuf,
+        /// The FMU's standard, which names the call (`fmi2Instantiate`,
+        /// `fmi3InstantiateModelExchange`, `fmi3InstantiateCoSimulation`).
+        version: FmiVersion,
         /// The instance name.
         instance: String,
         /// The interface instantiated.
         interface: InterfaceKind,
-        /// The GUID passed, from modelDescription.xml.
+        /// The GUID (FMI 3.0: instantiation token) passed, from modelDescription.xml.
         guid: String,
         /// What the FMU logged while refusing.
         log: Log,
@@ -346,8 +417,8 @@ pub enum ImportError {
         wanted: &'static str,
     },
 
-    /// The variable exists but is not a Real.
-    #[error("{}: variable `{name}` is of type {kind}; ppctl exchanges Real variables only", path.display())]
+    /// The variable exists but is not a Real (FMI 3.0: Float64).
+    #[error("{}: variable `{name}` is of type {kind}; ppctl exchanges Real variables only (Float64 in FMI 3.0)", path.display())]
     WrongType {
         /// The FMU file.
         path: PathBuf,
@@ -357,7 +428,7 @@ pub enum ImportError {
         kind: VariableKind,
     },
 
-    /// A value reference given to an instance is no Real variable of the FMU.
+    /// A value reference given to an instance is no Real (Float64) variable of the FMU.
     #[error("{}: value reference {value_reference} is no Real variable of modelDescription.xml", path.display())]
     UnknownValueReference {
         /// The FMU file.
@@ -379,8 +450,9 @@ pub enum ImportError {
         found: usize,
     },
 
-    /// A call returned `fmi2Discard`, `fmi2Error`, `fmi2Fatal` or `fmi2Pending`.
-    #[error("{}: {call} of instance `{instance}` returned {status} at t = {time}; {log}", path.display())]
+    /// A call returned `fmi2Discard`, `fmi2Error`, `fmi2Fatal` or `fmi2Pending` (FMI 3.0:
+    /// `fmi3Discard`, `fmi3Error`, `fmi3Fatal`).
+    #[error("{}: {call} of instance `{instance}` returned {} at t = {time}; {log}", path.display(), status.named(standard(call)))]
     CallFailed {
         /// The FMU file.
         path: PathBuf,
@@ -398,7 +470,7 @@ pub enum ImportError {
 
     /// An earlier call returned `fmi2Error` or `fmi2Fatal`, after which the standard allows no
     /// further call but freeing the instance.
-    #[error("{}: instance `{instance}` cannot be used after an earlier call returned {status}; {call} was not called", path.display())]
+    #[error("{}: instance `{instance}` cannot be used after an earlier call returned {}; {call} was not called", path.display(), status.named(standard(call)))]
     InstanceUnusable {
         /// The FMU file.
         path: PathBuf,
@@ -410,7 +482,9 @@ pub enum ImportError {
         status: Status,
     },
 
-    /// The FMU asked to end the simulation (`terminateSimulation`).
+    /// The FMU asked to end the simulation (`terminateSimulation`, of
+    /// `fmi2NewDiscreteStates`, `fmi2CompletedIntegratorStep`, or their FMI 3.0 namesakes, or
+    /// of `fmi3DoStep`).
     #[error("{}: {call} of instance `{instance}` asked to terminate the simulation at t = {time}; {log}", path.display())]
     TerminateRequested {
         /// The FMU file.
@@ -425,11 +499,32 @@ pub enum ImportError {
         log: Log,
     },
 
-    /// Event iteration (`fmi2NewDiscreteStates` asking again and again) did not settle.
-    #[error("{}: event iteration of instance `{instance}` did not settle after {iterations} calls of fmi2NewDiscreteStates at t = {time}", path.display())]
+    /// `fmi3DoStep` returned early (`earlyReturn`), at `lastSuccessfulTime`, though early
+    /// return was not allowed at instantiation.
+    #[error("{}: {call} of instance `{instance}` from t = {time} returned early, at t = {last_successful_time}, which ppctl did not allow; {log}", path.display())]
+    EarlyReturn {
+        /// The FMU file.
+        path: PathBuf,
+        /// The instance name.
+        instance: String,
+        /// The call, `fmi3DoStep`.
+        call: &'static str,
+        /// The communication point the step started from.
+        time: f64,
+        /// Where the FMU stopped (`lastSuccessfulTime`).
+        last_successful_time: f64,
+        /// What the FMU logged during the call.
+        log: Log,
+    },
+
+    /// Event iteration (`fmi2NewDiscreteStates`, `fmi3UpdateDiscreteStates`, asking again and
+    /// again) did not settle.
+    #[error("{}: event iteration of instance `{instance}` did not settle after {iterations} calls of {call} at t = {time}", path.display())]
     EventIteration {
         /// The FMU file.
         path: PathBuf,
+        /// The call repeated.
+        call: &'static str,
         /// The instance name.
         instance: String,
         /// The instance's time.
@@ -473,11 +568,13 @@ mod tests {
                     status: Status::Error,
                     category: "logStatusError".into(),
                     message: "bad".into(),
+                    fmi3: false,
                 },
                 LogLine {
                     status: Status::Warning,
                     category: String::new(),
                     message: "hm\nso".into(),
+                    fmi3: false,
                 },
             ],
             3,
@@ -512,14 +609,69 @@ mod tests {
     }
 
     #[test]
-    fn fmi3_is_named_as_not_supported_yet() {
-        let e = ImportError::UnsupportedVersion {
+    fn statuses_and_calls_are_named_in_the_fmus_standard() {
+        assert_eq!(Status::Error.to_string(), "fmi2Error");
+        assert_eq!(
+            Status::Discard.named(FmiVersion::Fmi3).to_string(),
+            "fmi3Discard"
+        );
+        let log = Log::new(
+            vec![LogLine {
+                status: Status::Error,
+                category: "logStatusError".into(),
+                message: "bad".into(),
+                fmi3: false,
+            }],
+            0,
+        )
+        .of_fmi3(true);
+        let e = ImportError::CallFailed {
             path: "m.fmu".into(),
-            found: "3.0".into(),
+            instance: "i".into(),
+            call: "fmi3DoStep",
+            time: 0.5,
+            status: Status::Error,
+            log,
+        };
+        assert_eq!(
+            e.to_string(),
+            "m.fmu: fmi3DoStep of instance `i` returned fmi3Error at t = 0.5; the FMU logged:\n    [fmi3Error] logStatusError: bad"
+        );
+        let e = ImportError::FunctionMissing {
+            path: "m.fmu".into(),
+            binary: "binaries/x86_64-linux/m.so".into(),
+            function: "fmi3DoStep",
+            interface: InterfaceKind::CoSimulation,
+        };
+        assert!(
+            e.to_string().contains("every FMI 3.0 CoSimulation FMU"),
+            "{e}"
+        );
+        let e = ImportError::InstantiateFailed {
+            path: "m.fmu".into(),
+            version: FmiVersion::Fmi3,
+            instance: "i".into(),
+            interface: InterfaceKind::ModelExchange,
+            guid: "{t}".into(),
+            log: Log::default(),
+            hint: None,
         };
         assert!(
             e.to_string()
-                .contains("FMI 3.0 import is not supported yet"),
+                .contains("fmi3InstantiateModelExchange of ModelExchange instance `i` returned NULL: the binary refused the instantiation token {t}"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn fmi1_is_refused_with_what_can_be_imported() {
+        let e = ImportError::UnsupportedVersion {
+            path: "m.fmu".into(),
+            found: "1.0".into(),
+        };
+        assert!(
+            e.to_string()
+                .contains("only FMI 2.0 and 3.0 FMUs can be imported"),
             "{e}"
         );
     }

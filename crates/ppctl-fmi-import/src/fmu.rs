@@ -9,7 +9,7 @@ use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 use crate::co_simulation::CoSimulation;
-use crate::description::{Interface, ModelDescription};
+use crate::description::{FmiVersion, Interface, ModelDescription};
 use crate::error::{ImportError, InterfaceKind, Result};
 use crate::ffi::{self, Binary, Kind, LoadError, RawInstance};
 use crate::instance::Instance;
@@ -36,6 +36,26 @@ const PLATFORM: Option<(&str, &str)> =
         None
     };
 
+/// The FMI 3.0 platform folder (`<arch>-<os>`, §2.5.1.1) and shared-library suffix of this
+/// build, if the standard names one.
+const PLATFORM3: Option<(&str, &str)> = if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+    Some(("x86_64-linux", "so"))
+} else if cfg!(all(target_os = "linux", target_arch = "aarch64")) {
+    Some(("aarch64-linux", "so"))
+} else if cfg!(all(target_os = "linux", target_arch = "x86")) {
+    Some(("x86-linux", "so"))
+} else if cfg!(all(target_os = "macos", target_arch = "x86_64")) {
+    Some(("x86_64-darwin", "dylib"))
+} else if cfg!(all(target_os = "macos", target_arch = "aarch64")) {
+    Some(("aarch64-darwin", "dylib"))
+} else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
+    Some(("x86_64-windows", "dll"))
+} else if cfg!(all(target_os = "windows", target_arch = "x86")) {
+    Some(("x86-windows", "dll"))
+} else {
+    None
+};
+
 /// How [`Fmu::open_with`] opens an FMU.
 #[derive(Clone, Debug, PartialEq, Eq)]
 #[non_exhaustive]
@@ -45,7 +65,7 @@ pub struct OpenOptions {
     /// and needs libpython here (and `PYTHONHOME` set to that libpython's prefix; see the
     /// crate docs).
     pub preload: Vec<PathBuf>,
-    /// `loggingOn` at `fmi2Instantiate`: whether the FMU logs its debug categories too. Errors
+    /// `loggingOn` at `fmi2Instantiate` (FMI 3.0's instantiation alike): whether the FMU logs its debug categories too. Errors
     /// are logged either way by most FMUs; the log of a call is kept only until the next.
     pub logging: bool,
 }
@@ -84,7 +104,8 @@ impl Default for OpenOptions {
     }
 }
 
-/// Where an instance's experiment starts and ends: `fmi2SetupExperiment`.
+/// Where an instance's experiment starts and ends: `fmi2SetupExperiment` (FMI 3.0: the
+/// arguments of `fmi3EnterInitializationMode`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Experiment {
     /// `startTime`: the instance's time after initialisation.
@@ -119,13 +140,15 @@ pub(crate) struct Inner {
     pub(crate) model_exchange: Option<Loaded>,
     pub(crate) co_simulation: Option<Loaded>,
     pub(crate) guid: CString,
+    /// FMI 2.0: the `file://` URI of the `resources` folder; FMI 3.0: its path, ending in a
+    /// separator.
     pub(crate) resource_location: CString,
     pub(crate) logging: bool,
     // Last: the folder is removed after the binaries are unloaded.
     _dir: tempfile::TempDir,
 }
 
-/// An FMI 2.0 FMU, opened: unzipped into a temporary folder (removed when the last of this and
+/// An FMI 2.0 or 3.0 FMU, opened: unzipped into a temporary folder (removed when the last of this and
 /// its instances is dropped), its model description parsed and its binaries loaded.
 ///
 /// `Send + Sync`: one `Fmu` serves instances in many threads at once. Each instance has its
@@ -172,7 +195,9 @@ impl Fmu {
     /// Opens the FMU at `path`: reads and parses `modelDescription.xml`, unzips the archive into
     /// a temporary folder, loads the libraries of `options.preload`, then the binary of each
     /// interface the FMU declares, `binaries/<platform>/<modelIdentifier>.<so|dylib|dll>`, and
-    /// takes from it every function this crate calls for that interface.
+    /// takes from it every function this crate calls for that interface, in the FMU's version.
+    /// The platform folder is FMI 2.0's (`linux64`, `darwin64`, `win64`, …) or FMI 3.0's
+    /// (`x86_64-linux`, `aarch64-darwin`, `x86_64-windows`, …).
     ///
     /// Errors: [`Unzip`](ImportError::Unzip), [`DescriptionMissing`](ImportError::DescriptionMissing),
     /// [`DescriptionMalformed`](ImportError::DescriptionMalformed),
@@ -218,8 +243,9 @@ impl Fmu {
         let cs = description.co_simulation.as_ref();
         let same_binary =
             matches!((me, cs), (Some(a), Some(b)) if a.model_identifier == b.model_identifier);
+        let version = description.version;
         let model_exchange = me
-            .map(|i| load(path, dir.path(), i, true, same_binary))
+            .map(|i| load(path, dir.path(), version, i, true, same_binary))
             .transpose()?;
         let co_simulation = match (cs, &model_exchange) {
             (Some(i), Some(loaded)) if same_binary => Some(Loaded {
@@ -227,7 +253,7 @@ impl Fmu {
                 name: loaded.name.clone(),
                 once_per_process: i.can_be_instantiated_only_once_per_process,
             }),
-            (Some(i), _) => Some(load(path, dir.path(), i, false, true)?),
+            (Some(i), _) => Some(load(path, dir.path(), version, i, false, true)?),
             (None, _) => None,
         };
         let guid = CString::new(description.guid.clone()).map_err(|_| {
@@ -235,11 +261,23 @@ impl Fmu {
                 path: path.to_path_buf(),
                 line: 1,
                 column: 1,
-                message: "the guid holds a NUL character".to_string(),
+                message: "the guid (instantiationToken) holds a NUL character".to_string(),
             }
         })?;
-        let resource_location = CString::new(file_uri(&dir.path().join("resources")))
-            .expect("a percent-encoded URI holds no NUL");
+        let resources = dir.path().join("resources");
+        let resource_location = match description.version {
+            FmiVersion::Fmi2 => {
+                CString::new(file_uri(&resources)).expect("a percent-encoded URI holds no NUL")
+            }
+            FmiVersion::Fmi3 => {
+                let mut text = resources.into_os_string();
+                text.push(std::path::MAIN_SEPARATOR_STR);
+                CString::new(text.into_encoded_bytes()).map_err(|_| ImportError::Unzip {
+                    path: path.to_path_buf(),
+                    source: std::io::Error::other("the temporary folder's path holds a NUL byte"),
+                })?
+            }
+        };
         Ok(Fmu {
             inner: Arc::new(Inner {
                 description,
@@ -275,6 +313,13 @@ impl Fmu {
     /// discrete states are needed; its next time event is kept for
     /// [`ModelExchange::next_time_event`]), `fmi2EnterContinuousTimeMode`.
     ///
+    /// For FMI 3.0 (§3.2): `fmi3InstantiateModelExchange` (the instantiation token, the
+    /// `resources` folder's path), `fmi3SetFloat64` of `start_values`,
+    /// `fmi3EnterInitializationMode` with the experiment, `fmi3ExitInitializationMode`,
+    /// `fmi3GetNumberOfContinuousStates` and `fmi3GetNumberOfEventIndicators` (checked against
+    /// the description), event iteration by `fmi3UpdateDiscreteStates`,
+    /// `fmi3EnterContinuousTimeMode`.
+    ///
     /// Refuses an FMU without `<ModelExchange>` ([`ImportError::InterfaceMissing`]), a value
     /// reference that is no Real variable, a NULL from `fmi2Instantiate`
     /// ([`ImportError::InstantiateFailed`], with the FMU's log), and any call of the sequence
@@ -295,8 +340,10 @@ impl Fmu {
     ///
     /// The sequence of FMI 2.0 §4.2.4: `fmi2Instantiate`, `fmi2SetupExperiment`, `fmi2SetReal`
     /// of `start_values` (as for [`model_exchange`](Self::model_exchange)),
-    /// `fmi2EnterInitializationMode`, `fmi2ExitInitializationMode`. Refuses as
-    /// `model_exchange` does, for `<CoSimulation>`.
+    /// `fmi2EnterInitializationMode`, `fmi2ExitInitializationMode`. For FMI 3.0 (§4.2):
+    /// `fmi3InstantiateCoSimulation` with `eventModeUsed` and `earlyReturnAllowed` false, then
+    /// as for model exchange up to `fmi3ExitInitializationMode`, after which the FMU is in step
+    /// mode. Refuses as `model_exchange` does, for `<CoSimulation>`.
     pub fn co_simulation(
         &self,
         instance_name: &str,
@@ -362,6 +409,7 @@ impl Fmu {
         )
         .map_err(|log| ImportError::InstantiateFailed {
             path: md.path.clone(),
+            version: md.version,
             instance: instance_name.to_string(),
             interface,
             guid: md.guid.clone(),
@@ -391,17 +439,22 @@ fn instantiate_hint(md: &ModelDescription) -> Option<&'static str> {
 fn load(
     path: &Path,
     dir: &Path,
+    version: FmiVersion,
     interface: &Interface,
     model_exchange: bool,
     co_simulation: bool,
 ) -> Result<Loaded> {
-    let (platform, suffix) = PLATFORM.unwrap_or(("unknown", "so"));
+    let platform_of_version = match version {
+        FmiVersion::Fmi2 => PLATFORM,
+        FmiVersion::Fmi3 => PLATFORM3,
+    };
+    let (platform, suffix) = platform_of_version.unwrap_or(("unknown", "so"));
     let name = format!(
         "binaries/{platform}/{}.{suffix}",
         interface.model_identifier
     );
     let file = dir.join(&name);
-    if PLATFORM.is_none() || !file.is_file() {
+    if platform_of_version.is_none() || !file.is_file() {
         let mut platforms: Vec<String> = std::fs::read_dir(dir.join("binaries"))
             .map(|entries| {
                 entries
@@ -418,24 +471,25 @@ fn load(
             platforms,
         });
     }
-    let binary = Binary::load(&file, model_exchange, co_simulation).map_err(|e| match e {
-        LoadError::Open(reason) => ImportError::LoadFailed {
-            path: path.to_path_buf(),
-            binary: name.clone(),
-            reason,
-        },
-        LoadError::Missing(function, kind) => ImportError::FunctionMissing {
-            path: path.to_path_buf(),
-            binary: name.clone(),
-            function,
-            interface: match kind {
-                Some(Kind::CoSimulation) => InterfaceKind::CoSimulation,
-                Some(Kind::ModelExchange) => InterfaceKind::ModelExchange,
-                None if model_exchange => InterfaceKind::ModelExchange,
-                None => InterfaceKind::CoSimulation,
+    let binary =
+        Binary::load(&file, version, model_exchange, co_simulation).map_err(|e| match e {
+            LoadError::Open(reason) => ImportError::LoadFailed {
+                path: path.to_path_buf(),
+                binary: name.clone(),
+                reason,
             },
-        },
-    })?;
+            LoadError::Missing(function, kind) => ImportError::FunctionMissing {
+                path: path.to_path_buf(),
+                binary: name.clone(),
+                function,
+                interface: match kind {
+                    Some(Kind::CoSimulation) => InterfaceKind::CoSimulation,
+                    Some(Kind::ModelExchange) => InterfaceKind::ModelExchange,
+                    None if model_exchange => InterfaceKind::ModelExchange,
+                    None => InterfaceKind::CoSimulation,
+                },
+            },
+        })?;
     Ok(Loaded {
         binary: Arc::new(binary),
         name,

@@ -1,12 +1,13 @@
 //! What the two kinds of instance share: one call into the FMU with its status checked and its
-//! log kept, initialisation, `fmi2GetReal`/`fmi2SetReal`, and the check that values read back
-//! are finite.
+//! log kept, initialisation, `fmi2GetReal`/`fmi2SetReal` (`fmi3GetFloat64`/`fmi3SetFloat64`),
+//! and the check that values read back are finite.
 
 use std::path::Path;
 use std::sync::Arc;
 
+use crate::description::FmiVersion;
 use crate::error::{ImportError, Log, Result, Status};
-use crate::ffi::RawInstance;
+use crate::ffi::{Calls, RawInstance};
 use crate::fmu::{Experiment, Inner};
 
 /// An instance of either interface, with the FMU it came from kept alive.
@@ -15,6 +16,8 @@ pub(crate) struct Instance {
     raw: RawInstance,
     pub(crate) fmu: Arc<Inner>,
     pub(crate) name: String,
+    /// The names of the calls in the FMU's standard.
+    pub(crate) calls: &'static Calls,
     /// The instance's time: the last `fmi2SetTime`, or the end of the last `fmi2DoStep`.
     pub(crate) time: f64,
     /// The status of the call that made the instance unusable (Error or worse).
@@ -26,6 +29,7 @@ pub(crate) struct Instance {
 impl Instance {
     pub(crate) fn new(fmu: Arc<Inner>, raw: RawInstance, name: &str, time: f64) -> Instance {
         Instance {
+            calls: raw.calls(),
             raw,
             fmu,
             name: name.to_string(),
@@ -33,6 +37,11 @@ impl Instance {
             broken: None,
             last_log: Log::default(),
         }
+    }
+
+    /// The version of the FMU's standard.
+    pub(crate) fn version(&self) -> FmiVersion {
+        self.raw.version()
     }
 
     pub(crate) fn path(&self) -> &Path {
@@ -90,28 +99,34 @@ impl Instance {
         })
     }
 
-    /// `fmi2SetupExperiment`, `fmi2SetReal` of the start values,
-    /// `fmi2EnterInitializationMode`, `fmi2ExitInitializationMode`.
+    /// FMI 2.0: `fmi2SetupExperiment`, `fmi2SetReal` of the start values,
+    /// `fmi2EnterInitializationMode`, `fmi2ExitInitializationMode`. FMI 3.0:
+    /// `fmi3SetFloat64` of the start values, `fmi3EnterInitializationMode` with the
+    /// experiment, `fmi3ExitInitializationMode`.
     pub(crate) fn initialise(
         &mut self,
         start_values: &[(u32, f64)],
         experiment: &Experiment,
     ) -> Result<()> {
-        self.call("fmi2SetupExperiment", |raw| {
-            raw.setup_experiment(
-                experiment.tolerance,
-                experiment.start_time,
-                experiment.stop_time,
-            )
-        })?;
+        let (tolerance, start, stop) = (
+            experiment.tolerance,
+            experiment.start_time,
+            experiment.stop_time,
+        );
+        if self.raw.version() == FmiVersion::Fmi2 {
+            self.call("fmi2SetupExperiment", |raw| {
+                raw.setup_experiment(tolerance, start, stop)
+            })?;
+        }
+        let calls = self.calls;
         if !start_values.is_empty() {
             let (vr, value): (Vec<u32>, Vec<f64>) = start_values.iter().copied().unzip();
-            self.call("fmi2SetReal", |raw| raw.set_real(&vr, &value))?;
+            self.call(calls.set_real, |raw| raw.set_real(&vr, &value))?;
         }
-        self.call("fmi2EnterInitializationMode", |raw| {
-            raw.enter_initialization_mode()
+        self.call(calls.enter_initialization_mode, |raw| {
+            raw.enter_initialization_mode(tolerance, start, stop)
         })?;
-        self.call("fmi2ExitInitializationMode", |raw| {
+        self.call(calls.exit_initialization_mode, |raw| {
             raw.exit_initialization_mode()
         })?;
         self.raw.terminate_on_drop = true;
@@ -136,17 +151,19 @@ impl Instance {
         }
     }
 
-    /// `fmi2SetReal`.
+    /// `fmi2SetReal` (`fmi3SetFloat64`).
     pub(crate) fn set_real(&mut self, vr: &[u32], value: &[f64]) -> Result<()> {
-        self.same_length("the values for fmi2SetReal", vr.len(), value.len())?;
-        self.call("fmi2SetReal", |raw| raw.set_real(vr, value))
+        let calls = self.calls;
+        self.same_length(calls.set_real_values, vr.len(), value.len())?;
+        self.call(calls.set_real, |raw| raw.set_real(vr, value))
     }
 
-    /// `fmi2GetReal`, every value checked finite.
+    /// `fmi2GetReal` (`fmi3GetFloat64`), every value checked finite.
     pub(crate) fn get_real(&mut self, vr: &[u32], value: &mut [f64]) -> Result<()> {
-        self.same_length("the buffer for fmi2GetReal", vr.len(), value.len())?;
-        self.call("fmi2GetReal", |raw| raw.get_real(vr, value))?;
-        self.finite("fmi2GetReal", value, |fmu, i| {
+        let calls = self.calls;
+        self.same_length(calls.get_real_buffer, vr.len(), value.len())?;
+        self.call(calls.get_real, |raw| raw.get_real(vr, value))?;
+        self.finite(calls.get_real, value, |fmu, i| {
             fmu.description
                 .real_by_reference(vr[i])
                 .map(|v| format!("`{}`", v.name))

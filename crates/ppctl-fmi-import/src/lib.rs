@@ -89,8 +89,8 @@ mod model_exchange;
 
 pub use co_simulation::CoSimulation;
 pub use description::{
-    default_initial, Causality, DefaultExperiment, Initial, Interface, ModelDescription,
-    ScalarVariable, Variability, VariableKind,
+    default_initial, Causality, DefaultExperiment, FmiVersion, Initial, Interface,
+    ModelDescription, ScalarVariable, Variability, VariableKind,
 };
 pub use error::{ImportError, InterfaceKind, Log, LogLine, Result, Status};
 pub use fmu::{Experiment, Fmu, OpenOptions, PRELOAD_VARIABLE};

@@ -672,12 +672,12 @@ fn once_per_process_is_enforced_per_live_instance() {
 #[test]
 fn an_archive_that_is_no_fmi2_fmu_is_refused() {
     let built = build(&Spec {
-        edit: |s| s.replace(r#"fmiVersion="2.0""#, r#"fmiVersion="3.0""#),
+        edit: |s| s.replace(r#"fmiVersion="2.0""#, r#"fmiVersion="1.0""#),
         ..PLAIN
     });
     let e = Fmu::open_with(&built.path, &OpenOptions::new()).unwrap_err();
     assert!(
-        matches!(&e, ImportError::UnsupportedVersion { found, .. } if found == "3.0"),
+        matches!(&e, ImportError::UnsupportedVersion { found, .. } if found == "1.0"),
         "{e:?}"
     );
 
