@@ -921,14 +921,16 @@ impl<'d, 'x> Parser<'d, 'x> {
             "Clock" => VariableKind::Clock,
             _ => match int_kind(tag) {
                 Some(kind) => kind,
-                None => return Err(self.error(
-                    node,
-                    format!(
+                None => {
+                    return Err(self.error(
+                        node,
+                        format!(
                         "<ModelVariables> holds <{tag}>; allowed: Float32, Float64, Int8, UInt8, \
                              Int16, UInt16, Int32, UInt32, Int64, UInt64, Boolean, String, Binary, \
                              Enumeration, Clock"
                     ),
-                )),
+                    ))
+                }
             },
         };
         let name = self.required(node, "name")?.to_string();
@@ -1040,12 +1042,14 @@ impl<'d, 'x> Parser<'d, 'x> {
             Some("exact") => Some(Initial::Exact),
             Some("approx") => Some(Initial::Approx),
             Some("calculated") => Some(Initial::Calculated),
-            Some(other) => return Err(self.error(
-                node,
-                format!(
+            Some(other) => {
+                return Err(self.error(
+                    node,
+                    format!(
                     "variable `{name}` has initial \"{other}\"; allowed: exact, approx, calculated"
                 ),
-            )),
+                ))
+            }
         })
     }
 
