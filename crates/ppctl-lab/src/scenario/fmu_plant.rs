@@ -1,10 +1,13 @@
 //! `[plant] kind = "fmu"`: a model of the user's own, loaded by
 //! [`ppctl_fmi_import`], as the loops' [`Dynamics`].
 //!
-//! | interface | the loop | per call |
+//! | interface | the loop | per call (FMI 2.0; 3.0's namesakes for a 3.0 FMU) |
 //! |---|---|---|
-//! | model exchange | continuous or sampled; ppctl's integrator (Euler, RK4, Dormand–Prince) integrates the FMU's derivatives | `fmi2SetTime`, `fmi2SetContinuousStates`, `fmi2SetReal` of $u_\mu$ (and $d$), `fmi2GetDerivatives` |
-//! | co-simulation | sampled only; $\mu_k$ (so $u_\mu$) and $d(t_k)$ held over each `fmi2DoStep` of $T_s$ | `fmi2SetReal`, `fmi2DoStep`, `fmi2GetReal` of `states` |
+//! | model exchange | continuous or sampled; ppctl's integrator (Euler, RK4, Dormand–Prince) integrates the FMU's derivatives | `fmi2SetTime`, `fmi2SetContinuousStates`, `fmi2SetReal` of $u_\mu$ (and $d$), `fmi2GetDerivatives` (`fmi3GetContinuousStateDerivatives`) |
+//! | co-simulation | sampled only; $\mu_k$ (so $u_\mu$) and $d(t_k)$ held over each `fmi2DoStep` of $T_s$ | `fmi2SetReal`, `fmi2DoStep`, `fmi2GetReal` of `states` (`fmi3SetFloat64`, `fmi3DoStep`, `fmi3GetFloat64`) |
+//!
+//! FMI 2.0 and 3.0 FMUs run alike: [`ppctl_fmi_import`] dispatches on the version, so nothing
+//! here depends on it.
 //!
 //! A model-exchange FMU's `states` must be its continuous states, all of them, in any order:
 //! the loop's state is $\xi$. A co-simulation FMU's `states` are any outputs (or locals) it
@@ -17,7 +20,7 @@
 //! co-simulation FMU without `[sampled]`, and a `[disturbance] d` with no
 //! `disturbance_input` to enter by.
 //!
-//! ppctl does not call `fmi2CompletedIntegratorStep`: the integrators have no hook after an
+//! ppctl does not call `fmi2CompletedIntegratorStep` (`fmi3CompletedIntegratorStep`): the integrators have no hook after an
 //! accepted step, and an FMU without events (the only kind accepted) has no use for it.
 
 use super::spec::{FmuInterface, FmuPlant as FmuSpec};

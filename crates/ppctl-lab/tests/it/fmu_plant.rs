@@ -1,8 +1,9 @@
 //! `[plant] kind = "fmu"` at the library level: a Duffing oscillator as an FMU (model exchange
-//! and co-simulation, compiled from `ppctl-fmi-import/tests/fmus/duffing.c`) against the same
-//! plant written as a `chain` expression, and each refusal with its key.
+//! and co-simulation, compiled from `ppctl-fmi-import/tests/fmus/duffing.c` for FMI 2.0 and
+//! `duffing3.c` for FMI 3.0) against the same plant written as a `chain` expression, and each
+//! refusal with its key.
 
-use crate::fmu_make::duffing_fmu;
+use crate::fmu_make::{duffing3_fmu, duffing_fmu};
 use ppctl_lab::scenario::Scenario;
 use std::path::{Path, PathBuf};
 
@@ -72,14 +73,28 @@ fn max_diff(a: &ppctl_sim::closed_loop::Run, b: &ppctl_sim::closed_loop::Run, co
         .fold(0.0, f64::max)
 }
 
+/// The FMU builders of both versions, with a tag for the folder.
+type Make = fn(&Path, &str, &str) -> PathBuf;
+const VERSIONS: [(&str, Make); 2] = [("2", duffing_fmu), ("3", duffing3_fmu)];
+
 #[test]
 fn a_model_exchange_fmu_runs_as_its_expression_twin() {
-    let fmu = duffing_fmu(&folder("me"), "duffing", "model-exchange");
+    for (version, make) in VERSIONS {
+        let fmu = make(
+            &folder(&format!("me{version}")),
+            "duffing",
+            "model-exchange",
+        );
+        model_exchange_runs_as_its_twin(&fmu, version);
+    }
+}
+
+fn model_exchange_runs_as_its_twin(fmu: &Path, version: &str) {
     for integrator in ["", "integrator = \"dopri5\"\nrtol = 1e-9\natol = 1e-11"] {
         let extra = "";
         let sim = |t: &str| t.replace("dt = 1e-4\n", &format!("dt = 1e-4\n{integrator}\n"));
         let d = "0.3*cos(1.2*t)";
-        let a = run(&sim(&fmu_scenario(&fmu, extra, d)));
+        let a = run(&sim(&fmu_scenario(fmu, extra, d)));
         let b = run(&sim(&twin(extra, d)));
         assert!(
             a.is_complete() && b.is_complete(),
@@ -89,7 +104,8 @@ fn a_model_exchange_fmu_runs_as_its_expression_twin() {
         );
         for col in ["x1", "x2", "mu", "u", "e"] {
             let diff = max_diff(&a, &b, col);
-            assert!(diff < 1e-9, "{integrator:?} {col}: {diff:e}");
+            eprintln!("model exchange, FMI {version} {integrator:?} {col}: {diff:e}");
+            assert!(diff < 1e-9, "FMI {version} {integrator:?} {col}: {diff:e}");
         }
         // f is not known for an FMU: no f, no fbar.
         let names = a.trajectory.names();
@@ -100,19 +116,26 @@ fn a_model_exchange_fmu_runs_as_its_expression_twin() {
 
 #[test]
 fn a_co_simulation_fmu_runs_as_its_twin_in_the_sampled_loop() {
-    let fmu = duffing_fmu(&folder("cs"), "duffing", "co-simulation");
+    for (version, make) in VERSIONS {
+        let fmu = make(&folder(&format!("cs{version}")), "duffing", "co-simulation");
+        co_simulation_runs_as_its_twin(&fmu, version);
+    }
+}
+
+fn co_simulation_runs_as_its_twin(fmu: &Path, version: &str) {
     // 1 kHz: the FMU steps 1 ms with RK4 at its h = 1e-4, the twin's RK4 at dt = 1e-4 under
     // the same hold. d constant: the FMU holds d(t_k), the twin evaluates d(t) at its stages.
     let sampled = "[sampled]\nrate = 1000.0";
-    let a = run(&fmu_scenario(&fmu, sampled, "0.3"));
+    let a = run(&fmu_scenario(fmu, sampled, "0.3"));
     let b = run(&twin(sampled, "0.3"));
     assert!(a.is_complete(), "{:?}", a.outcome);
     for col in ["x1", "x2", "mu", "u", "e"] {
         let diff = max_diff(&a, &b, col);
-        assert!(diff < 1e-6, "{col}: {diff:e}");
+        eprintln!("co-simulation, FMI {version} {col}: {diff:e}");
+        assert!(diff < 1e-6, "FMI {version} {col}: {diff:e}");
     }
     // Without [sampled] it is refused, naming the rate its default step gives.
-    let err = Scenario::parse(&fmu_scenario(&fmu, "", "0.3"), "test.toml", &[])
+    let err = Scenario::parse(&fmu_scenario(fmu, "", "0.3"), "test.toml", &[])
         .unwrap()
         .build()
         .err()
@@ -134,6 +157,71 @@ fn the_fmus_start_values_are_the_initial_state_when_none_is_given() {
         .unwrap();
     // The description's starts: x1 = 1, x2 = 0.
     assert_eq!(built.x0, vec![1.0, 0.0]);
+}
+
+#[test]
+fn events_of_a_model_exchange_fmu_are_refused_naming_them() {
+    for (version, make) in VERSIONS {
+        let fmu = make(
+            &folder(&format!("events{version}")),
+            "duffing",
+            "model-exchange",
+        );
+        // A time event, announced after initialisation.
+        let text =
+            fmu_scenario(&fmu, "", "0").replace("beta = 0.9\n", "beta = 0.9\nt_kick = 0.5\n");
+        let err = Scenario::parse(&text, "test.toml", &[])
+            .unwrap()
+            .build()
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            err.contains("plant.path") && err.contains("time event at t = 0.5"),
+            "FMI {version}: {err}"
+        );
+    }
+    // A state event: the 3.0 description lists an event indicator.
+    let dir = folder("events-indicator");
+    let fmu = duffing3_fmu(&dir, "duffing", "model-exchange");
+    let unzipped = dir.join("with-indicator.fmu");
+    rezip_with(&fmu, &unzipped, |xml| {
+        xml.replace(
+            "</ModelStructure>",
+            "<EventIndicator valueReference=\"2\"/></ModelStructure>",
+        )
+    });
+    let err = Scenario::parse(&fmu_scenario(&unzipped, "", "0"), "test.toml", &[])
+        .unwrap()
+        .build()
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(err.contains("has 1 event indicators"), "{err}");
+}
+
+/// `from` with its modelDescription.xml rewritten by `edit`, as `to`.
+fn rezip_with(from: &Path, to: &Path, edit: impl Fn(&str) -> String) {
+    use std::io::{Read, Write};
+    let mut archive = zip::ZipArchive::new(std::fs::File::open(from).unwrap()).unwrap();
+    let mut out = zip::ZipWriter::new(std::fs::File::create(to).unwrap());
+    let options = zip::write::SimpleFileOptions::default();
+    for i in 0..archive.len() {
+        let mut entry = archive.by_index(i).unwrap();
+        let name = entry.name().to_string();
+        if entry.is_dir() {
+            out.add_directory(name, options).unwrap();
+            continue;
+        }
+        let mut bytes = Vec::new();
+        entry.read_to_end(&mut bytes).unwrap();
+        if name == "modelDescription.xml" {
+            bytes = edit(std::str::from_utf8(&bytes).unwrap()).into_bytes();
+        }
+        out.start_file(name, options).unwrap();
+        out.write_all(&bytes).unwrap();
+    }
+    out.finish().unwrap();
 }
 
 #[test]
