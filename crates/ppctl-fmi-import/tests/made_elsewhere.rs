@@ -1,13 +1,18 @@
 //! FMUs made as a user makes them, by tools other than this crate's tests: the pythonfmu
-//! co-simulation Duffing and the FMPy-header model-exchange Duffing of
-//! `crates/ppctl-fmu/tests/plants` (see the README there). They need Python with pythonfmu to
-//! build, so these tests are `#[ignore]`d; run them with the FMUs built into a folder:
+//! (FMI 2.0) and pythonfmu3 (FMI 3.0) co-simulation Duffings and the FMPy-header
+//! model-exchange Duffings (2.0 and 3.0) of `crates/ppctl-fmu/tests/plants` (see the README
+//! there). They need Python with pythonfmu and pythonfmu3 to build, so these tests are
+//! `#[ignore]`d; run them with the FMUs built into a folder:
 //!
 //! ```sh
-//! python crates/ppctl-fmu/tests/plants/build.py OUT Duffing DuffingME2
+//! python crates/ppctl-fmu/tests/plants/build.py OUT Duffing Duffing3 DuffingME2 DuffingME3
 //! PPCTL_TEST_FMU_DIR=OUT PPCTL_FMU_PRELOAD=$LIBDIR/libpython3.11.so PYTHONHOME=$PREFIX \
-//!     cargo test -p ppctl-fmi-import --test made_elsewhere -- --ignored
+//!     cargo test -p ppctl-fmi-import --test made_elsewhere -- --ignored --test-threads=1
 //! ```
+//!
+//! One thread: a pythonfmu and a pythonfmu3 binary, each embedding the same libpython,
+//! instantiated at the same moment in two threads of one process crash it (SIGSEGV, inside
+//! the binaries); one after the other they run.
 #![cfg(all(target_os = "linux", target_pointer_width = "64"))]
 
 use std::path::PathBuf;
@@ -43,7 +48,17 @@ fn close(a: f64, b: f64, tol: f64) -> bool {
 #[test]
 #[ignore = "needs FMUs built by pythonfmu and FMPy's headers; see the module docs"]
 fn a_pythonfmu_co_simulation_fmu_steps_as_rk4() {
-    let fmu = fmu("Duffing.fmu");
+    co_simulation_steps_as_rk4("Duffing.fmu");
+}
+
+#[test]
+#[ignore = "needs FMUs built by pythonfmu3 and FMPy's headers; see the module docs"]
+fn a_pythonfmu3_co_simulation_fmu_steps_as_rk4() {
+    co_simulation_steps_as_rk4("Duffing3.fmu");
+}
+
+fn co_simulation_steps_as_rk4(name: &str) {
+    let fmu = fmu(name);
     let md = fmu.description();
     let u = md.check_input("u").unwrap().value_reference;
     let x: Vec<u32> = ["x1", "x2"]
@@ -86,7 +101,17 @@ fn a_pythonfmu_co_simulation_fmu_steps_as_rk4() {
 #[test]
 #[ignore = "needs FMUs built by pythonfmu and FMPy's headers; see the module docs"]
 fn an_fmpy_header_model_exchange_fmu_gives_the_duffing_derivatives() {
-    let fmu = fmu("DuffingME2.fmu");
+    model_exchange_gives_the_duffing_derivatives("DuffingME2.fmu");
+}
+
+#[test]
+#[ignore = "needs FMUs built with FMPy's headers; see the module docs"]
+fn an_fmpy_header_fmi3_model_exchange_fmu_gives_the_duffing_derivatives() {
+    model_exchange_gives_the_duffing_derivatives("DuffingME3.fmu");
+}
+
+fn model_exchange_gives_the_duffing_derivatives(name: &str) {
+    let fmu = fmu(name);
     let md = fmu.description();
     let u = md.check_input("u").unwrap().value_reference;
     let mut me = fmu

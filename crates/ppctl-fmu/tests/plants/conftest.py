@@ -1,7 +1,8 @@
 """The test plant FMUs, built fresh once per session by build.py into a temporary folder.
 
-``plant_fmus`` maps each FMU's name (Duffing, FlexibleJoint, DuffingME2, DuffingME3) to its path.
-The pythonfmu ones are skipped, with the reason, where pythonfmu is not installed.
+``plant_fmus`` maps each FMU's name (Duffing, FlexibleJoint, Duffing3, DuffingME2, DuffingME3) to
+its path. The pythonfmu (pythonfmu3) ones are skipped, with the reason, where that package is not
+installed.
 """
 
 import importlib.util
@@ -30,6 +31,8 @@ def plant_fmus(tmp_path_factory):
     names = list(build.MODEL_EXCHANGE)
     if importlib.util.find_spec("pythonfmu") is not None:
         names += list(build.PYTHONFMU)
+    if importlib.util.find_spec("pythonfmu3") is not None:
+        names += list(build.PYTHONFMU3)
     return build.build(out, names)
 
 
@@ -38,5 +41,6 @@ def plant_fmu(plant_fmus, request):
     """The FMU named by the test's parameter."""
     name = request.param
     if name not in plant_fmus:
-        pytest.skip(f"{name} needs pythonfmu (pip install pythonfmu)")
+        package = "pythonfmu3" if name in build.PYTHONFMU3 else "pythonfmu"
+        pytest.skip(f"{name} needs {package} (pip install {package})")
     return plant_fmus[name]

@@ -1,9 +1,9 @@
 """The test plant FMUs are what they say: FMPy validates each, and each equals an independent
 RK4 in numpy of the same equations.
 
-- co-simulation (pythonfmu): driven by FMPy one communication step of 1 ms at a time, u and d
-  held, against numpy's RK4 at h = 1e-4 with the same hold, to 1e-12; through
-  ``fmpy.simulate_fmu`` with an input signal, to 1e-12 too.
+- co-simulation (pythonfmu, and pythonfmu3 for FMI 3.0): driven by FMPy one communication step
+  of 1 ms at a time, u and d held, against numpy's RK4 at h = 1e-4 with the same hold, to 1e-12;
+  through ``fmpy.simulate_fmu`` with an input signal, to 1e-12 too.
 - model exchange (C): the FMU's derivatives integrated here by RK4 against numpy's, to 1e-12;
   through ``fmpy.simulate_fmu`` (CVode) with a constant input signal, to 1e-7.
 - a pythonfmu binary runs in a host with no Python in it (host/cs_host.c) once libpython is
@@ -25,11 +25,11 @@ import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Model, FMU2Slave
-from fmpy.fmi3 import FMU3Model
+from fmpy.fmi3 import FMU3Model, FMU3Slave
 from fmpy.validation import validate_fmu
 
 HERE = pathlib.Path(__file__).resolve().parent
-ALL = ["Duffing", "FlexibleJoint", "DuffingME2", "DuffingME3"]
+ALL = ["Duffing", "FlexibleJoint", "Duffing3", "DuffingME2", "DuffingME3"]
 DUFFING = {"delta": 0.3, "alpha": -1.0, "beta": 1.0}
 JOINT = {"a": 10.0, "k_i": 100.0, "k_j": 100.0}
 
@@ -88,12 +88,14 @@ def test_value_references_are_the_documented_ones(plant_fmu):
                        "der(x1)": 7, "der(x2)": 8, "time": 9},
     }
     expected["DuffingME3"] = expected["DuffingME2"]
+    expected["Duffing3"] = dict(expected["Duffing"], time=8)
     assert vrs(plant_fmu) == expected[plant_fmu.stem]
 
 
 CS = {
     "Duffing": (duffing, dict(DUFFING, delta=0.5), {"x1": 0.2, "x2": -0.1}),
     "FlexibleJoint": (flexible_joint, dict(JOINT, a=12.0), {"x1": 0.4, "x2": 0.1, "x3": 0.0, "x4": 0.0}),
+    "Duffing3": (duffing, dict(DUFFING, delta=0.5), {"x1": 0.2, "x2": -0.1}),
 }
 
 
@@ -105,20 +107,26 @@ def test_co_simulation_equals_rk4_with_the_same_hold(plant_fmu):
     states = [vr[name] for name in x0]
     md = read_model_description(str(plant_fmu))
     unzipped = extract(str(plant_fmu))
+    v2 = md.fmiVersion == "2.0"
     try:
-        fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
-                        instanceName="plant")
+        fmu = (FMU2Slave if v2 else FMU3Slave)(guid=md.guid, unzipDirectory=unzipped,
+                                               modelIdentifier=md.coSimulation.modelIdentifier, instanceName="plant")
         fmu.instantiate()
-        fmu.setReal([vr[k] for k in p], list(p.values()))
-        fmu.setReal(states, list(x0.values()))
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
+        set_real = fmu.setReal if v2 else fmu.setFloat64
+        get_real = fmu.getReal if v2 else fmu.getFloat64
+        set_real([vr[k] for k in p], list(p.values()))
+        set_real(states, list(x0.values()))
+        if v2:
+            fmu.setupExperiment(startTime=0.0)
+            fmu.enterInitializationMode()
+        else:
+            fmu.enterInitializationMode(startTime=0.0)
         fmu.exitInitializationMode()
-        got = [fmu.getReal(states)]
+        got = [get_real(states)]
         for k in range(n):
-            fmu.setReal([vr["u"], vr["d"]], list(inputs(k * step)))
+            set_real([vr["u"], vr["d"]], list(inputs(k * step)))
             fmu.doStep(currentCommunicationPoint=k * step, communicationStepSize=step)
-            got.append(fmu.getReal(states))
+            got.append(get_real(states))
         fmu.terminate()
         fmu.freeInstance()
     finally:
