@@ -132,7 +132,7 @@ pub enum PlantModel {
         /// $f(t, x_1..x_n)$.
         f: String,
     },
-    /// A model of the user's own, as an FMI 2.0 FMU.
+    /// A model of the user's own, as an FMI 2.0 or 3.0 FMU.
     Fmu(FmuPlant),
 }
 
