@@ -34,7 +34,12 @@ fn build(dir: &Path, name: &str, interfaces: &str, version: Version) -> PathBuf 
     // (C source, description, model identifier, platform folder)
     let (source, description, identifier, platform) = match version {
         Version::Fmi2 => ("duffing.c", "modelDescription.xml", "duffing", "linux64"),
-        Version::Fmi3 => ("duffing3.c", "modelDescription3.xml", "duffing3", "x86_64-linux"),
+        Version::Fmi3 => (
+            "duffing3.c",
+            "modelDescription3.xml",
+            "duffing3",
+            "x86_64-linux",
+        ),
     };
     std::fs::create_dir_all(dir).unwrap();
     let so = dir.join(format!("{name}.so"));
