@@ -16,7 +16,7 @@
 //! exponential for the whole basis ([`ladder`](super::ladder)), held equal to this one by its
 //! tests.
 
-use super::ladder::Ladders;
+use super::ladder::{Ladders, Sums};
 use crate::error::positive;
 use crate::{CoreError, Real, Requirement};
 
@@ -326,13 +326,6 @@ pub struct BasisWeights<F> {
     pub scale: F,
     /// $\hat\theta^T\varphi$.
     pub theta_phi: F,
-}
-
-/// $\sum_j w_j$ and $\sum_j \theta_j w_j$ over a set of weights.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct Sums<F> {
-    pub(super) w: F,
-    pub(super) theta_w: F,
 }
 
 #[cfg(test)]

@@ -16,9 +16,15 @@
 //! per input. Other sets, or an input beyond the clamp distance, take the direct formula of
 //! [`basis`](super::basis); the tests below hold the two equal.
 
-use super::basis::Sums;
 use super::{MAX_INPUTS, MAX_SETS};
 use crate::Real;
+
+/// $\sum_j w_j$ and $\sum_j \theta_j w_j$ over a set of weights.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Sums<F> {
+    pub(super) w: F,
+    pub(super) theta_w: F,
+}
 
 /// The sets of one input when they are evenly spaced with one width: $c_j = c_0 + j\Delta$.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -14,7 +14,7 @@
 //! ```
 
 use super::bound::sample_count;
-use crate::scenario::{apply_set, Problem, ScenarioError};
+use crate::scenario::{Problem, ScenarioError};
 use crate::study::axis::Axis;
 use crate::study::spec::CONTROLLER_AXIS;
 use crate::study::Study;
@@ -150,23 +150,8 @@ impl Certification {
             value,
             message,
         };
-        let (own, others): (Vec<String>, Vec<String>) = sets
-            .iter()
-            .cloned()
-            .partition(|s| s.starts_with("certify."));
-        let mut tree: toml::Table =
-            toml::from_str(text).map_err(|e| crate::scenario::syntax(origin, text, &e))?;
-        for s in &own {
-            apply_set(&mut tree, s).map_err(|p| invalid(vec![p]))?;
-        }
-        let file: File =
-            serde_path_to_error::deserialize(toml::Value::Table(tree)).map_err(|e| {
-                invalid(vec![problem(
-                    &e.path().to_string(),
-                    "(see the file)".into(),
-                    e.inner().message().trim().to_string(),
-                )])
-            })?;
+        let (file, others): (File, _) =
+            crate::scenario::read_with_own_sets(text, origin, sets, "certify.")?;
         let c = &file.certify;
         let others: Vec<String> = c.set.iter().cloned().chain(others).collect();
         let mut problems = Vec::new();

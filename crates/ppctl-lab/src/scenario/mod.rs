@@ -22,6 +22,7 @@ pub mod spec;
 
 pub use build::Built;
 pub use error::{Problem, ScenarioError};
+pub(crate) use overrides::read_with_own_sets;
 pub use overrides::{apply_set, apply_sets, set_value};
 pub use spec::{ControllerKind, Spec};
 

@@ -4,9 +4,40 @@
 //! A key is a dotted path. A part names a key of a table, or, where the path has reached an
 //! array, an element by its index from 0: `plant.initial_state.0`, `controller.k.1`.
 
-use super::error::Problem;
+use super::error::{Problem, ScenarioError};
 use super::key::repr as entry_repr;
 use super::resolve;
+
+/// Reads the file of a study or a certificate: parses `text` as TOML, applies to its tree the
+/// overrides of `sets` that start with `prefix` (`"study."`, `"certify."`) as `--set` applies
+/// them to a scenario, and deserializes the tree, naming the key of the first problem. Returns
+/// the file and the other overrides, in order: those are the scenario's.
+pub(crate) fn read_with_own_sets<T: serde::de::DeserializeOwned>(
+    text: &str,
+    origin: &str,
+    sets: &[String],
+    prefix: &str,
+) -> Result<(T, Vec<String>), ScenarioError> {
+    let invalid = |problems: Vec<Problem>| ScenarioError::Invalid {
+        file: origin.to_string(),
+        problems,
+    };
+    let (own, others): (Vec<String>, Vec<String>) =
+        sets.iter().cloned().partition(|s| s.starts_with(prefix));
+    let mut tree: toml::Table =
+        toml::from_str(text).map_err(|e| super::syntax(origin, text, &e))?;
+    for s in &own {
+        apply_set(&mut tree, s).map_err(|p| invalid(vec![p]))?;
+    }
+    let file = serde_path_to_error::deserialize(toml::Value::Table(tree)).map_err(|e| {
+        invalid(vec![Problem {
+            key: e.path().to_string(),
+            value: "(see the file)".into(),
+            message: e.inner().message().trim().to_string(),
+        }])
+    })?;
+    Ok((file, others))
+}
 
 /// Applies every `key=value` of `sets` in order; returns every problem found.
 pub fn apply_sets<S: AsRef<str>>(tree: &mut toml::Table, sets: &[S]) -> Result<(), Vec<Problem>> {

@@ -25,7 +25,7 @@ use super::axis::{Axis, AxisSpec};
 use super::design::{Design, RunPoint, Sampling};
 use crate::controller_table::{nominal, table_for};
 use crate::scenario::controllers::find;
-use crate::scenario::{apply_set, apply_sets, set_value, Built, Problem, Scenario, ScenarioError};
+use crate::scenario::{apply_sets, set_value, Built, Problem, Scenario, ScenarioError};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -133,23 +133,10 @@ impl Study {
             file: origin.to_string(),
             problems,
         };
-        let (study_sets, scenario_sets): (Vec<String>, Vec<String>) =
-            sets.iter().cloned().partition(|s| s.starts_with("study."));
         // The study's own overrides go through the scenario's parser of `key=value` onto
         // the study file's tree, so they read exactly like --set on a scenario.
-        let mut tree: toml::Table =
-            toml::from_str(text).map_err(|e| crate::scenario::syntax(origin, text, &e))?;
-        for s in &study_sets {
-            apply_set(&mut tree, s).map_err(|p| invalid(vec![p]))?;
-        }
-        let tree = toml::Value::Table(tree);
-        let file: StudyFile = serde_path_to_error::deserialize(tree.clone()).map_err(|e| {
-            invalid(vec![Problem {
-                key: e.path().to_string(),
-                value: "(see the file)".into(),
-                message: e.inner().message().trim().to_string(),
-            }])
-        })?;
+        let (file, scenario_sets): (StudyFile, _) =
+            crate::scenario::read_with_own_sets(text, origin, sets, "study.")?;
         let (scenario_origin, base) = match &file.scenario {
             ScenarioSource::Inline(t) => {
                 let mut t = t.clone();

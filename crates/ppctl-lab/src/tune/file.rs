@@ -2,7 +2,7 @@
 //! (`Tune::from_section`, which `ppctl compare --tune` builds in memory): every key checked,
 //! the key named, before any run.
 
-use super::{evaluate, Aggregate, Dimension, Mode, Samples, Scale, Tune};
+use super::{evaluate, Aggregate, Dimension, Mode, Samples, Scale, Searched, Tune};
 use crate::controller_table::{nominal, table_for};
 use crate::scenario::controllers::find;
 use crate::scenario::keys::of_scenario;
@@ -20,20 +20,6 @@ const BUDGET: usize = 200;
 const FALSIFY_STARTS: usize = 4;
 /// `[tune] step`: the local runs' first step, in units of the box's side.
 const STEP: f64 = 0.3;
-
-/// What a search runs on: a scenario's tree (with its overrides applied) or a study's.
-#[derive(Debug, Clone)]
-pub struct Searched {
-    /// The scenario's tree, overrides applied; with a study, the tree of its searched
-    /// controller ([`Study::tree_with`]).
-    pub base: toml::Table,
-    /// Where it came from, for messages.
-    pub scenario_origin: String,
-    /// The overrides applied to it, for the provenance.
-    pub sets: Vec<String>,
-    /// The study and its runs of the searched controller, if the file names a study.
-    pub study: Option<(Study, Vec<RunPoint>)>,
-}
 
 /// What a tune file searches on: `scenario = …` or `study = …`.
 enum Source {

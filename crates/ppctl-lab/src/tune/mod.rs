@@ -43,14 +43,26 @@ mod file;
 pub mod of_scenario;
 pub mod results;
 
-pub use file::Searched;
-
 use crate::scenario::{Scenario, ScenarioError};
 use crate::study::{RunPoint, Study};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 pub use evaluate::{evaluate, Constraint, Evaluation, SampleRuns};
+
+/// What a search runs on: a scenario's tree (with its overrides applied) or a study's.
+#[derive(Debug, Clone)]
+pub struct Searched {
+    /// The scenario's tree, overrides applied; with a study, the tree of its searched
+    /// controller ([`Study::tree_with`]).
+    pub base: toml::Table,
+    /// Where it came from, for messages.
+    pub scenario_origin: String,
+    /// The overrides applied to it, for the provenance.
+    pub sets: Vec<String>,
+    /// The study and its runs of the searched controller, if the file names a study.
+    pub study: Option<(Study, Vec<RunPoint>)>,
+}
 
 /// How a dimension maps the unit interval to its key's values.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]

@@ -11,8 +11,7 @@
 //!   box), so the search never reports a design worse than the one it was given.
 
 use super::comparison::{gains_table, main_gains, rank_objective};
-use super::file::Searched;
-use super::{Mode, Tune};
+use super::{Mode, Searched, Tune};
 use crate::scenario::{Problem, Scenario, ScenarioError};
 
 /// Evaluations of a scenario's search unless `--budget` says.
