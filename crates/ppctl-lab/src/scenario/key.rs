@@ -35,6 +35,9 @@ pub enum Type {
     /// An array of names (non-empty strings, each once), between these lengths inclusive: a
     /// plant FMU's variables.
     Names(usize, usize),
+    /// A table of names and finite numbers, each checked as the key `PATH.NAME`: a plant FMU's
+    /// parameters, whose names its model description checks.
+    NumberTable,
 }
 
 /// The length of an array key.
@@ -333,6 +336,7 @@ impl Key {
             Type::Numbers(len) => format!("{} numbers", len.describe()),
             Type::NumbersOrInitial(len) => format!("{} numbers or \"initial\"", len.describe()),
             Type::Names(lo, hi) => format!("{lo}..={hi} names"),
+            Type::NumberTable => "table of numbers".into(),
         }
     }
 
@@ -571,9 +575,12 @@ pub fn refuse_the_rest(
     let names: Vec<&str> = keys.iter().map(|k| k.name).collect();
     for (name, value) in rest {
         let path = join(section, &name);
+        // A key's name may hold a dot (`observer.p1`); a leaf of a table-valued key
+        // (`parameters.delta`) is judged by that key's name.
+        let head = name.split('.').next().unwrap_or(&name);
         let owner: Vec<&str> = others
             .iter()
-            .filter(|(_, ks)| ks.iter().any(|k| k.name == name))
+            .filter(|(_, ks)| ks.iter().any(|k| k.name == name || k.name == head))
             .map(|(kind, _)| *kind)
             .collect();
         let message = if let Some(first) = owner.first() {
@@ -595,6 +602,7 @@ pub fn refuse_the_rest(
             )
         } else {
             let hint = nearest(&name, names.iter().copied())
+                .or_else(|| nearest(head, names.iter().copied()))
                 .map(|n| format!("; did you mean `{n}`?"))
                 .unwrap_or_default();
             format!(
@@ -684,6 +692,7 @@ fn checked(c: &mut Checker, path: &str, key: &Key, v: Value, n: usize) -> Option
         ),
         Type::Numbers(len) | Type::NumbersOrInitial(len) => numbers(c, path, key, &v, len, n),
         Type::Names(lo, hi) => names(c, path, v, lo, hi),
+        Type::NumberTable => number_table(c, path, v),
     };
     (c.problems.len() == problems).then_some(out).flatten()
 }
@@ -712,6 +721,28 @@ fn choice(c: &mut Checker, path: &str, v: Value, names: &[&str]) -> Option<Value
             None
         }
     }
+}
+
+/// `v` as a table of floats, if each of its entries is a finite number.
+fn number_table(c: &mut Checker, path: &str, v: Value) -> Option<Value> {
+    let Value::Table(table) = v else {
+        c.fail(
+            path,
+            repr(&v),
+            "expected a table of names and their numbers",
+        );
+        return None;
+    };
+    let mut out = toml::Table::new();
+    for (name, v) in table {
+        match as_number(&v) {
+            Some(x) if x.is_finite() => {
+                out.insert(name, Value::Float(x));
+            }
+            _ => c.fail(join(path, &name), repr(&v), "expected a finite number"),
+        }
+    }
+    Some(Value::Table(out))
 }
 
 /// `v` if it is an array of `lo..=hi` distinct non-empty strings.

@@ -4,7 +4,7 @@
 //! tuner's or a page's bounds), and the key tables of `docs/scenarios.md` are its Markdown.
 
 use super::controllers::{self, COMMON, KINDS};
-use super::key::{at, join, Key, Range};
+use super::key::{at, join, Key, Range, Type};
 use super::sections;
 use serde::Serialize;
 
@@ -209,6 +209,10 @@ pub fn of_scenario(resolved: &toml::Table) -> Vec<KeyRow> {
             }
         }
         for k in g.keys {
+            // `plant.parameters`: its entries are rows of their own (above).
+            if k.ty == Type::NumberTable {
+                continue;
+            }
             let mut row = KeyRow::new(g.path, g.title, k);
             row.value = at(resolved, &row.key).cloned();
             if row.value.is_some() || row.default != "none" {

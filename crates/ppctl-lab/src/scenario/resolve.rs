@@ -207,12 +207,6 @@ fn plant(c: &mut Checker, mut input: toml::Table, ctx: &mut Context) -> Option<u
             .and_then(Value::as_integer)
             .map(|n| n as usize),
     };
-    // An FMU's parameters are its own names, checked against its model description when the
-    // loop is built; here, that they are finite numbers.
-    let fmu_parameters = (kind == "fmu")
-        .then(|| input.remove("parameters"))
-        .flatten()
-        .map(|p| fmu_parameters(c, p));
     let n = n.filter(|_| c.problems.len() == before)?;
     ctx.n = n;
     let initial_state = if kind == "fmu" {
@@ -231,36 +225,7 @@ fn plant(c: &mut Checker, mut input: toml::Table, ctx: &mut Context) -> Option<u
     read.extend(own.iter());
     read.push(initial_state);
     refuse_for_kind(c, "plant", &input, &read, sections::PLANTS, &kind);
-    if let Some(Some(table)) = fmu_parameters {
-        if let Some(Value::Table(plant)) = ctx.resolved.get_mut("plant") {
-            plant.insert("parameters".into(), Value::Table(table));
-        }
-    }
     Some(n)
-}
-
-/// `[plant.parameters]` of an FMU plant: a table of finite numbers (floats), by the FMU's
-/// names.
-fn fmu_parameters(c: &mut Checker, value: Value) -> Option<toml::Table> {
-    let Value::Table(table) = value else {
-        c.fail(
-            "plant.parameters",
-            repr(&value),
-            "expected a table of the FMU's parameter names and their numbers",
-        );
-        return None;
-    };
-    let mut out = toml::Table::new();
-    for (name, v) in table {
-        let key = format!("plant.parameters.{name}");
-        match super::key::as_number(&v) {
-            Some(x) if x.is_finite() => {
-                out.insert(name, Value::Float(x));
-            }
-            _ => c.fail(key, repr(&v), "expected a finite number"),
-        }
-    }
-    Some(out)
 }
 
 fn actuator(c: &mut Checker, mut input: toml::Table, ctx: &mut Context) {
@@ -628,6 +593,64 @@ mod tests {
         assert!(
             err.to_string()
                 .contains("parameters.x3 = 1.0: `x3` is a variable"),
+            "{err}"
+        );
+    }
+
+    /// The problems of an FMU plant's `[plant]` with these extra lines (parsing reads no FMU).
+    fn fmu_plant_problems(lines: &str) -> Vec<Problem> {
+        let text = format!(
+            "[plant]\nkind = \"fmu\"\npath = \"x.fmu\"\ninput = \"u\"\n\
+             states = [\"x1\", \"x2\"]\n{lines}\n[controller]\nkind = \"proposed\"\n"
+        );
+        match Scenario::parse(&text, "test.toml", &[]) {
+            Err(ScenarioError::Invalid { problems, .. }) => problems,
+            other => panic!("{lines}: {other:?}"),
+        }
+    }
+
+    #[test]
+    fn an_fmu_plants_parameters_are_a_key_of_its_kind() {
+        let p = fmu_plant_problems("[plant.paramters]\ndelta = 0.3");
+        assert_eq!(p.len(), 1, "{p:?}");
+        assert_eq!(p[0].key, "plant.paramters.delta");
+        assert!(
+            p[0].message.contains("did you mean `parameters`?")
+                && p[0]
+                    .message
+                    .contains("interface, parameters, initial_state"),
+            "{}",
+            p[0].message
+        );
+        // Each entry is checked as its own key, every problem at once.
+        let p = fmu_plant_problems("[plant.parameters]\ndelta = \"x\"\nalpha = nan\nbeta = 2");
+        let found: Vec<(&str, &str)> = p
+            .iter()
+            .map(|p| (p.key.as_str(), p.message.as_str()))
+            .collect();
+        assert_eq!(
+            found,
+            [
+                ("plant.parameters.alpha", "expected a finite number"),
+                ("plant.parameters.delta", "expected a finite number"),
+            ]
+        );
+        let p = fmu_plant_problems("parameters = 3");
+        assert_eq!(
+            (p[0].key.as_str(), p[0].message.as_str()),
+            (
+                "plant.parameters",
+                "expected a table of names and their numbers"
+            )
+        );
+        // Another plant kind does not read it.
+        let text = "[plant]\nkind = \"one-link\"\ninitial_state = [5.0, 0.2]\n\
+                    [plant.parameters]\ndelta = 0.3\n[controller]\nkind = \"proposed\"\n";
+        let err = Scenario::parse(text, "test.toml", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("plant.parameters.delta = 0.3: is not used for kind = \"one-link\" (a key of \"fmu\")"),
             "{err}"
         );
     }

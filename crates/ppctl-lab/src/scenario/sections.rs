@@ -43,7 +43,7 @@ pub const SIMULATION: &[Key] = &[
 pub const PLANT_KIND: Key = Key::new(
     "kind",
     Type::Choice(&["one-link", "third-order", "chain", "fmu"]),
-    "`one-link` (the manipulator (4.1), $n = 2$), `third-order` (a built-in $n = 3$ example), `chain` ($f$ an expression, any $n$), `fmu` (a model of your own as an FMI 2.0 FMU, $n$ = the length of `states`; docs/fmu.md)",
+    "`one-link` (the manipulator (4.1), $n = 2$), `third-order` (a built-in $n = 3$ example), `chain` ($f$ an expression, any $n$), `fmu` (a model of your own as an FMI 2.0 or 3.0 FMU, $n$ = the length of `states`; docs/fmu.md)",
 )
 .eq("(2.1)");
 
@@ -116,7 +116,7 @@ pub const PLANTS: &[(&str, &[Key])] = &[
             Key::new(
                 "path",
                 Type::Text,
-                "the FMU file, relative to the scenario file; FMI 2.0, model exchange (integrated by ppctl) or co-simulation (stepped by the FMU, sampled loop only)",
+                "the FMU file, relative to the scenario file; FMI 2.0 or 3.0, model exchange (integrated by ppctl) or co-simulation (stepped by the FMU, sampled loop only)",
             ),
             Key::new(
                 "input",
@@ -140,6 +140,12 @@ pub const PLANTS: &[(&str, &[Key])] = &[
                 "which of the FMU's interfaces to run: `auto` takes model exchange where the FMU has it",
             )
             .default(Lit::Str("auto")),
+            Key::new(
+                "parameters",
+                Type::NumberTable,
+                "`[plant.parameters]`: start values of the FMU's parameters, by its names; each is the key `plant.parameters.NAME`, checked against the model description (tunable parameters only)",
+            )
+            .absent(),
         ],
     ),
 ];

@@ -136,7 +136,7 @@ const LOG_SPAN: f64 = 30.0;
 /// `comparison-metrics.svg/png`: a panel a metric, a horizontal bar a controller (coloured
 /// by its place in `listed`, the comparison's order), named on the axis in rank order. A name says `[left]`, `[stopped]` or `[failed]` for a law that did
 /// not keep the funnel, and `n/a` where the metric is undefined (never settled, no estimate of
-/// $\bar f$), which draws no bar; a partial run's bar (it ended early) is pale. The axis is
+/// $\bar f$, or no $\bar f$ to compare with, as for an FMU plant), which draws no bar; a partial run's bar (it ended early) is pale. The axis is
 /// logarithmic where the values span more than 30×. The funnel margin is left to the table:
 /// negative for the runs that left the funnel, it has no common scale.
 pub fn metrics(dir: &Path, rows: &[Row], listed: &[&str], subtitle: &str) -> anyhow::Result<()> {

@@ -328,7 +328,9 @@ fn markdown(c: &Comparison, rows: &[Row], measured: &[Measured], tuned: &[Tuned]
             m("min_funnel_margin"),
         );
     }
-    s.push_str("\n— : undefined (no t_s, never settled, or no estimate of f̄).\n");
+    s.push_str(
+        "\n— : undefined (no t_s, never settled, no estimate of f̄, or f̄ unknown: an FMU plant).\n",
+    );
     let stopped: Vec<&Row> = rows.iter().filter(|r| r.reason.is_some()).collect();
     if !stopped.is_empty() {
         s.push_str("\nRuns that ended early:\n\n");
