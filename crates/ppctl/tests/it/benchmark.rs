@@ -269,3 +269,66 @@ fn the_fmu_plant_runs_as_the_expression_plant() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The rows of a study's `runs.csv`, each a map from column to cell.
+fn study_rows(out: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
+    let csv = read(&out.join("runs.csv"));
+    let mut lines = csv.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|line| {
+            header
+                .iter()
+                .cloned()
+                .zip(line.split(',').map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+/// The studies of docs/performance.md's thread figures (`benchmarks/fmu/threads-*.toml`),
+/// shortened: the FMU's study on two threads equals its study on one cell for cell, and the
+/// expression twin's draws the same a and slope and ends each run the same, to 1e-9.
+#[test]
+fn the_thread_studies_draw_the_same_runs_of_the_fmu_and_its_twin() {
+    flexible_joint_fmu();
+    let dir = temp_dir("benchmark", "threads");
+    let study = |file: &str, threads: &str, name: &str| {
+        let out = dir.join(name);
+        let file = repo().join("benchmarks/fmu").join(file);
+        let o = ppctl(&[
+            "study",
+            file.to_str().unwrap(),
+            "--set",
+            "study.runs=4",
+            "--set",
+            "simulation.duration=1",
+            "--threads",
+            threads,
+            "--no-plots",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", text(&o));
+        study_rows(&out)
+    };
+    let one = study("threads-fmu.toml", "1", "fmu-1");
+    let two = study("threads-fmu.toml", "2", "fmu-2");
+    let twin = study("threads-twin.toml", "1", "twin-1");
+    assert_eq!(one.len(), 4);
+    assert_eq!(one, two, "one thread and two");
+    for (fmu, expr) in one.iter().zip(&twin) {
+        assert_eq!(fmu["plant.parameters.a"], expr["parameters.a"]);
+        assert_eq!(fmu["actuator.slope"], expr["actuator.slope"]);
+        assert_eq!(
+            (fmu["outcome"].as_str(), fmu["steps"].as_str()),
+            ("kept", "10000")
+        );
+        assert_eq!(fmu["outcome"], expr["outcome"]);
+        for metric in ["iae", "peak_abs_u", "min_funnel_margin"] {
+            let (a, b): (f64, f64) = (fmu[metric].parse().unwrap(), expr[metric].parse().unwrap());
+            assert!((a - b).abs() <= 1e-9 * b.abs(), "{metric}: {a} and {b}");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
