@@ -551,6 +551,14 @@ function draw() {
     "u",
   );
   chart("plot-u", "control", "u", uSeries, u);
+  if (!c.fbar) {
+    // A plant FMU's f is not known, so neither is f̄: the run has no such column.
+    if (charts["plot-f"]) charts["plot-f"].plot.destroy();
+    delete charts["plot-f"];
+    $("plot-f").textContent = "f̄: not known for a plant FMU, so not drawn.";
+    return;
+  }
+  if (!charts["plot-f"]) $("plot-f").textContent = "";
   const f = c.fhat ? [c.t, c.fbar, c.fhat] : [c.t, c.fbar];
   const fSeries = [{ label: "f̄", stroke: COLOURS.main }];
   if (c.fhat) fSeries.push({ label: "f̂", stroke: COLOURS.other });

@@ -4,7 +4,8 @@ for Python with ``executable_path``, so nothing downloads a browser.
 Moves the t_s slider and checks that the plotted e(t) equals ``ppctl run --set
 controller.ts=…`` sample for sample; enters a bad value and checks the message; opens a view
 from its URL; clicks "Tune" and checks that the fields take the gains found (at four
-significant digits) and the run of them is drawn; saves screenshots (``PPCTL_SCREENSHOTS``, default ``target/screenshots``) and the
+significant digits) and the run of them is drawn; serves a plant FMU named on its command line
+and checks its run and a slider of its parameter against ``ppctl run``; saves screenshots (``PPCTL_SCREENSHOTS``, default ``target/screenshots``) and the
 times from a slider move to a redrawn plot (``serve-timing.json`` there).
 
 Run: ``python -m pytest crates/ppctl/tests/e2e`` after ``cargo build --release -p ppctl``
@@ -17,7 +18,9 @@ import os
 import pathlib
 import re
 import statistics
+import shutil
 import subprocess
+import sys
 
 import pytest
 from playwright.sync_api import expect, sync_playwright
@@ -31,14 +34,37 @@ FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 
 
-@pytest.fixture(scope="module")
-def server():
-    p = subprocess.Popen([BIN, "serve", "--port", "0"], stdout=subprocess.PIPE, text=True)
+def start(args):
+    """`ppctl serve --port 0 ARGS`, and the address it prints with its token."""
+    p = subprocess.Popen([BIN, "serve", "--port", "0", *args], stdout=subprocess.PIPE, text=True)
     line = p.stdout.readline()
     # The address with this launch's token: http://127.0.0.1:PORT/?token=…
     match = re.search(r"http://\S+/\?token=[0-9a-f]+", line)
     assert match, f"no address in {line!r}"
-    yield match.group(0)
+    return p, match.group(0)
+
+
+@pytest.fixture(scope="module")
+def server():
+    p, address = start([])
+    yield address
+    p.terminate()
+    p.wait(timeout=10)
+
+
+@pytest.fixture(scope="module")
+def fmu_server(tmp_path_factory):
+    """The server with the benchmark's flexible joint given as a plant FMU on its command line:
+    the FMU built from C by benchmarks/fmu/build.py, beside a copy of its scenario."""
+    tmp = tmp_path_factory.mktemp("fmu-plant")
+    (tmp / "plants").mkdir()
+    (tmp / "fmu").mkdir()
+    subprocess.run([sys.executable, str(REPO / "benchmarks" / "fmu" / "build.py"), "--out",
+                    str(tmp / "fmu" / "FlexibleJoint.fmu")], check=True, capture_output=True)
+    scenario = tmp / "plants" / "flexible-joint-fmu.toml"
+    shutil.copy(REPO / "benchmarks" / "plants" / "flexible-joint-fmu.toml", scenario)
+    p, address = start([str(scenario)])
+    yield address, scenario
     p.terminate()
     p.wait(timeout=10)
 
@@ -71,10 +97,9 @@ def settle(page):
     )
 
 
-def cli_column(tmp, sets, name):
+def cli_column(tmp, sets, name, scenario=REPO / "scenarios" / "paper-proposed.toml"):
     out = tmp / "cli"
-    args = [BIN, "run", str(REPO / "scenarios" / "paper-proposed.toml"), "--out", str(out),
-            "--no-plots"]
+    args = [BIN, "run", str(scenario), "--out", str(out), "--no-plots"]
     for s in sets:
         args += ["--set", s]
     done = subprocess.run(args, capture_output=True, text=True)
@@ -303,3 +328,35 @@ def test_tune_with_no_feasible_design_says_so_and_leaves_the_fields(server, brow
     assert page.evaluate("ppctl.set") == {"controller.ts": 1}
     assert page.locator('input[type=text][data-key="controller.k.0"]').input_value() == "5"
     assert page.evaluate("ppctl.runs") == runs
+
+
+def test_a_plant_fmu_from_the_command_line_runs_and_its_parameters_have_sliders(
+        fmu_server, browser, tmp_path):
+    address, scenario = fmu_server
+    # The barrier law, which keeps this plant's funnel with its defaults.
+    page = open_page(browser, address + '#scenario=flexible-joint-fmu&set={"controller.kind":"blf"}')
+    settle(page)
+    assert page.locator("#outcome").text_content().startswith("kept")
+    # f̄ is not known for an FMU: its panel says so instead of drawing an empty plot.
+    expect(page.locator("#plot-f")).to_have_text("f̄: not known for a plant FMU, so not drawn.")
+    plotted = page.evaluate("({t: ppctl.plotted.t, e: ppctl.plotted.e})")
+    e, t = cli_column(tmp_path, ["controller.kind=blf"], "e", scenario)
+    assert plotted["t"] == t
+    assert plotted["e"] == e
+    # The FMU's parameters are keys of the page like any other, with their sliders.
+    sliders = page.evaluate("[...document.querySelectorAll('input[type=range]')].map(e => e.dataset.key)")
+    assert {"plant.parameters.a", "plant.parameters.k_i", "plant.parameters.k_j"} <= set(sliders)
+    slider = page.locator('input[type=range][data-key="plant.parameters.a"]')
+    field = page.locator('input[type=text][data-key="plant.parameters.a"]')
+    assert field.input_value() == "10"
+    slider.focus()
+    for _ in range(5):
+        slider.press("ArrowLeft")
+    settle(page)
+    a = field.input_value()
+    assert float(a) < 10
+    plotted = page.evaluate("({t: ppctl.plotted.t, e: ppctl.plotted.e})")
+    e, t = cli_column(tmp_path, ["controller.kind=blf", f"plant.parameters.a={a}"], "e", scenario)
+    assert plotted["t"] == t
+    assert plotted["e"] == e
+    page.screenshot(path=str(SHOTS / "serve-fmu-plant.png"), full_page=True)
