@@ -102,7 +102,11 @@
 //!   error, with $e$ and the funnel's bounds. No inner stage is constrained.
 //! - **Smoothness**: the law reads $h^{(n)}$, so $\mu$ is continuous where the funnel is $n$
 //!   times continuously differentiable. The paper's quadratic funnel is $C^1$ at $t_s$: there
-//!   $\ddot c$ and $\ddot w$ jump, and so (for $n \ge 2$) does $\mu$, by a bounded amount. Qiu's
+//!   $\ddot c$ and $\ddot w$ jump, and so (for $n = 2$) does $\mu$, by
+//!   $-(\ddot c + z_1\ddot w/w)/b_0$ of just before $t_s$ (a bounded amount: $-0.0098$ at
+//!   $z_1 = 0.02$ on the paper's case). A polynomial funnel of order $m = n + 1$ (the key
+//!   `controller.funnel.order`) is $C^n$, and removes the jump; the default order stays the
+//!   one the other laws need, since `compare` judges every law by one funnel. Qiu's
 //!   fractional bound has unbounded derivatives at $t_s$ from some order on.
 
 use super::{
@@ -489,6 +493,42 @@ mod tests {
                 ("switching", None)
             ]
         );
+    }
+
+    /// The rustdoc's smoothness claim: on the paper's quadratic funnel ($C^1$ at $t_s$) $\mu$
+    /// jumps at $t_s$ by $-(\ddot c + z_1\ddot w/w)/b_0$ of just before (both vanish after);
+    /// on cubic bounds ($C^2$, as $n = 2$ reads $h^{(2)}$) it is continuous.
+    #[test]
+    fn mu_jumps_at_ts_only_where_the_funnel_is_not_n_times_differentiable() {
+        let (k, gain, phi, m, ts) = ([1.3, 2.1], 4.0, 0.5, 5.0, 15.0);
+        let r = reference();
+        let cubic: Funnel<f64> = LogTransform::new(
+            PolynomialFunnel::new(3.6, -0.05, ts, 3).unwrap().into(),
+            PolynomialFunnel::new(6.4, 0.05, ts, 3).unwrap().into(),
+        )
+        .unwrap()
+        .into();
+        let jump = |funnel: Funnel<f64>, x: [f64; 2]| {
+            let c = BarrierLyapunovController::new(&k, 1, gain, phi, funnel, m).unwrap();
+            let mu = |t: f64| c.evaluate(t, &x, r, &[], &mut []).unwrap().mu;
+            let eps = 1e-9;
+            mu(ts + eps) - mu(ts - eps)
+        };
+        // At t_s the target is 0 and w = 0.1; z1 = 0.02 inside the band, z2 in the layer.
+        let x = [r.yd + 0.02, r.yd_dot - 0.1];
+        let before = |a0: f64, a_inf: f64| quadratic(a0, a_inf, ts, ts - 1e-9);
+        let ([_, _, c2], [w0, _, w2]) =
+            target_and_width(before(3.6, -0.05), before(6.4, 0.05), 0.5);
+        let z1 = 0.02;
+        let by_hand = -(c2 + z1 * w2 / w0) / m;
+        let quadratic_jump = jump(paper_funnel(), x);
+        assert!(by_hand.abs() > 1e-3, "{by_hand}");
+        assert!(
+            (quadratic_jump - by_hand).abs() < 1e-6 * by_hand.abs(),
+            "{quadratic_jump} vs {by_hand}"
+        );
+        let cubic_jump = jump(cubic, x);
+        assert!(cubic_jump.abs() < 1e-6, "{cubic_jump}");
     }
 
     /// $n = 3$, $p = 2$, on a funnel with $\nu^* = 0.2$, on both sides of the target:
