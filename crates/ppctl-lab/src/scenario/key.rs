@@ -25,8 +25,6 @@ pub enum Type {
     Expression,
     /// One of these names.
     Choice(&'static [&'static str]),
-    /// The name of a controller kind of [`KINDS`](super::controllers::KINDS).
-    Law,
     /// An array of numbers of this length.
     Numbers(Len),
     /// An array of numbers of this length, or the word `"initial"`: fitted to the initial state
@@ -326,11 +324,6 @@ impl Key {
             Type::Choice(names) => names
                 .iter()
                 .map(|n| format!("\"{n}\""))
-                .collect::<Vec<_>>()
-                .join(" | "),
-            Type::Law => super::controllers::KINDS
-                .iter()
-                .map(|k| format!("\"{}\"", k.name))
                 .collect::<Vec<_>>()
                 .join(" | "),
             Type::Numbers(len) => format!("{} numbers", len.describe()),
@@ -674,10 +667,6 @@ fn checked(c: &mut Checker, path: &str, key: &Key, v: Value, n: usize) -> Option
         Type::Text | Type::Expression => {
             c.check(v.is_str(), path, repr(&v), "expected a string");
             Some(v)
-        }
-        Type::Law => {
-            let names: Vec<&str> = super::controllers::KINDS.iter().map(|k| k.name).collect();
-            choice(c, path, v, &names)
         }
         Type::Choice(names) => choice(c, path, v, names),
         Type::NumbersOrInitial(_) if v.as_str() == Some("initial") => Some(v),

@@ -285,24 +285,6 @@ pub const FUNNEL_SHAPES: &[(&str, &[Key])] = &[
     ),
 ];
 
-/// The fuzzy approximator, read by the laws that have one (proposed, qiu).
-pub const FUZZY: &[Key] = &[
-    Key::new("fuzzy.centres", Type::Numbers(Len::Between(1, ppctl_core::fuzzy::MAX_SETS)),
-        "centres of the Gaussian sets, the same on every input $\\xi_1..\\xi_n$")
-        .default(Lit::Nums(&[-5.0, -4.0, -3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0, 4.0, 5.0]))
-        .range(Range::Finite)
-        .eq("(2.14), (4.4)"),
-    Key::new("fuzzy.widths", Type::Numbers(Len::Between(1, ppctl_core::fuzzy::MAX_SETS)),
-        "widths $w$ in $\\exp(-(\\xi - c)^2/(2w^2))$: one for all sets, or one per centre")
-        .default(Lit::Nums(&[1.0]))
-        .range(Range::Positive)
-        .eq("(2.14), (4.4)"),
-    Key::new("fuzzy.rules", Type::Choice(&["paired", "grid"]),
-        "`paired`: rule $l$ uses set $l$ of every input (a choice, `docs/method.md` §4); `grid`: every combination, at most 100000 rules")
-        .default(Lit::Str("paired"))
-        .eq("(2.15), (2.16)"),
-];
-
 /// `[sampled]`: present, the controller runs at a fixed rate.
 pub const SAMPLED: &[Key] = &[
     Key::new("rate", Type::Number, "controller rate (Hz), $T_s = 1/\\text{rate}$: at most `duration`, a whole number of `simulation.dt` (fixed-step methods), dividing `record_interval`")
@@ -345,15 +327,6 @@ fn sampled_record_interval(c: &Context) -> Value {
     Value::Float(match sampling_interval(c) {
         Some(ts) if !whole_multiple(RECORD, ts) => ts * (RECORD / ts).ceil(),
         _ => RECORD,
-    })
-}
-
-/// The default slope a controller divides by: the dead-zone's, else 1.
-pub fn nominal_slope(c: &Context) -> Value {
-    Value::Float(if c.text("actuator.kind") == "dead-zone" {
-        c.num("actuator.slope")
-    } else {
-        1.0
     })
 }
 

@@ -3,12 +3,12 @@
 //!
 //! The defaults were chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, no_checks, params, LawInput, LawKind};
+use super::law::{core, no_checks, params, LawInput, LawKind};
 use crate::scenario::key::{Key, Range, Type};
 use ppctl_core::controller::{AdrcController, AnyController, MAX_ORDER};
 
 /// The kind.
-pub static KIND: LawKind = LawKind {
+pub const KIND: LawKind = LawKind {
     name: "adrc",
     reads: "ξ_d up to ξ_d^(n), b₀ = m; estimates f̄ (extended state observer on ξ₁)",
     summary: "Gao 2003: linear ADRC with an extended state observer",

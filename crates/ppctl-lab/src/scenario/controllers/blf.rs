@@ -4,13 +4,13 @@
 //!
 //! The defaults were chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, core_problem, no_checks, params, LawInput, LawKind};
+use super::law::{core, core_problem, no_checks, params, LawInput, LawKind};
 use crate::scenario::key::{Key, Len, Range, Type};
 use ppctl_core::controller::{AnyController, BarrierLyapunovController, MAX_ORDER};
 use ppctl_core::CoreError;
 
 /// The kind.
-pub static KIND: LawKind = LawKind {
+pub const KIND: LawKind = LawKind {
     name: "blf",
     reads: "ξ_d up to ξ_d^(n), the funnel and its derivatives, b₀ = m; no estimate",
     summary: "Tee, Ren & Ge 2011: backstepping on an asymmetric barrier Lyapunov function",

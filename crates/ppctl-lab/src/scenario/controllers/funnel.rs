@@ -3,12 +3,12 @@
 //!
 //! The defaults were chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, no_checks, params, widths, LawInput, LawKind};
+use super::law::{core, no_checks, params, widths, LawInput, LawKind};
 use crate::scenario::key::{Key, Len, Lit, Range, Type};
 use ppctl_core::controller::{AnyController, FunnelController, MAX_ORDER};
 
 /// The kind.
-pub static KIND: LawKind = LawKind {
+pub const KIND: LawKind = LawKind {
     name: "funnel",
     reads: "ξ_d up to ξ_d^(n−1), the funnel and its derivatives; no model",
     summary: "Berger, Lê & Reis 2018: funnel control with derivative feedback",

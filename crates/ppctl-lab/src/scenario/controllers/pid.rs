@@ -4,13 +4,13 @@
 //! The default gains place the closed loop of a PID on $\ddot y = b_0\mu$ at $(s + \omega)^3$,
 //! $\omega = 1.8$, chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, params, LawInput, LawKind};
+use super::law::{core, params, LawInput, LawKind};
 use crate::scenario::key::{Checker, Context, Key, Range, Type};
 use ppctl_core::controller::{AnyController, PidController, MAX_ORDER};
 use toml::Value;
 
 /// The kind.
-pub static KIND: LawKind = LawKind {
+pub const KIND: LawKind = LawKind {
     name: "pid",
     reads: "the error only; limits of μ if given",
     summary: "Åström & Hägglund 2006: PID, filtered derivative, back-calculation anti-windup",

@@ -3,12 +3,12 @@
 //!
 //! The defaults were chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, no_checks, params, widths, LawInput, LawKind};
+use super::law::{core, no_checks, params, widths, LawInput, LawKind};
 use crate::scenario::key::{Key, Len, Lit, Range, Type};
 use ppctl_core::controller::{AnyController, LowComplexityController, MAX_ORDER};
 
 /// The kind.
-pub static KIND: LawKind = LawKind {
+pub const KIND: LawKind = LawKind {
     name: "ppc-lc",
     reads: "the funnel; no derivative of ξ_d, no model, no estimate",
     summary: "Bechlioulis & Rovithakis 2014: approximation-free, low-complexity PPC",

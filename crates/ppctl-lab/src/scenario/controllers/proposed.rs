@@ -1,14 +1,13 @@
 //! `proposed`: the paper's law (3.1)–(3.7), backstepping through a log funnel with command
 //! filters and the fixed-time disturbance observer (2.17)–(2.19).
 
-use super::{check_fuzzy, core, params, Fuzzy, LawInput, LawKind};
+use super::law::{check_fuzzy, core, params, Fuzzy, LawInput, LawKind, FUZZY};
 use crate::scenario::key::{Key, Len, Lit, Range, Type};
-use crate::scenario::sections::FUZZY;
 use ppctl_core::controller::{AnyController, ProposedController, MAX_ORDER};
 use ppctl_core::observer::FixedTimeObserver;
 
 /// The kind.
-pub static KIND: LawKind = LawKind {
+pub const KIND: LawKind = LawKind {
     name: "proposed",
     reads: "ξ̇_d, m, the funnel; estimates f̄ (fixed-time observer, fuzzy weights)",
     summary: "(3.1)–(3.7): backstepping, log funnel, fixed-time observer with a fuzzy approximator",

@@ -1,14 +1,13 @@
 //! `qiu`: Qiu et al.'s law (4.3), the paper's baseline: a tan funnel, a nonlinear observer and
 //! a fuzzy approximator, for $n = 2$.
 
-use super::{check_fuzzy, core, params, Fuzzy, LawInput, LawKind};
+use super::law::{check_fuzzy, core, params, Fuzzy, LawInput, LawKind, FUZZY};
 use crate::scenario::key::{Key, Range};
-use crate::scenario::sections::FUZZY;
 use ppctl_core::controller::{AnyController, QiuController};
 use ppctl_core::observer::NonlinearObserver;
 
 /// The kind.
-pub static KIND: LawKind = LawKind {
+pub const KIND: LawKind = LawKind {
     name: "qiu",
     reads: "ξ̇_d, m, the funnel (tan-type); estimates f̄ (nonlinear observer, fuzzy weights)",
     summary: "(4.3): Qiu et al.'s tan funnel, nonlinear observer and fuzzy approximator",

@@ -3,14 +3,14 @@
 //!
 //! The defaults were chosen on the paper's case (`docs/comparison.md`).
 
-use super::{core, no_checks, params, LawInput, LawKind};
+use super::law::{core, no_checks, params, LawInput, LawKind};
 use crate::scenario::key::{Key, Range, Type};
 use ppctl_core::controller::{
     AnyController, SlidingModeController, SuperTwistingController, MAX_ORDER,
 };
 
 /// Sliding mode with a boundary layer.
-pub static SMC: LawKind = LawKind {
+pub const SMC: LawKind = LawKind {
     name: "smc",
     reads: "ξ_d up to ξ_d^(n), b₀ = m; no estimate",
     summary: "Slotine & Li 1991: sliding mode with a boundary layer",
@@ -26,7 +26,7 @@ pub static SMC: LawKind = LawKind {
 };
 
 /// The super-twisting algorithm.
-pub static STA: LawKind = LawKind {
+pub const STA: LawKind = LawKind {
     name: "sta",
     reads: "ξ_d up to ξ_d^(n), b₀ = m; no estimate",
     summary: "Levant 1993: the super-twisting algorithm",
