@@ -1,143 +1,20 @@
-//! A real FMU through the whole crate: `tests/fmus/duffing.c` (model exchange and
+//! A real FMU through the whole crate: `tests/fmus/duffing.c` (FMI 2.0, model exchange and
 //! co-simulation) compiled with `cc` into a temporary folder and zipped with `zip`, fresh for
-//! each test. The expected numbers come from the Duffing equations written here again, not
-//! from the FMU.
+//! each test (see `common.rs`, which also holds the equations the expected numbers come from).
 //!
-//! Linux x86-64/aarch64 only: the FMU is built as `binaries/linux64/duffing.so`.
-#![cfg(all(target_os = "linux", target_pointer_width = "64"))]
+//! Linux 64-bit only: the FMU is built as `binaries/linux64/duffing.so`.
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 use std::sync::{Arc, Barrier};
 
 use ppctl_fmi_import::{
-    Causality, CoSimulation, Experiment, Fmu, ImportError, InterfaceKind, ModelExchange,
-    OpenOptions, Status,
+    Causality, CoSimulation, Fmu, ImportError, InterfaceKind, ModelExchange, OpenOptions, Status,
 };
 
-const U: u32 = 0;
-const D: u32 = 1;
-const X1: u32 = 2;
-const X2: u32 = 3;
-const DELTA: u32 = 4;
-const ALPHA: u32 = 5;
-const BETA: u32 = 6;
-const H: u32 = 7;
-const FAULT: u32 = 10;
-const T_KICK: u32 = 11;
+use crate::both_versions;
+use crate::common::*;
 
-/// How to build one test FMU.
-struct Spec {
-    /// `-D` flags for the C compiler.
-    defines: &'static [&'static str],
-    /// Rewrites modelDescription.xml.
-    edit: fn(&str) -> String,
-    /// Whether the binary goes into the archive.
-    binary: bool,
-    /// Extra (empty) entries, e.g. another platform's binary.
-    extra: &'static [&'static str],
-}
-
-const PLAIN: Spec = Spec {
-    defines: &[],
-    edit: |s| s.to_string(),
-    binary: true,
-    extra: &[],
-};
-
-/// A built FMU; the folder holding it goes when this does.
-struct TestFmu {
-    _dir: tempfile::TempDir,
-    path: PathBuf,
-}
-
-fn here() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn build(spec: &Spec) -> TestFmu {
-    let dir = tempfile::tempdir().unwrap();
-    let so = dir.path().join("duffing.so");
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
-    let out = Command::new(&cc)
-        .args(["-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra"])
-        .args(spec.defines.iter().map(|d| format!("-D{d}")))
-        .arg("-I")
-        .arg(here().join("include"))
-        .arg("-o")
-        .arg(&so)
-        .arg(here().join("tests/fmus/duffing.c"))
-        .arg("-lm")
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run the C compiler `{cc}`: {e}"));
-    assert!(
-        out.status.success(),
-        "compiling duffing.c failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let xml = std::fs::read_to_string(here().join("tests/fmus/modelDescription.xml")).unwrap();
-    let path = dir.path().join("duffing.fmu");
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
-    let options = zip::write::SimpleFileOptions::default();
-    zip.start_file("modelDescription.xml", options).unwrap();
-    zip.write_all((spec.edit)(&xml).as_bytes()).unwrap();
-    zip.add_directory("resources/", options).unwrap();
-    if spec.binary {
-        zip.start_file("binaries/linux64/duffing.so", options)
-            .unwrap();
-        zip.write_all(&std::fs::read(&so).unwrap()).unwrap();
-    }
-    for name in spec.extra {
-        zip.start_file(*name, options).unwrap();
-    }
-    zip.finish().unwrap();
-    TestFmu { _dir: dir, path }
-}
-
-fn open(spec: &Spec) -> (TestFmu, Fmu) {
-    let built = build(spec);
-    let fmu = Fmu::open_with(&built.path, &OpenOptions::new()).unwrap();
-    (built, fmu)
-}
-
-fn at0() -> Experiment {
-    Experiment::starting_at(0.0)
-}
-
-/// The Duffing right-hand side, as the FMU is meant to compute it.
-fn f(p: [f64; 3], x: [f64; 2], u: f64) -> [f64; 2] {
-    let [delta, alpha, beta] = p;
-    [
-        x[1],
-        -delta * x[1] - alpha * x[0] - beta * x[0] * x[0] * x[0] + u,
-    ]
-}
-
-/// One communication step as the FMU's co-simulation is meant to take it: n = max(1,
-/// round(H/h)) classical RK4 steps of H/n, u held.
-fn rk4_step(p: [f64; 3], x: [f64; 2], u: f64, step: f64, h: f64) -> [f64; 2] {
-    let n = (step / h).round().max(1.0);
-    let hh = step / n;
-    let mut x = x;
-    for _ in 0..n as usize {
-        let add = |a: [f64; 2], k: [f64; 2], s: f64| [a[0] + s * k[0], a[1] + s * k[1]];
-        let k1 = f(p, x, u);
-        let k2 = f(p, add(x, k1, hh / 2.0), u);
-        let k3 = f(p, add(x, k2, hh / 2.0), u);
-        let k4 = f(p, add(x, k3, hh), u);
-        for i in 0..2 {
-            x[i] += hh / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-    }
-    x
-}
-
-const DEFAULTS: [f64; 3] = [0.3, -1.0, 1.0];
-
-fn close(a: f64, b: f64, tol: f64) -> bool {
-    (a - b).abs() <= tol * (1.0 + b.abs())
-}
+const PLAIN: Spec = Spec::plain(Version::Fmi2);
 
 #[test]
 fn the_description_of_the_real_fmu_names_its_states_and_interfaces() {
@@ -162,109 +39,25 @@ fn the_description_of_the_real_fmu_names_its_states_and_interfaces() {
 #[test]
 fn model_exchange_derivatives_are_the_duffing_equations() {
     let (_b, fmu) = open(&PLAIN);
-    let mut me = fmu.model_exchange("me", &[], &at0()).unwrap();
-    assert_eq!(me.number_of_states(), 2);
-    let mut x0 = [0.0; 2];
-    me.get_continuous_states(&mut x0).unwrap();
-    assert_eq!(x0, [1.0, 0.0], "the start values of x1, x2");
-    for (t, x, u, d) in [
-        (0.0, [1.0, 0.0], 0.0, 0.0),
-        (0.1, [0.5, -2.0], 0.2, -0.1),
-        (2.5, [-1.3, 0.7], -3.0, 0.5),
-    ] {
-        me.set_time(t).unwrap();
-        me.set_continuous_states(&x).unwrap();
-        me.set_real(&[U, D], &[u, d]).unwrap();
-        let mut dx = [0.0; 2];
-        me.get_derivatives(&mut dx).unwrap();
-        // By hand: x2' = -0.3 x2 + x1 - x1^3 + u + d.
-        let expected = [x[1], -0.3 * x[1] + x[0] - x[0].powi(3) + u + d];
-        for i in 0..2 {
-            assert!(
-                close(dx[i], expected[i], 1e-15),
-                "t = {t}: {dx:?} vs {expected:?}"
-            );
-        }
-        let mut y = [0.0; 2];
-        me.get_real(&[X1, X2], &mut y).unwrap();
-        assert_eq!(y, x);
-        assert!(!me.completed_integrator_step().unwrap());
-    }
-    assert_eq!(me.time(), 2.5);
-    assert_eq!(me.next_time_event(), None);
+    both_versions::model_exchange_derivatives_are_the_duffing_equations(&fmu);
 }
 
 #[test]
 fn parameters_and_initial_states_given_at_instantiation_take_effect() {
     let (_b, fmu) = open(&PLAIN);
-    let p = [0.7, 2.0, 0.5];
-    let start = [
-        (DELTA, p[0]),
-        (ALPHA, p[1]),
-        (BETA, p[2]),
-        (X1, 0.25),
-        (X2, -0.5),
-    ];
-    let mut me = fmu.model_exchange("me", &start, &at0()).unwrap();
-    let mut x = [0.0; 2];
-    me.get_continuous_states(&mut x).unwrap();
-    assert_eq!(x, [0.25, -0.5]);
-    let mut dx = [0.0; 2];
-    me.get_derivatives(&mut dx).unwrap();
-    let expected = f(p, x, 0.0);
-    assert!(close(dx[1], expected[1], 1e-15), "{dx:?} vs {expected:?}");
-    // A tunable parameter set later takes effect too.
-    me.set_real(&[DELTA], &[0.0]).unwrap();
-    me.get_derivatives(&mut dx).unwrap();
-    assert!(close(dx[1], f([0.0, 2.0, 0.5], x, 0.0)[1], 1e-15));
-    let mut read = [0.0];
-    me.get_real(&[DELTA], &mut read).unwrap();
-    assert_eq!(read, [0.0]);
+    both_versions::parameters_and_initial_states_given_at_instantiation_take_effect(&fmu);
 }
 
 #[test]
 fn co_simulation_steps_are_rk4_at_the_internal_step() {
     let (_b, fmu) = open(&PLAIN);
-    for (h, step) in [(1e-4, 1e-3), (1e-4, 3.3e-4), (5e-4, 1e-3), (1e-2, 1e-3)] {
-        let p = [0.2, -1.0, 1.5];
-        let start = [(DELTA, p[0]), (ALPHA, p[1]), (BETA, p[2]), (H, h)];
-        let mut cs = fmu.co_simulation("cs", &start, &at0()).unwrap();
-        let mut x = [1.0, 0.0];
-        let mut t: f64 = 0.0;
-        for k in 0..300 {
-            let u = (3.0 * t).sin();
-            cs.set_real(&[U], &[u]).unwrap();
-            cs.do_step(t, step).unwrap();
-            x = rk4_step(p, x, u, step, h);
-            t = (k + 1) as f64 * step;
-            let mut y = [0.0; 2];
-            cs.get_real(&[X1, X2], &mut y).unwrap();
-            for i in 0..2 {
-                assert!(
-                    close(y[i], x[i], 1e-12),
-                    "h = {h}, step = {step}, t = {t}: {y:?} vs {x:?}"
-                );
-            }
-        }
-        // The end of the last step: its start plus its length.
-        assert_eq!(cs.time(), 299.0 * step + step);
-    }
+    both_versions::co_simulation_steps_are_rk4_at_the_internal_step(&fmu);
 }
 
 #[test]
 fn a_time_event_is_announced_and_handled() {
     let (_b, fmu) = open(&PLAIN);
-    let mut me = fmu.model_exchange("me", &[(T_KICK, 0.5)], &at0()).unwrap();
-    assert_eq!(me.next_time_event(), Some(0.5));
-    me.set_time(0.5).unwrap();
-    me.set_continuous_states(&[0.1, 0.2]).unwrap();
-    let info = me.handle_event().unwrap();
-    assert!(info.values_of_continuous_states_changed);
-    assert_eq!(info.next_time_event, None);
-    assert_eq!(me.next_time_event(), None);
-    let mut x = [0.0; 2];
-    me.get_continuous_states(&mut x).unwrap();
-    assert_eq!(x, [0.1, 1.2]);
+    both_versions::a_time_event_is_announced_and_handled(&fmu);
 }
 
 #[test]
@@ -312,7 +105,7 @@ fn a_wrong_guid_is_refused_with_the_fmus_log() {
 #[test]
 fn a_missing_binary_names_the_path_and_the_platforms_present() {
     let built = build(&Spec {
-        binary: false,
+        binary: None,
         extra: &[
             "binaries/win64/duffing.dll",
             "binaries/darwin64/duffing.dylib",
@@ -332,7 +125,7 @@ fn a_missing_binary_names_the_path_and_the_platforms_present() {
         other => panic!("expected BinaryMissing, got {other:?}"),
     }
     let built = build(&Spec {
-        binary: false,
+        binary: None,
         ..PLAIN
     });
     let e = Fmu::open_with(&built.path, &OpenOptions::new())
@@ -366,9 +159,7 @@ fn a_missing_function_is_named() {
     // Without <CoSimulation>, fmi2DoStep is not needed.
     let built = build(&Spec {
         defines: &["OMIT_DO_STEP"],
-        edit: |s| {
-            s.replace(r#"<CoSimulation modelIdentifier="duffing" canHandleVariableCommunicationStepSize="true"/>"#, "")
-        },
+        edit: |s| s.replace(Version::Fmi2.interfaces().1, ""),
         ..PLAIN
     });
     let fmu = Fmu::open_with(&built.path, &OpenOptions::new()).unwrap();
@@ -387,7 +178,7 @@ fn a_missing_function_is_named() {
 #[test]
 fn an_fmu_without_model_exchange_is_refused_for_it() {
     let (_b, fmu) = open(&Spec {
-        edit: |s| s.replace(r#"<ModelExchange modelIdentifier="duffing"/>"#, ""),
+        edit: |s| s.replace(Version::Fmi2.interfaces().0, ""),
         ..PLAIN
     });
     let e = fmu.model_exchange("me", &[], &at0()).unwrap_err();
@@ -733,27 +524,13 @@ fn run(fmu: &Fmu, name: &str, delta: f64) -> ([f64; 2], [f64; 2]) {
     let mut me: ModelExchange = fmu.model_exchange(name, &start, &at0()).unwrap();
     let step = 1e-3;
     let mut x = [1.0, 0.0];
-    let rhs = |me: &mut ModelExchange, t: f64, x: [f64; 2]| {
-        me.set_time(t).unwrap();
-        me.set_continuous_states(&x).unwrap();
-        let mut dx = [0.0; 2];
-        me.get_derivatives(&mut dx).unwrap();
-        dx
-    };
     for k in 0..2000 {
         let t = k as f64 * step;
         let u = (2.0 * t).cos();
         cs.set_real(&[U], &[u]).unwrap();
         cs.do_step(t, step).unwrap();
         me.set_real(&[U], &[u]).unwrap();
-        let add = |a: [f64; 2], k: [f64; 2], s: f64| [a[0] + s * k[0], a[1] + s * k[1]];
-        let k1 = rhs(&mut me, t, x);
-        let k2 = rhs(&mut me, t + step / 2.0, add(x, k1, step / 2.0));
-        let k3 = rhs(&mut me, t + step / 2.0, add(x, k2, step / 2.0));
-        let k4 = rhs(&mut me, t + step, add(x, k3, step));
-        for i in 0..2 {
-            x[i] += step / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
+        x = rk4(|t, x| derivatives(&mut me, t, x), t, x, step);
         me.completed_integrator_step().unwrap();
     }
     let mut y = [0.0; 2];

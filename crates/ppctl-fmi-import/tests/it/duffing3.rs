@@ -1,134 +1,19 @@
 //! The FMI 3.0 twin of `duffing.rs`: `tests/fmus/duffing3.c` (model exchange and
 //! co-simulation in one binary) compiled with `cc` and zipped with `modelDescription3.xml`,
-//! fresh for each test, through the whole crate. The expected numbers come from the Duffing
-//! equations written here again, not from the FMU.
+//! fresh for each test, through the whole crate (see `common.rs`, which also holds the
+//! equations the expected numbers come from).
 //!
 //! Linux x86-64 only: the FMU is built as `binaries/x86_64-linux/duffing3.so`.
-#![cfg(all(target_os = "linux", target_arch = "x86_64"))]
-
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use ppctl_fmi_import::{
-    CoSimulation, Experiment, FmiVersion, Fmu, ImportError, InterfaceKind, OpenOptions, Status,
-    VariableKind,
+    CoSimulation, FmiVersion, Fmu, ImportError, InterfaceKind, OpenOptions, Status, VariableKind,
 };
 
-const U: u32 = 0;
-const D: u32 = 1;
-const X1: u32 = 2;
-const X2: u32 = 3;
-const DELTA: u32 = 4;
-const ALPHA: u32 = 5;
-const BETA: u32 = 6;
-const H: u32 = 7;
-const FAULT: u32 = 10;
-const T_KICK: u32 = 11;
+use crate::both_versions;
+use crate::common::*;
+
+const PLAIN: Spec = Spec::plain(Version::Fmi3);
 const TOKEN: &str = "{d0ff1e5a-ppct-4fmi-import-duffing30036}";
-
-/// How to build one test FMU.
-struct Spec {
-    /// `-D` flags for the C compiler.
-    defines: &'static [&'static str],
-    /// Rewrites modelDescription.xml.
-    edit: fn(&str) -> String,
-    /// Where the binary goes in the archive.
-    binary: &'static str,
-}
-
-const PLAIN: Spec = Spec {
-    defines: &[],
-    edit: |s| s.to_string(),
-    binary: "binaries/x86_64-linux/duffing3.so",
-};
-
-/// A built FMU; the folder holding it goes when this does.
-struct TestFmu {
-    _dir: tempfile::TempDir,
-    path: PathBuf,
-}
-
-fn here() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn build(spec: &Spec) -> TestFmu {
-    let dir = tempfile::tempdir().unwrap();
-    let so = dir.path().join("duffing3.so");
-    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".to_string());
-    let out = Command::new(&cc)
-        .args([
-            "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror",
-        ])
-        .args(spec.defines.iter().map(|d| format!("-D{d}")))
-        .arg("-I")
-        .arg(here().join("include"))
-        .arg("-o")
-        .arg(&so)
-        .arg(here().join("tests/fmus/duffing3.c"))
-        .arg("-lm")
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run the C compiler `{cc}`: {e}"));
-    assert!(
-        out.status.success(),
-        "compiling duffing3.c failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let xml = std::fs::read_to_string(here().join("tests/fmus/modelDescription3.xml")).unwrap();
-    let path = dir.path().join("duffing3.fmu");
-    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
-    let options = zip::write::SimpleFileOptions::default();
-    zip.start_file("modelDescription.xml", options).unwrap();
-    zip.write_all((spec.edit)(&xml).as_bytes()).unwrap();
-    zip.add_directory("resources/", options).unwrap();
-    zip.start_file(spec.binary, options).unwrap();
-    zip.write_all(&std::fs::read(&so).unwrap()).unwrap();
-    zip.finish().unwrap();
-    TestFmu { _dir: dir, path }
-}
-
-fn open(spec: &Spec) -> (TestFmu, Fmu) {
-    let built = build(spec);
-    let fmu = Fmu::open_with(&built.path, &OpenOptions::new()).unwrap_or_else(|e| panic!("{e}"));
-    (built, fmu)
-}
-
-fn at0() -> Experiment {
-    Experiment::starting_at(0.0)
-}
-
-/// The Duffing right-hand side, as the FMU is meant to compute it.
-fn f(p: [f64; 3], x: [f64; 2], u: f64) -> [f64; 2] {
-    let [delta, alpha, beta] = p;
-    [
-        x[1],
-        -delta * x[1] - alpha * x[0] - beta * x[0] * x[0] * x[0] + u,
-    ]
-}
-
-/// One communication step as the FMU's co-simulation is meant to take it: n = max(1,
-/// round(H/h)) classical RK4 steps of H/n, u held.
-fn rk4_step(p: [f64; 3], x: [f64; 2], u: f64, step: f64, h: f64) -> [f64; 2] {
-    let n = (step / h).round().max(1.0);
-    let hh = step / n;
-    let mut x = x;
-    for _ in 0..n as usize {
-        let add = |a: [f64; 2], k: [f64; 2], s: f64| [a[0] + s * k[0], a[1] + s * k[1]];
-        let k1 = f(p, x, u);
-        let k2 = f(p, add(x, k1, hh / 2.0), u);
-        let k3 = f(p, add(x, k2, hh / 2.0), u);
-        let k4 = f(p, add(x, k3, hh), u);
-        for i in 0..2 {
-            x[i] += hh / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-    }
-    x
-}
-
-fn close(a: f64, b: f64, tol: f64) -> bool {
-    (a - b).abs() <= tol * (1.0 + b.abs())
-}
 
 #[test]
 fn the_description_of_the_3_0_fmu_names_its_states_and_interfaces() {
@@ -151,65 +36,15 @@ fn the_description_of_the_3_0_fmu_names_its_states_and_interfaces() {
 #[test]
 fn model_exchange_derivatives_are_the_duffing_equations() {
     let (_b, fmu) = open(&PLAIN);
-    let mut me = fmu.model_exchange("me", &[], &at0()).unwrap();
-    assert_eq!(me.number_of_states(), 2);
-    assert_eq!(me.number_of_event_indicators(), 0);
-    let mut x0 = [0.0; 2];
-    me.get_continuous_states(&mut x0).unwrap();
-    assert_eq!(x0, [1.0, 0.0], "the start values of x1, x2");
-    for (t, x, u, d) in [
-        (0.0, [1.0, 0.0], 0.0, 0.0),
-        (0.1, [0.5, -2.0], 0.2, -0.1),
-        (2.5, [-1.3, 0.7], -3.0, 0.5),
-    ] {
-        me.set_time(t).unwrap();
-        me.set_continuous_states(&x).unwrap();
-        me.set_real(&[U, D], &[u, d]).unwrap();
-        let mut dx = [0.0; 2];
-        me.get_derivatives(&mut dx).unwrap();
-        // By hand: x2' = -0.3 x2 + x1 - x1^3 + u + d.
-        let expected = [x[1], -0.3 * x[1] + x[0] - x[0].powi(3) + u + d];
-        for i in 0..2 {
-            assert!(
-                close(dx[i], expected[i], 1e-15),
-                "t = {t}: {dx:?} vs {expected:?}"
-            );
-        }
-        let mut y = [0.0; 2];
-        me.get_real(&[X1, X2], &mut y).unwrap();
-        assert_eq!(y, x);
-        assert!(!me.completed_integrator_step().unwrap());
-        let mut z = [0.0; 0];
-        me.get_event_indicators(&mut z).unwrap();
-    }
-    assert_eq!(me.time(), 2.5);
-    assert_eq!(me.next_time_event(), None);
+    both_versions::model_exchange_derivatives_are_the_duffing_equations(&fmu);
 }
 
 #[test]
 fn parameters_and_initial_states_given_at_instantiation_take_effect() {
     let (_b, fmu) = open(&PLAIN);
-    let p = [0.7, 2.0, 0.5];
-    let start = [
-        (DELTA, p[0]),
-        (ALPHA, p[1]),
-        (BETA, p[2]),
-        (X1, 0.25),
-        (X2, -0.5),
-    ];
-    let mut me = fmu.model_exchange("me", &start, &at0()).unwrap();
-    let mut x = [0.0; 2];
-    me.get_continuous_states(&mut x).unwrap();
-    assert_eq!(x, [0.25, -0.5]);
-    let mut dx = [0.0; 2];
-    me.get_derivatives(&mut dx).unwrap();
-    let expected = f(p, x, 0.0);
-    assert!(close(dx[1], expected[1], 1e-15), "{dx:?} vs {expected:?}");
-    // A tunable parameter set later takes effect too.
-    me.set_real(&[DELTA], &[0.0]).unwrap();
-    me.get_derivatives(&mut dx).unwrap();
-    assert!(close(dx[1], f([0.0, 2.0, 0.5], x, 0.0)[1], 1e-15));
-    // A fixed one cannot be set after initialisation: the FMU says so, fmi3-worded.
+    let mut me =
+        both_versions::parameters_and_initial_states_given_at_instantiation_take_effect(&fmu);
+    // A fixed parameter cannot be set after initialisation: the FMU says so, fmi3-worded.
     let e = me.set_real(&[H], &[1e-3]).unwrap_err();
     match &e {
         ImportError::CallFailed {
@@ -231,44 +66,13 @@ fn parameters_and_initial_states_given_at_instantiation_take_effect() {
 #[test]
 fn co_simulation_steps_are_rk4_at_the_internal_step() {
     let (_b, fmu) = open(&PLAIN);
-    for (h, step) in [(1e-4, 1e-3), (1e-4, 3.3e-4), (5e-4, 1e-3), (1e-2, 1e-3)] {
-        let p = [0.2, -1.0, 1.5];
-        let start = [(DELTA, p[0]), (ALPHA, p[1]), (BETA, p[2]), (H, h)];
-        let mut cs = fmu.co_simulation("cs", &start, &at0()).unwrap();
-        let mut x = [1.0, 0.0];
-        let mut t: f64 = 0.0;
-        for k in 0..300 {
-            let u = (3.0 * t).sin();
-            cs.set_real(&[U], &[u]).unwrap();
-            cs.do_step(t, step).unwrap();
-            x = rk4_step(p, x, u, step, h);
-            t = (k + 1) as f64 * step;
-            let mut y = [0.0; 2];
-            cs.get_real(&[X1, X2], &mut y).unwrap();
-            for i in 0..2 {
-                assert!(
-                    close(y[i], x[i], 1e-12),
-                    "h = {h}, step = {step}, t = {t}: {y:?} vs {x:?}"
-                );
-            }
-        }
-        assert_eq!(cs.time(), 299.0 * step + step);
-    }
+    both_versions::co_simulation_steps_are_rk4_at_the_internal_step(&fmu);
 }
 
 #[test]
 fn a_time_event_is_announced_and_handled() {
     let (_b, fmu) = open(&PLAIN);
-    let mut me = fmu.model_exchange("me", &[(T_KICK, 0.5)], &at0()).unwrap();
-    assert_eq!(me.next_time_event(), Some(0.5));
-    me.set_time(0.5).unwrap();
-    me.set_continuous_states(&[0.1, 0.2]).unwrap();
-    let info = me.handle_event().unwrap();
-    assert!(info.values_of_continuous_states_changed);
-    assert_eq!(info.next_time_event, None);
-    let mut x = [0.0; 2];
-    me.get_continuous_states(&mut x).unwrap();
-    assert_eq!(x, [0.1, 1.2]);
+    both_versions::a_time_event_is_announced_and_handled(&fmu);
 }
 
 #[test]
@@ -310,7 +114,7 @@ fn a_wrong_token_is_refused_with_the_fmus_log() {
 #[test]
 fn the_binary_is_looked_for_in_the_3_0_platform_folder() {
     let built = build(&Spec {
-        binary: "binaries/linux64/duffing3.so",
+        binary: Some("binaries/linux64/duffing3.so"),
         ..PLAIN
     });
     match Fmu::open_with(&built.path, &OpenOptions::new()) {
@@ -350,12 +154,7 @@ fn a_missing_function_is_named() {
     // Without <CoSimulation>, fmi3DoStep is not needed.
     let built = build(&Spec {
         defines: &["OMIT_DO_STEP"],
-        edit: |s| {
-            s.replace(
-                r#"<CoSimulation modelIdentifier="duffing3" canHandleVariableCommunicationStepSize="true" fixedInternalStepSize="1e-4"/>"#,
-                "",
-            )
-        },
+        edit: |s| s.replace(Version::Fmi3.interfaces().1, ""),
         ..PLAIN
     });
     let fmu = Fmu::open_with(&built.path, &OpenOptions::new()).unwrap();
@@ -555,24 +354,10 @@ fn run(fmu: &Fmu, name: &str, delta: f64) -> ([f64; 2], [f64; 2]) {
         .co_simulation(&format!("{name}-cs"), &start, &at0())
         .unwrap();
     let (h, mut x) = (1e-3, [0.5, 0.0]);
-    let mut dx = [[0.0; 2]; 4];
     for k in 0..1000 {
         let t = k as f64 * h;
         cs.do_step(t, h).unwrap();
-        let stages = [(0.0, 0), (0.5, 0), (0.5, 1), (1.0, 2)];
-        for (j, &(c, from)) in stages.iter().enumerate() {
-            let y = if j == 0 {
-                x
-            } else {
-                [x[0] + c * h * dx[from][0], x[1] + c * h * dx[from][1]]
-            };
-            me.set_time(t + c * h).unwrap();
-            me.set_continuous_states(&y).unwrap();
-            me.get_derivatives(&mut dx[j]).unwrap();
-        }
-        for i in 0..2 {
-            x[i] += h / 6.0 * (dx[0][i] + 2.0 * dx[1][i] + 2.0 * dx[2][i] + dx[3][i]);
-        }
+        x = rk4(|t, x| derivatives(&mut me, t, x), t, x, h);
     }
     let mut y = [0.0; 2];
     cs.get_real(&[X1, X2], &mut y).unwrap();

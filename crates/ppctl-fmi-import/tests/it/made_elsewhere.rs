@@ -7,17 +7,18 @@
 //! ```sh
 //! python crates/ppctl-fmu/tests/plants/build.py OUT Duffing Duffing3 DuffingME2 DuffingME3
 //! PPCTL_TEST_FMU_DIR=OUT PPCTL_FMU_PRELOAD=$LIBDIR/libpython3.11.so PYTHONHOME=$PREFIX \
-//!     cargo test -p ppctl-fmi-import --test made_elsewhere -- --ignored --test-threads=1
+//!     cargo test -p ppctl-fmi-import --test it made_elsewhere -- --ignored --test-threads=1
 //! ```
 //!
 //! One thread: a pythonfmu and a pythonfmu3 binary, each embedding the same libpython,
 //! instantiated at the same moment in two threads of one process crash it (SIGSEGV, inside
 //! the binaries); one after the other they run.
-#![cfg(all(target_os = "linux", target_pointer_width = "64"))]
 
 use std::path::PathBuf;
 
 use ppctl_fmi_import::{Experiment, Fmu};
+
+use crate::common::{close, f, rk4_step, DEFAULTS};
 
 fn fmu(name: &str) -> Fmu {
     let dir = std::env::var_os("PPCTL_TEST_FMU_DIR").expect(
@@ -25,24 +26,6 @@ fn fmu(name: &str) -> Fmu {
     );
     let path = PathBuf::from(dir).join(name);
     Fmu::open(&path).unwrap_or_else(|e| panic!("{e}"))
-}
-
-/// x1' = x2, x2' = -delta x2 - alpha x1 - beta x1^3 + u, at the FMUs' start values.
-fn f(x: [f64; 2], u: f64) -> [f64; 2] {
-    [x[1], -0.3 * x[1] + x[0] - x[0] * x[0] * x[0] + u]
-}
-
-fn rk4(x: [f64; 2], u: f64, h: f64) -> [f64; 2] {
-    let add = |a: [f64; 2], k: [f64; 2], s: f64| [a[0] + s * k[0], a[1] + s * k[1]];
-    let k1 = f(x, u);
-    let k2 = f(add(x, k1, h / 2.0), u);
-    let k3 = f(add(x, k2, h / 2.0), u);
-    let k4 = f(add(x, k3, h), u);
-    [0, 1].map(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
-}
-
-fn close(a: f64, b: f64, tol: f64) -> bool {
-    (a - b).abs() <= tol * (1.0 + b.abs())
 }
 
 #[test]
@@ -76,9 +59,8 @@ fn co_simulation_steps_as_rk4(name: &str) {
             let uk = (3.0 * t).sin();
             cs.set_real(&[u], &[uk]).unwrap();
             cs.do_step(t, step).unwrap();
-            for _ in 0..10 {
-                expected = rk4(expected, uk, 1e-4);
-            }
+            // The FMUs step RK4 at 0.1 ms inside.
+            expected = rk4_step(DEFAULTS, expected, uk, step, 1e-4);
         }
         let mut y = [0.0; 2];
         cs.get_real(&x, &mut y).unwrap();
@@ -123,7 +105,7 @@ fn model_exchange_gives_the_duffing_derivatives(name: &str) {
         me.set_real(&[u], &[uk]).unwrap();
         let mut dx = [0.0; 2];
         me.get_derivatives(&mut dx).unwrap();
-        let expected = f(x, uk);
+        let expected = f(DEFAULTS, x, uk);
         assert!(
             close(dx[1], expected[1], 1e-15) && dx[0] == expected[0],
             "{dx:?} vs {expected:?}"
