@@ -5,7 +5,7 @@ use std::fmt;
 use std::io;
 use std::path::PathBuf;
 
-use crate::description::{Causality, FmiVersion, Variability, VariableKind};
+use crate::variable::{Causality, FmiVersion, Variability, VariableKind};
 
 /// `fmi2Status` (`fmi3Status`), as an FMU returns it or passes it to the logger.
 ///

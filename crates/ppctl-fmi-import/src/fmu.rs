@@ -9,11 +9,13 @@ use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 use crate::co_simulation::CoSimulation;
-use crate::description::{FmiVersion, Interface, ModelDescription};
+use crate::description::{Interface, ModelDescription};
 use crate::error::{ImportError, InterfaceKind, Result};
 use crate::ffi::{self, Binary, Kind, LoadError, RawInstance};
-use crate::instance::Instance;
+use crate::instance::{Experiment, Instance};
 use crate::model_exchange::ModelExchange;
+use crate::shared::{Inner, Loaded};
+use crate::variable::FmiVersion;
 
 /// The environment variable [`OpenOptions::default`] reads: libraries to load, with global
 /// symbols, before any FMU binary (paths separated as in `PATH`: `:` on Unix, `;` on Windows).
@@ -102,50 +104,6 @@ impl Default for OpenOptions {
             logging: true,
         }
     }
-}
-
-/// Where an instance's experiment starts and ends: `fmi2SetupExperiment` (FMI 3.0: the
-/// arguments of `fmi3EnterInitializationMode`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Experiment {
-    /// `startTime`: the instance's time after initialisation.
-    pub start_time: f64,
-    /// `stopTime`, if known: the FMU may refuse to go past it.
-    pub stop_time: Option<f64>,
-    /// `tolerance`, if any, for the FMU's own solver (co-simulation).
-    pub tolerance: Option<f64>,
-}
-
-impl Experiment {
-    /// From `t0`, with no stop time and no tolerance.
-    pub fn starting_at(t0: f64) -> Experiment {
-        Experiment {
-            start_time: t0,
-            stop_time: None,
-            tolerance: None,
-        }
-    }
-}
-
-/// One interface's binary.
-pub(crate) struct Loaded {
-    pub(crate) binary: Arc<Binary>,
-    /// The binary's path inside the FMU, for messages.
-    pub(crate) name: String,
-    pub(crate) once_per_process: bool,
-}
-
-pub(crate) struct Inner {
-    pub(crate) description: ModelDescription,
-    pub(crate) model_exchange: Option<Loaded>,
-    pub(crate) co_simulation: Option<Loaded>,
-    pub(crate) guid: CString,
-    /// FMI 2.0: the `file://` URI of the `resources` folder; FMI 3.0: its path, ending in a
-    /// separator.
-    pub(crate) resource_location: CString,
-    pub(crate) logging: bool,
-    // Last: the folder is removed after the binaries are unloaded.
-    _dir: tempfile::TempDir,
 }
 
 /// An FMI 2.0 or 3.0 FMU, opened: unzipped into a temporary folder (removed when the last of this and

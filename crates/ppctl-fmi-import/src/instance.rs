@@ -5,10 +5,33 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use crate::description::FmiVersion;
 use crate::error::{ImportError, Log, Result, Status};
 use crate::ffi::{Calls, RawInstance};
-use crate::fmu::{Experiment, Inner};
+use crate::shared::Inner;
+use crate::variable::FmiVersion;
+
+/// Where an instance's experiment starts and ends: `fmi2SetupExperiment` (FMI 3.0: the
+/// arguments of `fmi3EnterInitializationMode`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Experiment {
+    /// `startTime`: the instance's time after initialisation.
+    pub start_time: f64,
+    /// `stopTime`, if known: the FMU may refuse to go past it.
+    pub stop_time: Option<f64>,
+    /// `tolerance`, if any, for the FMU's own solver (co-simulation).
+    pub tolerance: Option<f64>,
+}
+
+impl Experiment {
+    /// From `t0`, with no stop time and no tolerance.
+    pub fn starting_at(t0: f64) -> Experiment {
+        Experiment {
+            start_time: t0,
+            stop_time: None,
+            tolerance: None,
+        }
+    }
+}
 
 /// An instance of either interface, with the FMU it came from kept alive.
 pub(crate) struct Instance {

@@ -113,12 +113,13 @@ mod ffi;
 mod fmu;
 mod instance;
 mod model_exchange;
+mod shared;
+mod variable;
 
 pub use co_simulation::CoSimulation;
-pub use description::{
-    default_initial, Causality, DefaultExperiment, FmiVersion, Initial, Interface,
-    ModelDescription, ScalarVariable, Variability, VariableKind,
-};
+pub use description::{DefaultExperiment, Interface, ModelDescription, ScalarVariable};
 pub use error::{ImportError, InterfaceKind, Log, LogLine, Result, Status};
-pub use fmu::{Experiment, Fmu, OpenOptions, PRELOAD_VARIABLE};
+pub use fmu::{Fmu, OpenOptions, PRELOAD_VARIABLE};
+pub use instance::Experiment;
 pub use model_exchange::{EventInfo, ModelExchange};
+pub use variable::{default_initial, Causality, FmiVersion, Initial, Variability, VariableKind};

@@ -13,10 +13,11 @@
 //! namesake (`fmi3SetFloat64`, `fmi3GetContinuousStateDerivatives`,
 //! `fmi3UpdateDiscreteStates`, …), and errors name the call made.
 
-use crate::description::{FmiVersion, ModelDescription};
+use crate::description::ModelDescription;
 use crate::error::{ImportError, Log, Result};
 use crate::ffi::EventInfo as RawEventInfo;
 use crate::instance::Instance;
+use crate::variable::FmiVersion;
 
 /// Calls of `fmi2NewDiscreteStates` (`fmi3UpdateDiscreteStates`) in one event iteration at
 /// most.

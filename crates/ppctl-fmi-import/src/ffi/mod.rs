@@ -27,8 +27,8 @@ use std::ptr::NonNull;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 
-use crate::description::FmiVersion;
 use crate::error::{Log, LogLine, Status};
+use crate::variable::FmiVersion;
 
 type Component = *mut c_void;
 
