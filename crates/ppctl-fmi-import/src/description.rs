@@ -369,6 +369,15 @@ struct SimpleType {
     unit: Option<String>,
 }
 
+/// A variable's attributes that both versions write on its own element.
+struct Attributes {
+    name: String,
+    value_reference: u32,
+    causality: Causality,
+    variability: Variability,
+    initial: Option<Initial>,
+}
+
 struct Parser<'d, 'x> {
     doc: &'d Document<'x>,
     path: &'d Path,
@@ -763,23 +772,13 @@ impl<'d, 'x> Parser<'d, 'x> {
                 name,
             });
         }
-        let value_reference = self
-            .integer::<u32>(node, "valueReference")?
-            .ok_or_else(|| {
-                self.error(
-                    node,
-                    format!("variable `{name}` has no `valueReference` attribute"),
-                )
-            })?;
-        let causality = self.causality(node, &name)?;
         let default_variability = if matches!(kind, VariableKind::Float64 | VariableKind::Float32) {
             "continuous"
         } else {
             "discrete"
         };
-        let variability = self.variability(node, &name, default_variability)?;
-        let initial = self.initial(node, &name, causality, variability)?;
-        let inherited = self.declared_type(node, &name, types)?;
+        let attributes = self.attributes(node, name, default_variability)?;
+        let inherited = self.declared_type(node, &attributes.name, types)?;
         let start = match kind {
             VariableKind::String | VariableKind::Binary | VariableKind::Clock => None,
             VariableKind::Boolean => node
@@ -789,29 +788,72 @@ impl<'d, 'x> Parser<'d, 'x> {
                 .map(|b| if b { 1.0 } else { 0.0 }),
             _ => self.number(node, "start")?,
         };
-        let or_inherited = |own: Option<f64>, pick: fn(&SimpleType) -> Option<f64>| {
-            own.or_else(|| inherited.and_then(pick))
-        };
-        let variable = ScalarVariable {
-            description: node.attribute("description").map(str::to_string),
+        let variable = self.scalar(node, node, attributes, kind, start, inherited)?;
+        let derivative = self.integer::<u32>(node, "derivative")?;
+        Ok((variable, derivative))
+    }
+
+    /// What both versions write on a variable's own element: its `valueReference`,
+    /// `causality`, `variability` (absent: `default_variability`) and `initial`.
+    fn attributes(
+        &self,
+        node: Node<'_, '_>,
+        name: String,
+        default_variability: &str,
+    ) -> Result<Attributes> {
+        let value_reference = self
+            .integer::<u32>(node, "valueReference")?
+            .ok_or_else(|| {
+                self.error(
+                    node,
+                    format!("variable `{name}` has no `valueReference` attribute"),
+                )
+            })?;
+        let causality = self.causality(node, &name)?;
+        let variability = self.variability(node, &name, default_variability)?;
+        let initial = self.initial(node, &name, causality, variability)?;
+        Ok(Attributes {
+            name,
             value_reference,
             causality,
             variability,
             initial,
+        })
+    }
+
+    /// The variable of `attributes`, of `kind`, starting at `start`: its `description` from
+    /// `node`, its `min`, `max`, `nominal` and `unit` from `typed` (FMI 2.0: its type element;
+    /// 3.0: `node` itself), each absent one from its declared type.
+    fn scalar(
+        &self,
+        node: Node<'_, '_>,
+        typed: Node<'_, '_>,
+        attributes: Attributes,
+        kind: VariableKind,
+        start: Option<f64>,
+        inherited: Option<&SimpleType>,
+    ) -> Result<ScalarVariable> {
+        let or_inherited = |own: Option<f64>, pick: fn(&SimpleType) -> Option<f64>| {
+            own.or_else(|| inherited.and_then(pick))
+        };
+        Ok(ScalarVariable {
+            description: node.attribute("description").map(str::to_string),
+            value_reference: attributes.value_reference,
+            causality: attributes.causality,
+            variability: attributes.variability,
+            initial: attributes.initial,
             kind,
             start,
-            min: or_inherited(self.number(node, "min")?, |t| t.min),
-            max: or_inherited(self.number(node, "max")?, |t| t.max),
-            nominal: or_inherited(self.number(node, "nominal")?, |t| t.nominal),
-            unit: node
+            min: or_inherited(self.number(typed, "min")?, |t| t.min),
+            max: or_inherited(self.number(typed, "max")?, |t| t.max),
+            nominal: or_inherited(self.number(typed, "nominal")?, |t| t.nominal),
+            unit: typed
                 .attribute("unit")
                 .map(str::to_string)
                 .or_else(|| inherited.and_then(|t| t.unit.clone())),
             derivative: None,
-            name,
-        };
-        let derivative = self.integer::<u32>(node, "derivative")?;
-        Ok((variable, derivative))
+            name: attributes.name,
+        })
     }
 
     fn causality(&self, node: Node<'_, '_>, name: &str) -> Result<Causality> {
@@ -932,17 +974,8 @@ impl<'d, 'x> Parser<'d, 'x> {
         types: &HashMap<String, SimpleType>,
     ) -> Result<(ScalarVariable, Option<usize>)> {
         let name = self.required(node, "name")?.to_string();
-        let value_reference = self
-            .integer::<u32>(node, "valueReference")?
-            .ok_or_else(|| {
-                self.error(
-                    node,
-                    format!("variable `{name}` has no `valueReference` attribute"),
-                )
-            })?;
-        let causality = self.causality(node, &name)?;
-        let variability = self.variability(node, &name, "continuous")?;
-        let initial = self.initial(node, &name, causality, variability)?;
+        let attributes = self.attributes(node, name, "continuous")?;
+        let name = &attributes.name;
         let Some(element) = node.children().find(|c| c.is_element()) else {
             return Err(self.error(
                 node,
@@ -962,7 +995,7 @@ impl<'d, 'x> Parser<'d, 'x> {
                 ))
             }
         };
-        let inherited = self.declared_type(element, &name, types)?;
+        let inherited = self.declared_type(element, name, types)?;
         let start = match kind {
             VariableKind::String => None,
             VariableKind::Boolean => self.boolean(element, "start").map(|b| {
@@ -972,27 +1005,7 @@ impl<'d, 'x> Parser<'d, 'x> {
             })?,
             _ => self.number(element, "start")?,
         };
-        let or_inherited = |own: Option<f64>, pick: fn(&SimpleType) -> Option<f64>| {
-            own.or_else(|| inherited.and_then(pick))
-        };
-        let variable = ScalarVariable {
-            description: node.attribute("description").map(str::to_string),
-            value_reference,
-            causality,
-            variability,
-            initial,
-            kind,
-            start,
-            min: or_inherited(self.number(element, "min")?, |t| t.min),
-            max: or_inherited(self.number(element, "max")?, |t| t.max),
-            nominal: or_inherited(self.number(element, "nominal")?, |t| t.nominal),
-            unit: element
-                .attribute("unit")
-                .map(str::to_string)
-                .or_else(|| inherited.and_then(|t| t.unit.clone())),
-            derivative: None,
-            name,
-        };
+        let variable = self.scalar(node, element, attributes, kind, start, inherited)?;
         let derivative = self.integer::<usize>(element, "derivative")?;
         Ok((variable, derivative))
     }
