@@ -113,7 +113,10 @@ mod ffi;
 mod fmu;
 mod instance;
 mod model_exchange;
+mod parse;
 mod shared;
+#[cfg(test)]
+mod test_support;
 mod variable;
 
 pub use co_simulation::CoSimulation;

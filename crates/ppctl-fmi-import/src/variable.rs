@@ -181,3 +181,41 @@ pub fn default_initial(causality: Causality, variability: Variability) -> Option
         _ => None,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_initial_table_of_the_standard() {
+        use Causality as C;
+        use Variability as V;
+        assert_eq!(
+            default_initial(C::Parameter, V::Fixed),
+            Some(Initial::Exact)
+        );
+        assert_eq!(
+            default_initial(C::Parameter, V::Tunable),
+            Some(Initial::Exact)
+        );
+        assert_eq!(
+            default_initial(C::CalculatedParameter, V::Tunable),
+            Some(Initial::Calculated)
+        );
+        assert_eq!(
+            default_initial(C::Output, V::Constant),
+            Some(Initial::Exact)
+        );
+        assert_eq!(
+            default_initial(C::Output, V::Discrete),
+            Some(Initial::Calculated)
+        );
+        assert_eq!(
+            default_initial(C::Local, V::Fixed),
+            Some(Initial::Calculated)
+        );
+        assert_eq!(default_initial(C::Input, V::Continuous), None);
+        assert_eq!(default_initial(C::Independent, V::Continuous), None);
+        assert_eq!(default_initial(C::Parameter, V::Continuous), None);
+    }
+}
