@@ -4,7 +4,7 @@
 //! joint given as an FMU built from C (`benchmarks/fmu/`): its runs equal the expression
 //! plant's. The whole table is `benchmarks/table.py`'s, too slow for a test.
 
-use crate::common::{ppctl, temp_dir, text};
+use crate::common::{csv_rows, ppctl, temp_dir, text};
 use std::collections::BTreeSet;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -270,22 +270,6 @@ fn the_fmu_plant_runs_as_the_expression_plant() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// The rows of a study's `runs.csv`, each a map from column to cell.
-fn study_rows(out: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
-    let csv = read(&out.join("runs.csv"));
-    let mut lines = csv.lines();
-    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
-    lines
-        .map(|line| {
-            header
-                .iter()
-                .cloned()
-                .zip(line.split(',').map(String::from))
-                .collect()
-        })
-        .collect()
-}
-
 /// The studies of docs/performance.md's thread figures (`benchmarks/fmu/threads-*.toml`),
 /// shortened: the FMU's study on two threads equals its study on one cell for cell, and the
 /// expression twin's draws the same a and slope and ends each run the same, to 1e-9.
@@ -310,7 +294,7 @@ fn the_thread_studies_draw_the_same_runs_of_the_fmu_and_its_twin() {
             out.to_str().unwrap(),
         ]);
         assert_eq!(o.status.code(), Some(0), "{name}: {}", text(&o));
-        study_rows(&out)
+        csv_rows(&out.join("runs.csv"))
     };
     let one = study("threads-fmu.toml", "1", "fmu-1");
     let two = study("threads-fmu.toml", "2", "fmu-2");

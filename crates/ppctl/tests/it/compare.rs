@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::common::{ppctl, scenarios, text};
+use crate::common::{csv_rows, ppctl, scenarios, text};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("ppctl-compare-{name}-{}", std::process::id()));
@@ -23,24 +23,6 @@ fn kinds_of_order(n: usize) -> Vec<&'static str> {
     names
 }
 
-/// `comparison.csv` as rows of named cells.
-fn rows(dir: &Path) -> Vec<std::collections::BTreeMap<String, String>> {
-    let csv = std::fs::read_to_string(dir.join("comparison.csv")).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    lines
-        .map(|l| {
-            // The reason is the last, quoted cell and may hold commas.
-            let (cells, _) = l.split_once(",\"").unwrap();
-            header
-                .iter()
-                .zip(cells.split(','))
-                .map(|(h, c)| (h.to_string(), c.to_string()))
-                .collect()
-        })
-        .collect()
-}
-
 #[test]
 fn every_controller_runs_on_the_paper_case_and_each_gets_its_folder() {
     let out = scratch("all");
@@ -57,7 +39,7 @@ fn every_controller_runs_on_the_paper_case_and_each_gets_its_folder() {
     ]);
     assert!(o.status.success(), "{}", text(&o));
     let names = kinds_of_order(2);
-    let rows = rows(&out);
+    let rows = csv_rows(&out.join("comparison.csv"));
     let mut listed: Vec<&str> = rows.iter().map(|r| r["controller"].as_str()).collect();
     listed.sort_unstable();
     assert_eq!(listed, names);
@@ -131,7 +113,7 @@ fn a_pid_in_a_tight_funnel_leaves_it_and_that_is_a_result() {
         "controller.funnel.upper0=5.1",
     ]);
     assert!(o.status.success(), "{}", text(&o));
-    let rows = rows(&out);
+    let rows = csv_rows(&out.join("comparison.csv"));
     // The proposed law kept the funnel: it ranks first although the PID was listed first.
     assert_eq!(
         (rows[0]["controller"].as_str(), rows[0]["rank"].as_str()),
