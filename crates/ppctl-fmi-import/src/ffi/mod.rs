@@ -3,13 +3,8 @@
 //!
 //! A [`Binary`] holds the function table of its FMU's version ([`Functions`]); each method of
 //! [`RawInstance`] dispatches on it, so the modules above call one API whatever the version.
-//! FMI 3.0's declarations are in [`fmi3`]. Everything above this module is safe Rust. The
-//! FMI 2.0 declarations follow `fmi2FunctionTypes.h` and
-//! `fmi2TypesPlatform.h` (vendored under `include/`): `fmi2Component` and
-//! `fmi2ComponentEnvironment` are `void*`, `fmi2ValueReference` is `unsigned int`, `fmi2Real` is
-//! `double`, `fmi2Boolean`, `fmi2Status` and `fmi2Type` are `int`, `fmi2String` is
-//! `const char*`. The structs are laid out as the header's `#pragma pack(push, 8)` lays them
-//! out, which on every 64-bit target is `#[repr(C)]`.
+//! FMI 2.0's declarations are in [`fmi2`], 3.0's in [`fmi3`]. Everything above this module is
+//! safe Rust.
 //!
 //! The one function Rust cannot write on stable, the variadic `fmi2CallbackLogger`, is
 //! `ppctl_fmi2_logger` in `logger.c`: it formats the message with `vsnprintf` and calls
@@ -18,6 +13,7 @@
 //! the FMU.
 #![allow(unsafe_code)]
 
+mod fmi2;
 mod fmi3;
 
 use std::ffi::{c_char, c_int, c_void, CStr};
@@ -30,98 +26,11 @@ use std::sync::{Arc, Mutex};
 use crate::error::{Log, LogLine, Status};
 use crate::variable::FmiVersion;
 
-type Component = *mut c_void;
-
-/// `fmi2CallbackLogger`.
-type Logger =
-    unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char, ...);
-
-extern "C" {
-    fn ppctl_fmi2_logger(
-        environment: *mut c_void,
-        instance_name: *const c_char,
-        status: c_int,
-        category: *const c_char,
-        message: *const c_char,
-        ...
-    );
-    fn ppctl_fmi2_allocate(nobj: usize, size: usize) -> *mut c_void;
-    fn ppctl_fmi2_free(obj: *mut c_void);
-}
-
-/// `fmi2CallbackFunctions`.
-#[repr(C)]
-struct CallbackFunctions {
-    logger: Logger,
-    allocate_memory: unsafe extern "C" fn(usize, usize) -> *mut c_void,
-    free_memory: unsafe extern "C" fn(*mut c_void),
-    step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
-    component_environment: *mut c_void,
-}
-
-/// `fmi2EventInfo`.
-#[repr(C)]
-#[derive(Default)]
-pub(crate) struct EventInfo {
-    pub(crate) new_discrete_states_needed: c_int,
-    pub(crate) terminate_simulation: c_int,
-    pub(crate) nominals_of_continuous_states_changed: c_int,
-    pub(crate) values_of_continuous_states_changed: c_int,
-    pub(crate) next_event_time_defined: c_int,
-    pub(crate) next_event_time: f64,
-}
-
-type Instantiate = unsafe extern "C" fn(
-    *const c_char,
-    c_int,
-    *const c_char,
-    *const c_char,
-    *const CallbackFunctions,
-    c_int,
-    c_int,
-) -> Component;
-type FreeInstance = unsafe extern "C" fn(Component);
-type SetupExperiment = unsafe extern "C" fn(Component, c_int, f64, f64, c_int, f64) -> c_int;
-type Unary = unsafe extern "C" fn(Component) -> c_int;
-type GetReal = unsafe extern "C" fn(Component, *const u32, usize, *mut f64) -> c_int;
-type SetReal = unsafe extern "C" fn(Component, *const u32, usize, *const f64) -> c_int;
-type NewDiscreteStates = unsafe extern "C" fn(Component, *mut EventInfo) -> c_int;
-type CompletedIntegratorStep =
-    unsafe extern "C" fn(Component, c_int, *mut c_int, *mut c_int) -> c_int;
-type SetTime = unsafe extern "C" fn(Component, f64) -> c_int;
-type SetArray = unsafe extern "C" fn(Component, *const f64, usize) -> c_int;
-type GetArray = unsafe extern "C" fn(Component, *mut f64, usize) -> c_int;
-type DoStep = unsafe extern "C" fn(Component, f64, f64, c_int) -> c_int;
-
-/// The functions of both interfaces.
-struct Common {
-    instantiate: Instantiate,
-    free_instance: FreeInstance,
-    setup_experiment: SetupExperiment,
-    enter_initialization_mode: Unary,
-    exit_initialization_mode: Unary,
-    terminate: Unary,
-    get_real: GetReal,
-    set_real: SetReal,
-}
-
-/// The functions of model exchange.
-struct ModelExchangeFns {
-    enter_event_mode: Unary,
-    new_discrete_states: NewDiscreteStates,
-    enter_continuous_time_mode: Unary,
-    completed_integrator_step: CompletedIntegratorStep,
-    set_time: SetTime,
-    set_continuous_states: SetArray,
-    get_derivatives: GetArray,
-    get_event_indicators: GetArray,
-    get_continuous_states: GetArray,
-}
-
-/// The functions of co-simulation.
-struct CoSimulationFns {
-    do_step: DoStep,
-}
+pub(crate) use fmi2::EventInfo;
+use fmi2::{
+    cs_fns, me_fns, ppctl_fmi2_allocate, ppctl_fmi2_free, ppctl_fmi2_logger, CallbackFunctions,
+    CoSimulationFns, Common, Component, FreeInstance, ModelExchangeFns,
+};
 
 /// Which interface an instance is of: `fmi2Type`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -348,40 +257,6 @@ impl Binary {
             Functions::Fmi2 { .. } => &FMI2_CALLS,
             Functions::Fmi3(_) => &FMI3_CALLS,
         }
-    }
-}
-
-/// The model-exchange functions of `library`.
-///
-/// # Safety
-/// As for [`symbol`]: the types are those of fmi2FunctionTypes.h.
-unsafe fn me_fns(library: &libloading::Library) -> Result<ModelExchangeFns, LoadError> {
-    // SAFETY: per the contract.
-    unsafe {
-        Ok(ModelExchangeFns {
-            enter_event_mode: symbol(library, "fmi2EnterEventMode")?,
-            new_discrete_states: symbol(library, "fmi2NewDiscreteStates")?,
-            enter_continuous_time_mode: symbol(library, "fmi2EnterContinuousTimeMode")?,
-            completed_integrator_step: symbol(library, "fmi2CompletedIntegratorStep")?,
-            set_time: symbol(library, "fmi2SetTime")?,
-            set_continuous_states: symbol(library, "fmi2SetContinuousStates")?,
-            get_derivatives: symbol(library, "fmi2GetDerivatives")?,
-            get_event_indicators: symbol(library, "fmi2GetEventIndicators")?,
-            get_continuous_states: symbol(library, "fmi2GetContinuousStates")?,
-        })
-    }
-}
-
-/// The co-simulation functions of `library`.
-///
-/// # Safety
-/// As for [`symbol`].
-unsafe fn cs_fns(library: &libloading::Library) -> Result<CoSimulationFns, LoadError> {
-    // SAFETY: per the contract.
-    unsafe {
-        Ok(CoSimulationFns {
-            do_step: symbol(library, "fmi2DoStep")?,
-        })
     }
 }
 
